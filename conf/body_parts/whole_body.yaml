@@ -1,0 +1,2 @@
+# One latent space for the whole upper body.
+whole_body: {human: all, robot: all}

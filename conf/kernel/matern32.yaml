@@ -1,0 +1,7 @@
+# Latent-to-observation kernel (mirrors rehabgp.models.kernels.make_kernel)
+name: matern32
+variance: 1.0
+lengthscale: 1.0
+ard: false
+variance_prior: null
+lengthscale_prior: null

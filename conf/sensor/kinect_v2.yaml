@@ -1,0 +1,4 @@
+# The Kinect v2 skeleton space (mirrors rehabgp.spaces.kinect.KinectV2Space)
+_target_: rehabgp.spaces.kinect.KinectV2Space
+feature_joints: null
+max_gap: 15

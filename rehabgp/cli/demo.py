@@ -1,0 +1,55 @@
+"""``rehabgp-demo``: the main job on the embedded default, end to end.
+
+Trains the three-part model on the therapist, then runs each experiment listed in
+``cfg.experiments`` (``rehabgp_experiments.<name>.evaluate``), prints their tables and
+writes every result into ``results.json`` in the run directory, logged to MLflow.
+"""
+from __future__ import annotations
+
+import importlib
+import json
+import time
+from typing import Any
+
+from omegaconf import DictConfig
+
+from rehabgp.cli.app import hydra_command, launch_dir, output_dir
+from rehabgp.errors import ConfigError
+from rehabgp.io import atomic_write_text
+from rehabgp.tracking import tracked_run
+from rehabgp.tracking.mlflow_run import flatten_metrics
+from rehabgp.workflow import resolve_output, train
+
+__all__ = ["run", "main"]
+
+
+def run(cfg: DictConfig) -> dict[str, Any]:
+    """Train, evaluate every configured experiment, write ``results.json``; return the results."""
+    out_dir = output_dir(cfg)
+    results_path = out_dir / "results.json"
+    start = time.perf_counter()
+    with tracked_run(cfg, run_name="demo", base_dir=launch_dir(cfg), output_dir=out_dir) as logger:
+        trained, train_metrics, source = train(cfg)
+        model_path = resolve_output(cfg, cfg.get("output", "model.pt"))
+        trained.save(model_path, overwrite=bool(cfg.get("overwrite", False)))
+        logger.metrics({f"train.{k}": v for k, v in train_metrics.items()})
+        results: dict[str, Any] = {"train": train_metrics}
+        for name in cfg.get("experiments", ["mapping"]):
+            try:
+                module = importlib.import_module(f"rehabgp_experiments.{name}")
+            except ImportError as exc:
+                raise ConfigError(f"unknown experiment {name!r} (no module rehabgp_experiments.{name})") from exc
+            part, table = module.evaluate(cfg, trained, source, logger=logger, out_dir=out_dir)
+            results.update(part)
+            print(table)
+            print()
+        results["seconds"] = time.perf_counter() - start
+        atomic_write_text(results_path, json.dumps(results, indent=2), overwrite=True)
+        logger.metrics(flatten_metrics({k: v for k, v in results.items() if k != "train"}))
+        logger.metrics({"seconds": results["seconds"]})
+        logger.artifact(results_path)
+    print(f"results written to {results_path} ({results['seconds']:.0f} s)")
+    return results
+
+
+main = hydra_command("demo", run, prog="rehabgp-demo")

@@ -1,0 +1,389 @@
+"""A synthetic KERAAL-like dataset: the embedded default, so nothing needs downloading.
+
+Three seated low-back-pain exercises, named as in KERAAL:
+
+- ``CTK`` (exercise 1): hiding the face with both arms;
+- ``ELK`` (exercise 2): lateral trunk stretch with one arm raised over the head,
+  alternating sides (a repetition does the left side, then the right);
+- ``RTK`` (exercise 3): trunk rotation with the arms spread, to the left then the right.
+
+Each exercise is a list of keyframes in anatomical angles (trunk flexion, lateral tilt
+and rotation; per arm shoulder flexion, abduction, humeral rotation and elbow flexion,
+all in degrees) joined by minimum-jerk interpolation. Human skeletons come from a
+kinematic model whose bone lengths depend on the subject, in Kinect v2 joint order and
+units (metres, camera frame, 30 Hz), with per-repetition amplitude (+-10%) and timing
+(+-15% and a non-uniform warp) variability, Kinect-like noise (about 1.5 cm per joint),
+occasional jitter and occasional untracked joints reported as zeros. The robot side is
+one demonstration per exercise and label in Poppy motor angles (degrees, pypot
+conventions as in the KERAAL programs) with about 1 degree of recording noise. Each
+human sequence is paired with the robot demonstration of its exercise and label,
+time-aligned through the sequence's known phase (a perfect DTW).
+
+Incorrect variants as in the paper: ``arms_not_raised`` (CTK and RTK), ``arm_not_tilted``
+(ELK: the trunk stays straight, the arm is not taken over the head) and
+``arms_not_outstretched`` (RTK: elbows bent). Everything is seeded and deterministic.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Iterable
+
+import numpy as np
+
+from rehabgp.data.recording import Recording
+from rehabgp.spaces.kinect import KINECT_V2_JOINTS
+
+__all__ = ["ANGLES", "EXERCISES", "ERRORS", "Subject", "THERAPIST", "PATIENT", "SyntheticSequence",
+           "SyntheticDataset", "minimum_jerk", "exercise_angles", "human_skeleton", "robot_angles",
+           "generate_dataset", "ROBOT_MOTORS"]
+
+ANGLES = ["trunk_flex", "trunk_tilt", "trunk_rot", "l_flex", "l_abd", "l_rot", "l_elbow",
+          "r_flex", "r_abd", "r_rot", "r_elbow"]
+_I = {a: i for i, a in enumerate(ANGLES)}
+ROBOT_MOTORS = ["abs_y", "abs_x", "abs_z", "bust_y", "bust_x",
+                "l_shoulder_y", "l_shoulder_x", "l_arm_z", "l_elbow_y",
+                "r_shoulder_y", "r_shoulder_x", "r_arm_z", "r_elbow_y"]
+
+REST = dict(trunk_flex=5, trunk_tilt=0, trunk_rot=0, l_flex=10, l_abd=8, l_rot=0, l_elbow=50,
+            r_flex=10, r_abd=8, r_rot=0, r_elbow=50)
+
+
+def _pose(**changes: float) -> dict[str, float]:
+    pose = dict(REST)
+    pose.update(changes)
+    return pose
+
+
+_FACE = dict(trunk_flex=8, l_flex=100, l_abd=-8, l_elbow=100, r_flex=100, r_abd=-8, r_elbow=100)
+_STRETCH_L = dict(trunk_tilt=25, trunk_flex=3, l_abd=170, l_flex=5, l_rot=80, l_elbow=20, r_abd=25, r_elbow=35)
+_STRETCH_R = dict(trunk_tilt=-25, trunk_flex=3, r_abd=170, r_flex=5, r_rot=80, r_elbow=20, l_abd=25, l_elbow=35)
+_SPREAD = dict(l_abd=90, r_abd=90, l_rot=85, r_rot=85, l_elbow=5, r_elbow=5, l_flex=0, r_flex=0)
+
+#: keyframes per exercise: (phase in [0, 1], anatomical pose)
+EXERCISES: dict[str, list[tuple[float, dict[str, float]]]] = {
+    "CTK": [(0.0, _pose()), (0.3, _pose(**_FACE)), (0.6, _pose(**{**_FACE, "l_abd": -2, "r_abd": -2})),
+            (0.9, _pose()), (1.0, _pose())],
+    "ELK": [(0.0, _pose()), (0.2, _pose(**_STRETCH_L)), (0.33, _pose(**_STRETCH_L)), (0.5, _pose()),
+            (0.7, _pose(**_STRETCH_R)), (0.83, _pose(**_STRETCH_R)), (1.0, _pose())],
+    "RTK": [(0.0, _pose()), (0.12, _pose(**_SPREAD)), (0.3, _pose(**_SPREAD, trunk_rot=50)),
+            (0.45, _pose(**_SPREAD)), (0.65, _pose(**_SPREAD, trunk_rot=-50)), (0.8, _pose(**_SPREAD)),
+            (1.0, _pose())],
+}
+#: nominal duration of one repetition, seconds
+DURATIONS = {"CTK": 6.0, "ELK": 8.0, "RTK": 8.0}
+
+
+def _limit(pose: dict[str, float], error: str, exercise: str) -> dict[str, float]:
+    p = dict(pose)
+    rest = REST
+    if error == "arms_not_raised" and exercise == "CTK":
+        for s in "lr":
+            p[f"{s}_flex"] = rest[f"{s}_flex"] + 0.45 * (p[f"{s}_flex"] - rest[f"{s}_flex"])
+            p[f"{s}_elbow"] = rest[f"{s}_elbow"] + 0.6 * (p[f"{s}_elbow"] - rest[f"{s}_elbow"])
+    elif error == "arms_not_raised" and exercise == "RTK":
+        for s in "lr":
+            p[f"{s}_abd"] = rest[f"{s}_abd"] + 0.4 * (p[f"{s}_abd"] - rest[f"{s}_abd"])
+    elif error == "arms_not_outstretched" and exercise == "RTK":
+        for s in "lr":
+            if p[f"{s}_abd"] > 45:
+                p[f"{s}_elbow"] = 75.0
+                p[f"{s}_abd"] = p[f"{s}_abd"] - 10.0
+    elif error == "arm_not_tilted" and exercise == "ELK":
+        p["trunk_tilt"] = 0.0
+        for s in "lr":
+            if p[f"{s}_abd"] > 100:
+                p[f"{s}_abd"] = 115.0
+                p[f"{s}_elbow"] = 5.0
+    return p
+
+
+#: error kinds per exercise (the paper's)
+ERRORS: dict[str, list[str]] = {"CTK": ["arms_not_raised"], "ELK": ["arm_not_tilted"],
+                                "RTK": ["arms_not_raised", "arms_not_outstretched"]}
+
+
+def minimum_jerk(tau: np.ndarray) -> np.ndarray:
+    """The minimum-jerk profile ``10 t^3 - 15 t^4 + 6 t^5`` on ``[0, 1]``."""
+    tau = np.clip(tau, 0.0, 1.0)
+    return tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
+
+
+def exercise_angles(exercise: str, phase: np.ndarray, label: str = "correct", amplitude: float = 1.0
+                    ) -> np.ndarray:
+    """``(T, 11)`` anatomical angles (degrees) of an exercise at phases in ``[0, 1]``."""
+    if exercise not in EXERCISES:
+        raise KeyError(f"unknown exercise {exercise!r}; have {sorted(EXERCISES)}")
+    keys = EXERCISES[exercise]
+    poses = [_limit(p, label, exercise) if label != "correct" else p for _, p in keys]
+    K = np.array([[p[a] for a in ANGLES] for p in poses], dtype=np.float64)
+    rest = np.array([REST[a] for a in ANGLES])
+    K = rest + amplitude * (K - rest)
+    times = np.array([t for t, _ in keys])
+    phase = np.clip(np.asarray(phase, dtype=np.float64), 0.0, 1.0)
+    seg = np.clip(np.searchsorted(times, phase, side="right") - 1, 0, len(times) - 2)
+    tau = (phase - times[seg]) / (times[seg + 1] - times[seg])
+    s = minimum_jerk(tau)[:, None]
+    return K[seg] + s * (K[seg + 1] - K[seg])
+
+
+def robot_angles(angles: np.ndarray) -> np.ndarray:
+    """Poppy motor angles ``(T, 13)`` in degrees (pypot / KERAAL conventions) from anatomical angles.
+
+    Trunk flexion and tilt are shared 40/60 between the abdomen and bust motors;
+    shoulder_y is minus the flexion on both sides, shoulder_x the abduction (mirrored),
+    arm_z the humeral rotation (mirrored) and elbow_y minus the elbow flexion on both
+    sides, as the KERAAL programs store them.
+    """
+    a = np.asarray(angles, dtype=np.float64)
+    g = lambda name: a[:, _I[name]]  # noqa: E731
+    return np.stack([
+        0.4 * g("trunk_flex"), 0.4 * g("trunk_tilt"), g("trunk_rot"), 0.6 * g("trunk_flex"), 0.6 * g("trunk_tilt"),
+        -g("l_flex"), g("l_abd"), -g("l_rot"), -g("l_elbow"),
+        -g("r_flex"), -g("r_abd"), g("r_rot"), -g("r_elbow"),
+    ], axis=1)
+
+
+@dataclass(frozen=True)
+class Subject:
+    """Morphology and placement of a synthetic subject.
+
+    :param scale: overall size (1.0: trunk of about 0.47 m).
+    :param bone_factors: per-bone multiplicative factors (seeded per subject).
+    :param yaw: rotation about the vertical relative to facing the camera, degrees.
+    :param position: SpineBase position in the camera frame, metres.
+    """
+
+    name: str
+    scale: float = 1.0
+    seed: int = 0
+    yaw: float = 0.0
+    position: tuple[float, float, float] = (0.0, -0.25, 2.4)
+    amplitude: float = 1.0
+
+    def bones(self) -> dict[str, float]:
+        base = dict(hip=0.10, hip_drop=0.06, spine_low=0.25, spine_up=0.22, neck=0.08, head=0.12, shoulder=0.18,
+                    upper_arm=0.29, forearm=0.26, hand=0.08, tip=0.07, thigh=0.42, shin=0.42, foot=0.15)
+        rng = np.random.default_rng(10_007 + self.seed)
+        return {k: v * self.scale * float(rng.uniform(0.95, 1.05)) for k, v in base.items()}
+
+
+THERAPIST = Subject("therapist", scale=1.0, seed=1, yaw=10.0, position=(0.05, -0.25, 2.4))
+PATIENT = Subject("patient", scale=1.12, seed=2, yaw=-25.0, position=(-0.2, -0.3, 2.8), amplitude=0.95)
+
+
+def _rx(a: np.ndarray) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    o, z = np.ones_like(a), np.zeros_like(a)
+    return np.stack([np.stack([o, z, z], -1), np.stack([z, c, -s], -1), np.stack([z, s, c], -1)], -2)
+
+
+def _ry(a: np.ndarray) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    o, z = np.ones_like(a), np.zeros_like(a)
+    return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1), np.stack([-s, z, c], -1)], -2)
+
+
+def _rz(a: np.ndarray) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    o, z = np.ones_like(a), np.zeros_like(a)
+    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2)
+
+
+def _apply(R: np.ndarray, v: np.ndarray) -> np.ndarray:
+    return np.einsum("tij,tj->ti", R, v)
+
+
+def _rodrigues(v: np.ndarray, axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    axis = axis / np.linalg.norm(axis, axis=1, keepdims=True)
+    c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    return v * c + np.cross(axis, v) * s + axis * (axis * v).sum(1, keepdims=True) * (1 - c)
+
+
+def human_skeleton(angles: np.ndarray, subject: Subject) -> np.ndarray:
+    """``(T, 25, 3)`` Kinect v2 joint positions (camera frame, metres) of a seated subject.
+
+    The body frame has x to the subject's left, y up and z forward; the subject faces the
+    camera, turned by ``subject.yaw`` about the vertical.
+    """
+    a = np.deg2rad(np.asarray(angles, dtype=np.float64))
+    T = a.shape[0]
+    b = subject.bones()
+    g = lambda name: a[:, _I[name]]  # noqa: E731
+    vec = lambda x, y, z: np.tile(np.array([x, y, z], dtype=np.float64), (T, 1))  # noqa: E731
+
+    def trunk(f: float) -> np.ndarray:
+        return _ry(f * g("trunk_rot")) @ _rz(f * g("trunk_tilt")) @ _rx(f * g("trunk_flex"))
+
+    R_low, R_up = trunk(0.4), trunk(1.0)
+    J: dict[str, np.ndarray] = {}
+    J["SpineBase"] = np.zeros((T, 3))
+    J["SpineMid"] = _apply(R_low, vec(0, b["spine_low"], 0))
+    J["SpineShoulder"] = J["SpineMid"] + _apply(R_up, vec(0, b["spine_up"], 0))
+    J["Neck"] = J["SpineShoulder"] + _apply(R_up, vec(0, b["neck"], 0.01))
+    J["Head"] = J["Neck"] + _apply(R_up, vec(0, b["head"], 0.02))
+    for side, sign in (("Left", 1.0), ("Right", -1.0)):
+        s = side[0].lower()
+        J[f"Hip{side}"] = vec(sign * b["hip"], -b["hip_drop"], 0.0)
+        J[f"Knee{side}"] = J[f"Hip{side}"] + vec(sign * 0.03, -0.03, b["thigh"])
+        J[f"Ankle{side}"] = J[f"Knee{side}"] + vec(0.0, -b["shin"], -0.03)
+        J[f"Foot{side}"] = J[f"Ankle{side}"] + vec(0.0, -0.04, b["foot"])
+        shoulder = J["SpineShoulder"] + _apply(R_up, vec(sign * b["shoulder"], -0.03, 0.0))
+        R_arm = _rx(-g(f"{s}_flex")) @ _rz(sign * g(f"{s}_abd"))
+        d = _apply(R_arm, vec(0, -1, 0))
+        bend = _apply(R_arm, vec(0, 0, 1))
+        bend = _rodrigues(bend, d, sign * g(f"{s}_rot"))
+        elbow_angle = g(f"{s}_elbow")[:, None]
+        fore = np.cos(elbow_angle) * d + np.sin(elbow_angle) * bend
+        d_w, fore_w = _apply(R_up, d), _apply(R_up, fore)
+        thumb_dir = _apply(R_up, np.cross(d, bend)) * sign
+        J[f"Shoulder{side}"] = shoulder
+        J[f"Elbow{side}"] = shoulder + b["upper_arm"] * d_w
+        J[f"Wrist{side}"] = J[f"Elbow{side}"] + b["forearm"] * fore_w
+        J[f"Hand{side}"] = J[f"Wrist{side}"] + b["hand"] * fore_w
+        J[f"HandTip{side}"] = J[f"Hand{side}"] + b["tip"] * fore_w
+        J[f"Thumb{side}"] = J[f"Wrist{side}"] + 0.05 * fore_w + 0.04 * thumb_dir
+    body = np.stack([J[name] for name in KINECT_V2_JOINTS], axis=1)
+    # body frame (x left, y up, z forward) -> camera frame: the subject faces the camera (-z)
+    yaw = np.deg2rad(subject.yaw)
+    R_cam = np.array([[-1.0, 0, 0], [0, 1.0, 0], [0, 0, -1.0]]) @ _ry(np.array([yaw]))[0]
+    return body @ R_cam.T + np.asarray(subject.position)
+
+
+def _kinect_noise(frames: np.ndarray, rng: np.random.Generator, sigma: float = 0.009,
+                  jitter_rate: float = 0.003, dropout_rate: float = 0.002) -> np.ndarray:
+    """Add Kinect-like noise: ~1.5 cm per joint, rare 5 cm jitter, rare untracked (zero) joints."""
+    T, J, _ = frames.shape
+    out = frames + rng.normal(0.0, sigma, size=frames.shape)
+    distal = [KINECT_V2_JOINTS.index(n) for n in ("HandLeft", "HandRight", "WristLeft", "WristRight", "HandTipLeft",
+                                                    "HandTipRight", "ThumbLeft", "ThumbRight", "FootLeft",
+                                                    "FootRight", "AnkleLeft", "AnkleRight")]
+    for t in np.flatnonzero(rng.random(T) < jitter_rate):
+        j = int(rng.integers(J))
+        n = int(rng.integers(1, 4))
+        out[t:t + n, j] += rng.normal(0.0, 0.05, size=3)
+    for t in np.flatnonzero(rng.random(T) < dropout_rate):
+        j = distal[int(rng.integers(len(distal)))]
+        n = int(rng.integers(1, 5))
+        out[t:t + n, j] = 0.0
+    return out
+
+
+def _warp(n: int, rng: np.random.Generator) -> np.ndarray:
+    """A smooth monotonic phase ``[0, 1] -> [0, 1]`` with a non-uniform speed."""
+    u = np.linspace(0.0, 1.0, n)
+    e1, e2 = rng.uniform(-0.5, 0.5), rng.uniform(-0.25, 0.25)
+    phase = u + e1 * np.sin(2 * np.pi * u) / (2 * np.pi) + e2 * np.sin(4 * np.pi * u) / (4 * np.pi)
+    return np.clip(phase, 0.0, 1.0)
+
+
+@dataclass
+class SyntheticSequence:
+    """One human sequence, its robot counterpart (time-aligned) and what it is."""
+
+    exercise: str
+    role: str
+    label: str
+    subject: str
+    repetition: int
+    human: Recording
+    robot: Recording
+    phase: np.ndarray = field(repr=False)
+
+
+@dataclass
+class SyntheticDataset:
+    """Generated sequences plus one robot demonstration per exercise and label."""
+
+    sequences: list[SyntheticSequence]
+    robot_demos: dict[tuple[str, str], Recording]
+    fps: float = 30.0
+
+    def select(self, role: str | None = None, label: str | None = None, exercise: str | None = None,
+               split: str | None = None) -> list[SyntheticSequence]:
+        """Sequences matching every given field (``split``: ``train`` or ``test``)."""
+        out = []
+        for s in self.sequences:
+            if role is not None and s.role != role:
+                continue
+            if label is not None and s.label != label:
+                continue
+            if exercise is not None and s.exercise != exercise:
+                continue
+            if split is not None and s.human.metadata.get("split") != split:
+                continue
+            out.append(s)
+        return out
+
+    @property
+    def exercises(self) -> list[str]:
+        return list(EXERCISES)
+
+    def ideal_robot(self, exercise: str) -> Recording:
+        """The ideal (correct) robot demonstration of an exercise."""
+        return self.robot_demos[(exercise, "correct")]
+
+
+def _robot_demo(exercise: str, label: str, fps: float, rng: np.random.Generator, noise_deg: float) -> Recording:
+    n = int(round(DURATIONS[exercise] * fps)) + 1
+    phase = np.linspace(0.0, 1.0, n)
+    clean = robot_angles(exercise_angles(exercise, phase, label))
+    noisy = clean + rng.normal(0.0, noise_deg, size=clean.shape)
+    return Recording(noisy, fps, ROBOT_MOTORS, kind="robot",
+                     metadata={"exercise": exercise, "label": label, "role": "robot", "source": "synthetic",
+                               "clean": clean})
+
+
+def _human_sequence(exercise: str, label: str, subject: Subject, role: str, repetition: int, fps: float,
+                    rng: np.random.Generator, demo: Recording, split: str, noise: bool = True
+                    ) -> SyntheticSequence:
+    duration = DURATIONS[exercise] * float(rng.uniform(0.85, 1.15))
+    n = int(round(duration * fps)) + 1
+    phase = _warp(n, rng)
+    amplitude = subject.amplitude * float(rng.uniform(0.9, 1.1))
+    angles = exercise_angles(exercise, phase, label, amplitude)
+    frames = human_skeleton(angles, subject)
+    if noise:
+        frames = _kinect_noise(frames, rng)
+    meta = {"exercise": exercise, "label": label, "role": role, "subject": subject.name,
+            "repetition": repetition, "source": f"synthetic:{subject.name}:{exercise}:{label}:{repetition}",
+            "split": split, "amplitude": amplitude}
+    human = Recording(frames, fps, KINECT_V2_JOINTS, kind="skeleton", metadata=meta)
+    demo_phase = np.linspace(0.0, 1.0, demo.n_frames)
+    aligned = np.stack([np.interp(phase, demo_phase, demo.frames[:, m]) for m in range(demo.frames.shape[1])], 1)
+    robot = Recording(aligned, fps, demo.names, kind="robot", metadata=dict(meta, role="robot"))
+    return SyntheticSequence(exercise, role, label, subject.name, repetition, human, robot, phase)
+
+
+def generate_dataset(seed: int = 0, n_train_reps: int = 3, n_test_reps: int = 1, n_error_reps: int = 1,
+                     n_patient_reps: int = 1, fps: float = 30.0, robot_noise_deg: float = 1.0,
+                     exercises: Iterable[str] | None = None, therapist: Subject = THERAPIST,
+                     patient: Subject = PATIENT) -> SyntheticDataset:
+    """Generate the synthetic KERAAL-like dataset.
+
+    Therapist: ``n_train_reps`` correct repetitions per exercise and ``n_error_reps`` of each
+    error kind for training, ``n_test_reps`` held-out correct ones. Patient (other morphology
+    and placement): ``n_patient_reps`` correct and incorrect repetitions of every exercise.
+
+    :param seed: the seed of everything random.
+    """
+    rng = np.random.default_rng(seed)
+    chosen = list(exercises or EXERCISES)
+    demos: dict[tuple[str, str], Recording] = {}
+    for ex in chosen:
+        for label in ["correct", *ERRORS[ex]]:
+            demos[(ex, label)] = _robot_demo(ex, label, fps, rng, robot_noise_deg)
+    seqs: list[SyntheticSequence] = []
+    for ex in chosen:
+        for r in range(n_train_reps):
+            seqs.append(_human_sequence(ex, "correct", therapist, "therapist", r, fps, rng, demos[(ex, "correct")],
+                                        "train"))
+        for err in ERRORS[ex]:
+            for r in range(n_error_reps):
+                seqs.append(_human_sequence(ex, err, therapist, "therapist", r, fps, rng, demos[(ex, err)], "train"))
+        for r in range(n_test_reps):
+            seqs.append(_human_sequence(ex, "correct", therapist, "therapist", n_train_reps + r, fps, rng,
+                                        demos[(ex, "correct")], "test"))
+        for label in ["correct", *ERRORS[ex]]:
+            for r in range(n_patient_reps):
+                seqs.append(_human_sequence(ex, label, patient, "patient", r, fps, rng, demos[(ex, label)], "test"))
+    return SyntheticDataset(seqs, demos, fps)

@@ -1,0 +1,48 @@
+"""Error measures of robot motions against ground truth, as the paper reports them."""
+from __future__ import annotations
+
+import numpy as np
+
+from rehabgp.errors import DataError
+
+__all__ = ["rmse", "normalised_rmse", "motion_spread", "resample_to", "sample_rmse_stats"]
+
+
+def _pair(pred: np.ndarray, truth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    pred, truth = np.asarray(pred, dtype=np.float64), np.asarray(truth, dtype=np.float64)
+    if pred.shape != truth.shape:
+        raise DataError(f"prediction {pred.shape} and ground truth {truth.shape} differ in shape")
+    return pred, truth
+
+
+def rmse(pred: np.ndarray, truth: np.ndarray) -> float:
+    """Root mean squared error over every frame and motor (degrees for robot angles)."""
+    pred, truth = _pair(pred, truth)
+    return float(np.sqrt(np.mean((pred - truth) ** 2)))
+
+
+def motion_spread(truth: np.ndarray) -> float:
+    """The mean over motors of each motor's standard deviation over time."""
+    return float(np.mean(np.std(np.asarray(truth, dtype=np.float64), axis=0)))
+
+
+def normalised_rmse(pred: np.ndarray, truth: np.ndarray) -> float:
+    """RMSE divided by :func:`motion_spread` of the ground truth (the paper's normalised RMSE)."""
+    spread = motion_spread(truth)
+    if spread <= 0:
+        raise DataError("the ground truth does not move: its normalised RMSE is undefined")
+    return rmse(pred, truth) / spread
+
+
+def resample_to(array: np.ndarray, n: int) -> np.ndarray:
+    """Linear time normalisation of ``(T, D)`` to ``(n, D)`` frames."""
+    array = np.asarray(array, dtype=np.float64)
+    t_old = np.linspace(0.0, 1.0, array.shape[0])
+    t_new = np.linspace(0.0, 1.0, int(n))
+    return np.stack([np.interp(t_new, t_old, array[:, d]) for d in range(array.shape[1])], axis=1)
+
+
+def sample_rmse_stats(samples: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
+    """Mean and standard deviation over sampled sequences ``(S, T, D)`` of their RMSE to ``truth``."""
+    values = np.array([rmse(s, truth) for s in samples])
+    return float(values.mean()), float(values.std())

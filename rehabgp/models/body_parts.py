@@ -1,0 +1,216 @@
+"""One shared GP-LVM per body part, composed into a model of whole poses.
+
+Bodies move their parts independently, so the default model has one 2-D latent
+space per part (left arm, right arm, spine). Each part reads its own human
+feature columns and predicts its own robot motors; the robot columns of the
+parts partition the robot space, so full robot poses are reassembled exactly.
+The partition comes from a ``body_parts`` config mapped through the spaces'
+item names to column lists (see :func:`resolve_parts`), never hand-indexed.
+"""
+from __future__ import annotations
+
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+from torch import nn
+
+from rehabgp.errors import ConfigError, DataError
+from rehabgp.models.gplvm import SharedGPLVM
+
+__all__ = ["BodyPart", "BodyPartModel", "resolve_parts"]
+
+
+class BodyPart(dict):
+    """``{"human": [columns], "robot": [columns], "latent_dim": int | None}``."""
+
+
+def resolve_parts(config: Mapping[str, Any], human_space: Any, robot_space: Any) -> dict[str, dict[str, Any]]:
+    """Column lists per part from a ``body_parts`` config.
+
+    Each part gives ``human`` and ``robot`` as a list of joint / motor names, as the name of
+    one of the space's own parts (``joint_parts``), or ``all``; optionally ``latent_dim``.
+    """
+    parts: dict[str, dict[str, Any]] = {}
+    for part, spec in config.items():
+        if not hasattr(spec, "get"):
+            raise ConfigError(f"body part {part!r}: expected a mapping with 'human' and 'robot', got {spec!r}")
+        entry: dict[str, Any] = {}
+        for role, space in (("human", human_space), ("robot", robot_space)):
+            items = spec.get(role, part)
+            if isinstance(items, str):
+                if items == "all":
+                    items = space.items
+                elif items in getattr(space, "joint_parts", {}):
+                    items = space.joint_parts[items]
+                else:
+                    raise ConfigError(f"body part {part!r}: space {space.name!r} has no part {items!r} "
+                                      f"(has {sorted(getattr(space, 'joint_parts', {}))})")
+            entry[role] = space.columns(list(items))
+            entry[f"{role}_items"] = list(items)
+        entry["latent_dim"] = spec.get("latent_dim")
+        parts[str(part)] = entry
+    robot_cols = [c for e in parts.values() for c in e["robot"]]
+    if len(robot_cols) != len(set(robot_cols)):
+        raise ConfigError("body parts share a robot motor: each motor must belong to one part")
+    return parts
+
+
+class BodyPartModel(nn.Module):
+    """A :class:`SharedGPLVM` per body part over a human view and a robot view.
+
+    :param parts: ``{part: {"human": [cols], "robot": [cols], "latent_dim": int | None}}``.
+    :param model: :class:`SharedGPLVM` constructor arguments shared by all parts.
+    :param human_view: name of the human (back-constrained) view, e.g. ``"therapist"``.
+    :param robot_view: name of the robot view.
+    :param human_dim: number of human feature columns.
+    :param robot_names: robot motor names (column order of the robot space).
+    :param human_names: human feature names.
+    """
+
+    def __init__(self, parts: Mapping[str, Mapping[str, Any]], model: Mapping[str, Any] | None = None,
+                 human_view: str = "therapist", robot_view: str = "robot", human_dim: int | None = None,
+                 robot_names: Sequence[str] | None = None, human_names: Sequence[str] | None = None):
+        super().__init__()
+        if not parts:
+            raise ConfigError("a body-part model needs at least one part")
+        self.part_specs = {p: {"human": [int(c) for c in s["human"]], "robot": [int(c) for c in s["robot"]],
+                               "latent_dim": s.get("latent_dim")} for p, s in parts.items()}
+        self.model_config = {k: v for k, v in dict(model or {}).items() if not str(k).startswith("_")}
+        self.human_view = human_view
+        self.robot_view = robot_view
+        self.robot_names = list(robot_names) if robot_names is not None else None
+        self.human_names = list(human_names) if human_names is not None else None
+        n_robot = max(c for s in self.part_specs.values() for c in s["robot"]) + 1
+        self.robot_dim = len(self.robot_names) if self.robot_names is not None else n_robot
+        self.human_dim = human_dim if human_dim is not None else (
+            max(c for s in self.part_specs.values() for c in s["human"]) + 1)
+        covered = sorted(c for s in self.part_specs.values() for c in s["robot"])
+        if covered != list(range(self.robot_dim)):
+            raise ConfigError(f"body parts must cover every robot column exactly once; they cover {covered} "
+                              f"of {self.robot_dim}")
+        self.parts = nn.ModuleDict()
+        for name, spec in self.part_specs.items():
+            cfg = dict(self.model_config)
+            if spec["latent_dim"]:
+                cfg["latent_dim"] = int(spec["latent_dim"])
+            self.parts[name] = SharedGPLVM(**cfg)
+
+    @property
+    def part_names(self) -> list[str]:
+        return list(self.part_specs)
+
+    def _check(self, array: Any, dim: int, what: str) -> np.ndarray:
+        arr = np.asarray(array, dtype=np.float64)
+        if arr.ndim == 1:
+            arr = arr[None, :]
+        if arr.ndim != 2 or arr.shape[1] != dim:
+            raise DataError(f"{what}: expected (T, {dim}) features, got shape {arr.shape}")
+        return arr
+
+    def fit(self, human: Any, robot: Any, max_iter: int | None = None, progress: bool = False) -> "BodyPartModel":
+        """Fit every part on paired human features ``(N, D_h)`` and robot angles ``(N, D_r)``."""
+        human = self._check(human, self.human_dim, "human features")
+        robot = self._check(robot, self.robot_dim, "robot angles")
+        if human.shape[0] != robot.shape[0]:
+            raise DataError(f"{human.shape[0]} human frames but {robot.shape[0]} robot frames (rows must be paired)")
+        for name, spec in self.part_specs.items():
+            self.parts[name].fit({self.human_view: human[:, spec["human"]], self.robot_view: robot[:, spec["robot"]]},
+                                 back_view=self.human_view, max_iter=max_iter,
+                                 progress=f"fit {name}" if progress else False)
+        return self
+
+    def log_likelihood(self) -> float:
+        return float(sum(m.log_likelihood() for m in self.parts.values()))
+
+    def latent(self, human: Any, role: str | None = None) -> dict[str, np.ndarray]:
+        """``{part: (T, Q_part)}`` latent points of human features through the ``role`` back constraint."""
+        role = role or self.human_view
+        human = self._check(human, self.human_dim, "human features")
+        return {name: self.parts[name].latent({role: human[:, spec["human"]]}) for name, spec in self.part_specs.items()}
+
+    def predict_robot(self, latents: Mapping[str, np.ndarray], include_noise: bool = False
+                      ) -> tuple[np.ndarray, np.ndarray]:
+        """Full robot poses: mean and variance ``(T, D_r)`` reassembled from the parts."""
+        T = next(iter(latents.values())).shape[0]
+        mean = np.zeros((T, self.robot_dim))
+        var = np.zeros((T, self.robot_dim))
+        for name, spec in self.part_specs.items():
+            mu, v = self.parts[name].predict(self.robot_view, latents[name], include_noise=include_noise)
+            mean[:, spec["robot"]] = mu
+            var[:, spec["robot"]] = v
+        return mean, var
+
+    def map_to_robot(self, human: Any, role: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Human features -> latent points -> robot mean and variance."""
+        return self.predict_robot(self.latent(human, role))
+
+    def sample_robot(self, latents: Mapping[str, np.ndarray], n_samples: int = 10, seed: int = 0) -> np.ndarray:
+        """Joint posterior samples of whole robot sequences, ``(n_samples, T, D_r)``."""
+        T = next(iter(latents.values())).shape[0]
+        out = np.zeros((n_samples, T, self.robot_dim))
+        for k, (name, spec) in enumerate(self.part_specs.items()):
+            out[:, :, spec["robot"]] = self.parts[name].sample(self.robot_view, latents[name], n_samples,
+                                                                seed=seed + 7919 * k)
+        return out
+
+    def predict_human(self, latents: Mapping[str, np.ndarray]) -> np.ndarray:
+        """Human features reconstructed from latent points (columns shared by parts are averaged)."""
+        T = next(iter(latents.values())).shape[0]
+        total = np.zeros((T, self.human_dim))
+        count = np.zeros(self.human_dim)
+        for name, spec in self.part_specs.items():
+            mu, _ = self.parts[name].predict(self.human_view, latents[name])
+            total[:, spec["human"]] += mu
+            count[spec["human"]] += 1
+        count[count == 0] = np.nan
+        return total / count
+
+    def add_back_constraint(self, name: str, source: str | None = None, parts: Sequence[str] | None = None) -> None:
+        """Add a back constraint ``name`` (e.g. ``"patient"``) to every part (or to ``parts``)."""
+        for part in parts or self.part_names:
+            self.parts[part].add_back_constraint(name, source or self.human_view)
+
+    @property
+    def roles(self) -> list[str]:
+        """Back-constrained roles available in every part."""
+        sets = [set(m.back_constraints) for m in self.parts.values()]
+        return sorted(set.intersection(*sets))
+
+    # ------------------------------------------------------------------ persistence
+    def state(self) -> dict[str, Any]:
+        tensors = {}
+        structure = {"parts": {}, "human_view": self.human_view, "robot_view": self.robot_view,
+                     "human_dim": self.human_dim, "robot_names": self.robot_names, "human_names": self.human_names,
+                     "part_specs": self.part_specs}
+        for name, model in self.parts.items():
+            st = model.state()
+            structure["parts"][name] = {"config": st["config"], "structure": st["structure"]}
+            tensors.update({f"{name}/{k}": v for k, v in st["tensors"].items()})
+        return {"config": self.model_config, "structure": structure, "tensors": tensors}
+
+    @classmethod
+    def from_state(cls, state: Mapping[str, Any]) -> "BodyPartModel":
+        s = state["structure"]
+        model = cls(s["part_specs"], state["config"], human_view=s["human_view"], robot_view=s["robot_view"],
+                    human_dim=s["human_dim"], robot_names=s["robot_names"], human_names=s["human_names"])
+        for name, info in s["parts"].items():
+            prefix = f"{name}/"
+            tensors = {k[len(prefix):]: v for k, v in state["tensors"].items() if k.startswith(prefix)}
+            model.parts[name] = SharedGPLVM.from_state({"config": info["config"], "structure": info["structure"],
+                                                        "tensors": tensors})
+        return model
+
+    def save(self, path: Any, overwrite: bool = True, metadata: Mapping[str, Any] | None = None) -> None:
+        from rehabgp.models.persistence import save_model
+
+        save_model(self, path, overwrite=overwrite, metadata=metadata)
+
+    @classmethod
+    def load(cls, path: Any) -> "BodyPartModel":
+        from rehabgp.errors import ModelFileError
+        from rehabgp.models.persistence import load_model
+
+        model = load_model(path)
+        if not isinstance(model, cls):
+            raise ModelFileError(f"{path}: holds a {type(model).__name__}, not a {cls.__name__}")
+        return model

@@ -1,0 +1,533 @@
+"""The shared back-constrained GP-LVM (Shon et al. 2006; Lawrence & Quinonero-Candela 2006).
+
+Latent points ``X`` (``N x Q``) are shared by every view; ``X = h(Y_b; W)`` is an RBF
+back constraint over the training points of one view (the human one by default).
+Each view ``v`` has its own GP mapping ``f_v ~ GP(0, k_v(X, X'))`` with its own kernel
+hyperparameters and noise. ``W`` and all hyperparameters maximise the joint log
+marginal likelihood ``sum_v log N(Y_v | 0, K_v(X) + s_v^2 I)`` (plus log priors, if any).
+Data are standardised per column; everything runs in float64.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any, Mapping
+
+import numpy as np
+import torch
+from pyro.contrib.gp.parameterized import Parameterized
+from pyro.nn.module import PyroParam
+from torch import nn
+from torch.distributions import constraints
+
+from rehabgp.errors import ConfigError, DataError, NumericalError
+from rehabgp.models.backconstraint import RBFBackConstraint, median_bandwidth
+from rehabgp.models.kernels import kernel_spec, make_kernel, make_prior
+from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal
+
+__all__ = ["GPView", "SharedGPLVM", "FitResult"]
+
+_LOG_2PI = math.log(2.0 * math.pi)
+
+
+def _as_tensor(a: Any) -> torch.Tensor:
+    return torch.as_tensor(np.asarray(a, dtype=np.float64), dtype=torch.float64)
+
+
+class GPView(Parameterized):
+    """One observation space's GP mapping from the shared latent space.
+
+    :param name: the view's name (for errors).
+    :param Y: ``(N, D)`` standardised training targets.
+    :param kernel: a Pyro kernel over the latent space.
+    :param noise: initial noise variance (standardised units).
+    :param noise_constraint: constraint of the noise variance (default ``> 1e-6``).
+    :param noise_prior: optional prior on the noise variance.
+    """
+
+    def __init__(self, name: str, Y: torch.Tensor, kernel: nn.Module, noise: float = 0.1,
+                 noise_constraint: constraints.Constraint | None = None, noise_prior: Any = None):
+        super().__init__()
+        self.name = name
+        self.register_buffer("Y", Y)
+        self.kernel = kernel
+        self.noise = PyroParam(torch.tensor(float(noise), dtype=torch.float64),
+                               noise_constraint or constraints.greater_than(1e-6))
+        self.noise_prior = None if noise_prior is None else make_prior(noise_prior)
+        self._cache: tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None = None
+
+    @property
+    def dim(self) -> int:
+        return int(self.Y.shape[1])
+
+    def covariance(self, X: torch.Tensor) -> torch.Tensor:
+        K = self.kernel(X)
+        return K + self.noise * torch.eye(X.shape[0], dtype=X.dtype)
+
+    def log_marginal(self, X: torch.Tensor) -> torch.Tensor:
+        """``log N(Y | 0, K(X) + s^2 I)`` summed over the ``D`` independent columns."""
+        return gaussian_log_marginal(self.covariance(X), self.Y, self.name)
+
+    def log_prior(self) -> torch.Tensor:
+        total = torch.zeros((), dtype=torch.float64)
+        for param, prior in getattr(self.kernel, "priors", {}).items():
+            total = total + prior.log_prob(getattr(self.kernel, param)).sum()
+        if self.noise_prior is not None:
+            total = total + self.noise_prior.log_prob(self.noise).sum()
+        return total
+
+    def condition(self, X: torch.Tensor) -> None:
+        """Cache the factorisation at the training latent points for prediction."""
+        with torch.no_grad():
+            L, _ = cholesky_with_jitter(self.covariance(X), self.name)
+            alpha = torch.cholesky_solve(self.Y, L)
+        self._cache = (X.detach(), L, alpha)
+
+    def predict(self, Xs: torch.Tensor, full_cov: bool = False, include_noise: bool = False
+                ) -> tuple[torch.Tensor, torch.Tensor]:
+        """Posterior mean ``(M, D)`` and variance ``(M,)`` (or covariance ``(M, M)``), standardised units."""
+        if self._cache is None:
+            raise ConfigError(f"view {self.name!r} is not conditioned: fit the model first")
+        X, L, alpha = self._cache
+        with torch.no_grad():
+            Ks = self.kernel(Xs, X)
+            mean = Ks @ alpha
+            v = torch.linalg.solve_triangular(L, Ks.T, upper=False)
+            if full_cov:
+                cov = self.kernel(Xs) - v.T @ v
+                if include_noise:
+                    cov = cov + self.noise * torch.eye(Xs.shape[0], dtype=Xs.dtype)
+                return mean, cov
+            var = self.kernel(Xs, diag=True) - (v ** 2).sum(0)
+            var = var.clamp_min(0.0)
+            if include_noise:
+                var = var + self.noise
+            return mean, var
+
+
+@dataclass
+class FitResult:
+    """What a fit did: final joint log likelihood, optimiser iterations, function evaluations, seconds."""
+
+    log_likelihood: float
+    iterations: int
+    evaluations: int
+    seconds: float
+    converged: bool
+
+
+class SharedGPLVM(Parameterized):
+    """A shared GP-LVM whose latent points come from an RBF back constraint.
+
+    >>> m = SharedGPLVM(latent_dim=2, kernel="rbf")
+    >>> m.fit({"human": Y, "robot": Z}, back_view="human", max_iter=500)   # doctest: +SKIP
+    >>> X = m.latent({"human": Y_new}); mean, var = m.predict("robot", X)  # doctest: +SKIP
+
+    :param latent_dim: ``Q``, the latent dimension.
+    :param kernel: kernel name (``rbf``, ``matern32``, ``matern52``, ``rq``), a mapping of
+        :func:`~rehabgp.models.kernels.make_kernel` arguments, or a partial of it.
+    :param noise: initial noise variance of every view (standardised units).
+    :param noise_prior: optional prior on each view's noise variance.
+    :param bandwidth: back-constraint RBF bandwidth; ``None``: ``bandwidth_scale`` x the median
+        pairwise distance of the standardised back-view data.
+    :param bandwidth_scale: factor on the median heuristic.
+    :param optimizer: ``lbfgs`` (default) or ``adam``.
+    :param max_iter: optimiser iterations.
+    :param lr: learning rate (Adam) or initial step (L-BFGS).
+    :param tol: relative change of the objective under which L-BFGS stops.
+    :param init: latent initialisation: ``pca`` of the concatenated standardised views, or ``pca_back``.
+    :param seed: random seed (used by initialisation tie-breaks and sampling).
+    :param inducing: ``None`` for the exact model (the sparse variant is selected elsewhere).
+    """
+
+    def __init__(self, latent_dim: int = 2, kernel: Any = "rbf", noise: float = 0.1, noise_prior: Any = None,
+                 bandwidth: float | None = None, bandwidth_scale: float = 1.0, optimizer: str = "lbfgs",
+                 max_iter: int = 500, lr: float = 1.0, tol: float = 1e-7, init: str = "pca", seed: int = 0,
+                 inducing: int | None = None):
+        super().__init__()
+        if int(latent_dim) < 1:
+            raise ConfigError(f"latent_dim must be >= 1, got {latent_dim}")
+        if optimizer not in ("lbfgs", "adam"):
+            raise ConfigError(f"optimizer must be 'lbfgs' or 'adam', got {optimizer!r}")
+        if init not in ("pca", "pca_back"):
+            raise ConfigError(f"init must be 'pca' or 'pca_back', got {init!r}")
+        self.latent_dim = int(latent_dim)
+        self.kernel_config = kernel_spec(kernel)
+        make_kernel(input_dim=self.latent_dim, **self.kernel_config)  # fail early on a bad kernel
+        self.noise_init = float(noise)
+        self.noise_prior_config = noise_prior
+        self.bandwidth = None if bandwidth is None else float(bandwidth)
+        self.bandwidth_scale = float(bandwidth_scale)
+        self.optimizer = optimizer
+        self.max_iter = int(max_iter)
+        self.lr = float(lr)
+        self.tol = float(tol)
+        self.init = init
+        self.seed = int(seed)
+        self.inducing = inducing
+        self.views = nn.ModuleDict()
+        self.back_constraints = nn.ModuleDict()
+        self.back_view: str | None = None
+        self.view_names: list[str] = []
+        self._means: dict[str, torch.Tensor] = {}
+        self._stds: dict[str, torch.Tensor] = {}
+        self.fit_result: FitResult | None = None
+        self.history: list[float] = []
+
+    # ------------------------------------------------------------------ configuration
+    def config(self) -> dict[str, Any]:
+        """The constructor arguments (JSON-serialisable), as stored in a model file."""
+        return {"latent_dim": self.latent_dim, "kernel": self.kernel_config, "noise": self.noise_init,
+                "noise_prior": self.noise_prior_config, "bandwidth": self.bandwidth,
+                "bandwidth_scale": self.bandwidth_scale, "optimizer": self.optimizer, "max_iter": self.max_iter,
+                "lr": self.lr, "tol": self.tol, "init": self.init, "seed": self.seed, "inducing": self.inducing}
+
+    @property
+    def is_fitted(self) -> bool:
+        return self.back_view is not None
+
+    def _check_fitted(self) -> None:
+        if not self.is_fitted:
+            raise ConfigError("the model is not fitted: call fit() or load() first")
+
+    # ------------------------------------------------------------------ data handling
+    def _standardise(self, name: str, Y: torch.Tensor) -> torch.Tensor:
+        return (Y - self._means[name]) / self._stds[name]
+
+    def _validate(self, views: Mapping[str, Any]) -> dict[str, torch.Tensor]:
+        if not views:
+            raise DataError("fit needs at least one view")
+        out: dict[str, torch.Tensor] = {}
+        n = None
+        for name, Y in views.items():
+            arr = np.asarray(Y, dtype=np.float64)
+            if arr.ndim != 2:
+                raise DataError(f"view {name!r}: expected an (N, D) array, got shape {arr.shape}")
+            if not np.all(np.isfinite(arr)):
+                raise DataError(f"view {name!r}: holds NaN or inf values")
+            if n is None:
+                n = arr.shape[0]
+            elif arr.shape[0] != n:
+                raise DataError(f"view {name!r}: {arr.shape[0]} rows, other views have {n} (rows must be paired)")
+            out[name] = torch.as_tensor(arr)
+        if n is not None and n < max(3, self.latent_dim + 1):
+            raise DataError(f"need at least {max(3, self.latent_dim + 1)} paired frames to fit, got {n}")
+        return out
+
+    def _initial_latent(self, data: dict[str, torch.Tensor], back_view: str) -> torch.Tensor:
+        if self.init == "pca_back":
+            Ycat = data[back_view]
+        else:  # each view weighted so that it counts equally whatever its dimension
+            Ycat = torch.cat([Y / math.sqrt(Y.shape[1]) for Y in data.values()], dim=1)
+        Yc = Ycat - Ycat.mean(0)
+        U, S, _ = torch.linalg.svd(Yc, full_matrices=False)
+        Q = self.latent_dim
+        X = U[:, :Q] * S[:Q]
+        if X.shape[1] < Q:  # fewer data dimensions than latent ones
+            gen = torch.Generator().manual_seed(self.seed)
+            X = torch.cat([X, 1e-2 * torch.randn(X.shape[0], Q - X.shape[1], generator=gen, dtype=X.dtype)], 1)
+        # deterministic sign, unit variance per latent dimension
+        signs = torch.sign(X[X.abs().argmax(0), torch.arange(Q)])
+        X = X * torch.where(signs == 0, torch.ones_like(signs), signs)
+        return X / X.std(0).clamp_min(1e-8)
+
+    # ------------------------------------------------------------------ objective
+    def _latent_train(self) -> torch.Tensor:
+        return self.back_constraints[self.back_view](self._Yback)
+
+    def objective(self) -> torch.Tensor:
+        """The negative joint log marginal likelihood (minus log priors) at the current parameters."""
+        X = self._latent_train()
+        total = torch.zeros((), dtype=torch.float64)
+        for view in self.views.values():
+            total = total + view.log_marginal(X) + view.log_prior()
+        return -total
+
+    def log_likelihood(self) -> float:
+        """Joint log marginal likelihood ``sum_v log p(Y_v | X, Phi_v)`` at the fitted parameters."""
+        self._check_fitted()
+        with torch.no_grad():
+            X = self._latent_train()
+            return float(sum(view.log_marginal(X) for view in self.views.values()))
+
+    # ------------------------------------------------------------------ fitting
+    def build(self, views: Mapping[str, Any], back_view: str) -> "SharedGPLVM":
+        """Set up standardisation, views and back constraint for ``views`` without optimising."""
+        data = self._validate(views)
+        if back_view not in data:
+            raise ConfigError(f"back_view {back_view!r} is not one of the views {sorted(data)}")
+        torch.manual_seed(self.seed)
+        self.view_names = list(data)
+        self.back_view = back_view
+        self._means = {k: v.mean(0) for k, v in data.items()}
+        self._stds = {}
+        for k, v in data.items():
+            std = v.std(0)
+            self._stds[k] = torch.where(std > 1e-8 * (1.0 + v.abs().max()), std, torch.ones_like(std))
+        std_data = {k: self._standardise(k, v) for k, v in data.items()}
+        X0 = self._initial_latent(std_data, back_view)
+        Yb = std_data[back_view]
+        self.register_buffer("_Yback", Yb)
+        bandwidth = self.bandwidth or self.bandwidth_scale * median_bandwidth(Yb)
+        bc = RBFBackConstraint(Yb, self.latent_dim, bandwidth)
+        bc.initialise(Yb, X0)
+        self.back_constraints = nn.ModuleDict({back_view: bc})
+        views_mod = nn.ModuleDict()
+        for name, Y in std_data.items():
+            kernel = make_kernel(input_dim=self.latent_dim, **self.kernel_config)
+            views_mod[name] = GPView(name, Y, kernel, noise=self.noise_init, noise_prior=self.noise_prior_config)
+        self.views = views_mod
+        return self
+
+    def fit(self, views: Mapping[str, Any], back_view: str = "human", max_iter: int | None = None,
+            progress: bool | str = False) -> "SharedGPLVM":
+        """Learn the back-constraint weights and every view's hyperparameters.
+
+        :param views: ``{name: (N, D_v) array}``, rows paired across views.
+        :param back_view: the view the back constraint reads (the human one).
+        :param max_iter: optimiser iterations (default: the constructor's).
+        :param progress: show a progress bar (a string is used as its label).
+        """
+        import time
+
+        self.build(views, back_view)
+        iters = self.max_iter if max_iter is None else int(max_iter)
+        start = time.perf_counter()
+        self.history = []
+        evaluations = 0
+        bar = None
+        if progress:
+            from tqdm.auto import tqdm
+
+            bar = tqdm(total=iters, desc=progress if isinstance(progress, str) else "fit", leave=False)
+        params = [p for p in self.parameters() if p.requires_grad]
+        converged = False
+        n_iter = 0
+        try:
+            if self.optimizer == "lbfgs":
+                opt = torch.optim.LBFGS(params, lr=self.lr, max_iter=iters, max_eval=int(iters * 1.5) + 10,
+                                        tolerance_grad=1e-6, tolerance_change=self.tol, history_size=50,
+                                        line_search_fn="strong_wolfe")
+
+                def closure() -> torch.Tensor:
+                    nonlocal evaluations
+                    opt.zero_grad()
+                    loss = self.objective()
+                    loss.backward()
+                    evaluations += 1
+                    return loss
+
+                chunk = 10 if bar is not None else iters
+                done = 0
+                prev = None
+                while done < iters:
+                    step = min(chunk, iters - done)
+                    opt.param_groups[0]["max_iter"] = step
+                    opt.param_groups[0]["max_eval"] = int(step * 1.5) + 5
+                    loss = float(opt.step(closure).detach())
+                    state = opt.state[opt._params[0]]
+                    taken = int(state.get("n_iter", 0)) - n_iter
+                    n_iter = int(state.get("n_iter", 0))
+                    done += step
+                    self.history.append(loss)
+                    if bar is not None:
+                        bar.update(step)
+                        bar.set_postfix(nll=f"{loss:.1f}")
+                    if taken < step or (prev is not None and abs(prev - loss) <= self.tol * max(1.0, abs(loss))):
+                        converged = True
+                        break
+                    prev = loss
+            else:
+                opt = torch.optim.Adam(params, lr=self.lr)
+                prev = None
+                for i in range(iters):
+                    opt.zero_grad()
+                    loss = self.objective()
+                    loss.backward()
+                    opt.step()
+                    evaluations += 1
+                    n_iter = i + 1
+                    value = float(loss)
+                    self.history.append(value)
+                    if bar is not None:
+                        bar.update(1)
+                    if prev is not None and abs(prev - value) <= self.tol * max(1.0, abs(value)):
+                        converged = True
+                        break
+                    prev = value
+        finally:
+            if bar is not None:
+                bar.close()
+        self._condition()
+        ll = self.log_likelihood()
+        if not math.isfinite(ll):
+            raise NumericalError("the fitted log likelihood is not finite; try another initialisation or more noise")
+        self.fit_result = FitResult(ll, n_iter, evaluations, time.perf_counter() - start, converged)
+        return self
+
+    def _condition(self) -> None:
+        with torch.no_grad():
+            X = self._latent_train()
+        for view in self.views.values():
+            view.condition(X)
+        self._X_train = X.detach()
+
+    # ------------------------------------------------------------------ inference
+    @property
+    def X_train(self) -> np.ndarray:
+        """The training latent points ``h(Y_b)``, ``(N, Q)``."""
+        self._check_fitted()
+        return self._X_train.numpy().copy()
+
+    def latent(self, views: Mapping[str, Any]) -> np.ndarray:
+        """Latent points of new observations through a back constraint.
+
+        :param views: ``{name: (M, D) array}`` with one entry naming a back-constrained view
+            (the training back view, or another such as ``"patient"`` added by adaptation).
+        """
+        self._check_fitted()
+        if len(views) != 1:
+            raise ConfigError(f"latent() takes one back-constrained view, got {sorted(views)}")
+        (name, Y), = views.items()
+        if name not in self.back_constraints:
+            raise ConfigError(f"no back constraint for view {name!r}; have {sorted(self.back_constraints)}")
+        data_view = self.back_data_view(name)
+        arr = np.asarray(Y, dtype=np.float64)
+        if arr.ndim == 1:
+            arr = arr[None, :]
+        expected = self.views[data_view].dim
+        if arr.ndim != 2 or arr.shape[1] != expected:
+            raise DataError(f"view {name!r}: expected (M, {expected}) features, got shape {arr.shape}")
+        Yt = self._standardise(data_view, torch.as_tensor(arr))
+        with torch.no_grad():
+            return self.back_constraints[name](Yt).numpy()
+
+    def back_data_view(self, name: str) -> str:
+        """The observation view whose standardisation a back constraint reads (patient -> therapist)."""
+        return getattr(self, "_back_sources", {}).get(name, name)
+
+    def add_back_constraint(self, name: str, source: str | None = None) -> RBFBackConstraint:
+        """A new back constraint ``name`` (e.g. ``"patient"``) starting as a copy of ``source``'s.
+
+        The new constraint reads features of the same space as ``source`` and owns its own weights;
+        every other part of the model is unchanged.
+        """
+        self._check_fitted()
+        source = source or self.back_view
+        if source not in self.back_constraints:
+            raise ConfigError(f"no back constraint {source!r} to copy")
+        bc = self.back_constraints[source].copy()
+        self.back_constraints[name] = bc
+        sources = dict(getattr(self, "_back_sources", {}))
+        sources[name] = self.back_data_view(source)
+        self._back_sources = sources
+        return bc
+
+    def predict(self, view: str, X: Any, full_cov: bool = False, include_noise: bool = False
+                ) -> tuple[np.ndarray, np.ndarray]:
+        """Predictive mean ``(M, D)`` and variance ``(M, D)`` of a view at latent points, in data units.
+
+        With ``full_cov`` the second output is the ``(M, M)`` covariance shared by all columns
+        in standardised units (multiply by ``std**2`` per column).
+        """
+        self._check_fitted()
+        if view not in self.views:
+            raise ConfigError(f"no view {view!r}; have {self.view_names}")
+        Xt = _as_tensor(X)
+        if Xt.ndim != 2 or Xt.shape[1] != self.latent_dim:
+            raise DataError(f"latent points must be (M, {self.latent_dim}), got {tuple(Xt.shape)}")
+        mean, var = self.views[view].predict(Xt, full_cov=full_cov, include_noise=include_noise)
+        mean = mean * self._stds[view] + self._means[view]
+        if full_cov:
+            return mean.numpy(), var.numpy()
+        return mean.numpy(), (var[:, None] * self._stds[view] ** 2).numpy()
+
+    def sample(self, view: str, X: Any, n_samples: int = 10, seed: int | None = None,
+               include_noise: bool = False) -> np.ndarray:
+        """Joint posterior samples of a whole sequence, ``(n_samples, M, D)`` in data units.
+
+        Each column is drawn from the GP posterior with the full ``M x M`` covariance over the
+        sequence, so a sample is a smooth trajectory, not independent frames.
+        """
+        mean, cov = self.predict(view, X, full_cov=True, include_noise=include_noise)
+        cov_t = torch.as_tensor(cov)
+        cov_t = 0.5 * (cov_t + cov_t.T)
+        L, _ = cholesky_with_jitter(cov_t, f"{view} (posterior)",
+                                    jitters=(1e-10, 1e-8, 1e-6, 1e-4, 1e-2))
+        gen = torch.Generator().manual_seed(self.seed if seed is None else int(seed))
+        eps = torch.randn(int(n_samples), L.shape[0], mean.shape[1], generator=gen, dtype=torch.float64)
+        draws = torch.einsum("ij,sjd->sid", L, eps).numpy()
+        return mean[None] + draws * self._stds[view].numpy()[None, None, :]
+
+    def reconstruct(self, view: str, X: Any) -> np.ndarray:
+        """Predictive mean of ``view`` at ``X`` (e.g. the human pose of latent points)."""
+        return self.predict(view, X)[0]
+
+    # ------------------------------------------------------------------ persistence
+    def state(self) -> dict[str, Any]:
+        """Everything a model file holds for this model: config, tensors and structure."""
+        self._check_fitted()
+        tensors = {f"param.{k}": v.detach().clone() for k, v in self.state_dict().items()}
+        for name in self.view_names:
+            tensors[f"mean.{name}"] = self._means[name].clone()
+            tensors[f"std.{name}"] = self._stds[name].clone()
+        structure = {
+            "view_names": self.view_names,
+            "view_dims": {k: self.views[k].dim for k in self.view_names},
+            "back_view": self.back_view,
+            "back_constraints": {k: {"bandwidth": bc.bandwidth, "centres": int(bc.centres.shape[0]),
+                                     "source": self.back_data_view(k)} for k, bc in self.back_constraints.items()},
+            "n_train": int(self._Yback.shape[0]),
+        }
+        return {"config": self.config(), "structure": structure, "tensors": tensors}
+
+    @classmethod
+    def from_state(cls, state: Mapping[str, Any]) -> "SharedGPLVM":
+        config = dict(state["config"])
+        structure = state["structure"]
+        tensors = state["tensors"]
+        model = cls(**config)
+        model.view_names = list(structure["view_names"])
+        model.back_view = structure["back_view"]
+        model._means = {k: tensors[f"mean.{k}"] for k in model.view_names}
+        model._stds = {k: tensors[f"std.{k}"] for k in model.view_names}
+        model.register_buffer("_Yback", tensors["param._Yback"])
+        views = nn.ModuleDict()
+        for name in model.view_names:
+            kernel = make_kernel(input_dim=model.latent_dim, **model.kernel_config)
+            views[name] = GPView(name, tensors[f"param.views.{name}.Y"], kernel, noise=model.noise_init,
+                                 noise_prior=model.noise_prior_config)
+        model.views = views
+        bcs = nn.ModuleDict()
+        sources = {}
+        for name, info in structure["back_constraints"].items():
+            centres = tensors[f"param.back_constraints.{name}.centres"]
+            bcs[name] = RBFBackConstraint(centres, model.latent_dim, info["bandwidth"])
+            sources[name] = info.get("source", name)
+        model.back_constraints = bcs
+        model._back_sources = {k: v for k, v in sources.items() if k != v}
+        state_dict = {k[len("param."):]: v for k, v in tensors.items() if k.startswith("param.")}
+        missing, unexpected = model.load_state_dict(state_dict, strict=False)
+        if missing or unexpected:
+            from rehabgp.errors import ModelFileError
+
+            raise ModelFileError(f"model state does not match its structure (missing {missing}, unexpected {unexpected})")
+        model._condition()
+        return model
+
+    def save(self, path: Any, overwrite: bool = True, metadata: Mapping[str, Any] | None = None) -> None:
+        """Write one model file (see :mod:`rehabgp.models.persistence`)."""
+        from rehabgp.models.persistence import save_model
+
+        save_model(self, path, overwrite=overwrite, metadata=metadata)
+
+    @classmethod
+    def load(cls, path: Any) -> "SharedGPLVM":
+        from rehabgp.models.persistence import load_model
+
+        model = load_model(path)
+        if not isinstance(model, cls):
+            from rehabgp.errors import ModelFileError
+
+            raise ModelFileError(f"{path}: holds a {type(model).__name__}, not a {cls.__name__}")
+        return model

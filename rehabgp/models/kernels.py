@@ -1,0 +1,104 @@
+"""Kernels by name, built on :mod:`pyro.contrib.gp.kernels`."""
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+import torch
+from pyro.contrib.gp import kernels as gpk
+from torch.distributions import constraints
+
+from rehabgp.errors import ConfigError
+
+__all__ = ["KERNELS", "make_kernel", "kernel_spec"]
+
+KERNELS: dict[str, type[gpk.Kernel]] = {
+    "rbf": gpk.RBF,
+    "matern32": gpk.Matern32,
+    "matern52": gpk.Matern52,
+    "rq": gpk.RationalQuadratic,
+    "rational_quadratic": gpk.RationalQuadratic,
+}
+
+
+def make_kernel(name: str = "rbf", input_dim: int = 2, variance: float = 1.0, lengthscale: float = 1.0,
+                ard: bool = False, scale_mixture: float = 1.0,
+                variance_constraint: Any = None, lengthscale_constraint: Any = None,
+                variance_prior: Any = None, lengthscale_prior: Any = None) -> gpk.Kernel:
+    """A Pyro stationary kernel over the latent space, in float64.
+
+    :param name: ``rbf``, ``matern32``, ``matern52`` or ``rq`` (rational quadratic).
+    :param input_dim: latent dimension.
+    :param variance: initial signal variance.
+    :param lengthscale: initial lengthscale.
+    :param ard: one lengthscale per latent dimension.
+    :param scale_mixture: initial ``alpha`` of the rational quadratic kernel.
+    :param variance_constraint: a ``torch.distributions.constraints`` object (default positive).
+    :param lengthscale_constraint: likewise for the lengthscale.
+    :param variance_prior: a distribution (or ``{"name": "LogNormal", "args": [0, 1]}``) for MAP fitting.
+    :param lengthscale_prior: likewise for the lengthscale.
+    """
+    key = str(name).lower()
+    if key not in KERNELS:
+        raise ConfigError(f"unknown kernel {name!r}; choose one of {sorted(set(KERNELS) - {'rational_quadratic'})}")
+    ls = torch.full((input_dim,) if ard else (), float(lengthscale), dtype=torch.float64)
+    kwargs: dict[str, Any] = dict(input_dim=input_dim, variance=torch.tensor(float(variance), dtype=torch.float64),
+                                  lengthscale=ls)
+    if KERNELS[key] is gpk.RationalQuadratic:
+        kwargs["scale_mixture"] = torch.tensor(float(scale_mixture), dtype=torch.float64)
+    kernel = KERNELS[key](**kwargs)
+    if variance_constraint is not None:
+        kernel.variance_constraint = _constraint(variance_constraint)
+    if lengthscale_constraint is not None:
+        kernel.lengthscale_constraint = _constraint(lengthscale_constraint)
+    kernel.priors = {}
+    for param, prior in (("variance", variance_prior), ("lengthscale", lengthscale_prior)):
+        if prior is not None:
+            kernel.priors[param] = make_prior(prior)
+    return kernel.double()
+
+
+def _constraint(value: Any) -> constraints.Constraint:
+    if isinstance(value, constraints.Constraint):
+        return value
+    if isinstance(value, dict) and "greater_than" in value:
+        return constraints.greater_than(float(value["greater_than"]))
+    if isinstance(value, dict) and "interval" in value:
+        low, high = value["interval"]
+        return constraints.interval(float(low), float(high))
+    if value == "positive":
+        return constraints.positive
+    raise ConfigError(f"unknown constraint {value!r}; use 'positive', {{greater_than: x}} or {{interval: [a, b]}}")
+
+
+def make_prior(value: Any) -> torch.distributions.Distribution:
+    """A prior from a distribution or ``{"name": "Gamma", "args": [2.0, 1.0]}``."""
+    if isinstance(value, torch.distributions.Distribution):
+        return value
+    try:
+        name = value["name"]
+        args = [torch.tensor(float(a), dtype=torch.float64) for a in value.get("args", [])]
+    except (TypeError, KeyError) as exc:
+        raise ConfigError(f"a prior is a distribution or {{name: LogNormal, args: [0.0, 1.0]}}, got {value!r}") from exc
+    import pyro.distributions as dist
+
+    if not hasattr(dist, name):
+        raise ConfigError(f"unknown prior distribution {name!r}")
+    return getattr(dist, name)(*args)
+
+
+def kernel_spec(kernel: Any) -> dict[str, Any]:
+    """A plain dict describing a kernel choice: from a name, a dict or a ``functools.partial(make_kernel, ...)``."""
+    if kernel is None:
+        return {"name": "rbf"}
+    if isinstance(kernel, str):
+        return {"name": kernel}
+    if isinstance(kernel, functools.partial):
+        spec = dict(kernel.keywords)
+        spec.setdefault("name", "rbf")
+        return spec
+    if hasattr(kernel, "items"):
+        spec = {k: v for k, v in dict(kernel).items() if not str(k).startswith("_")}
+        spec.setdefault("name", "rbf")
+        return spec
+    raise ConfigError(f"kernel must be a name, a mapping or a partial of make_kernel, got {type(kernel).__name__}")

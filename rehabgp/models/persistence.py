@@ -1,0 +1,114 @@
+"""Model files: one file, safe to load, versioned and checksummed.
+
+A model file is a ``torch.save`` archive holding only plain containers, strings and
+tensors, read back with ``torch.load(..., weights_only=True)`` so loading never
+executes pickled code. It holds a format name and version, the model class, its
+config and structure (JSON), the library versions, every tensor (weights,
+hyperparameters and the training inputs an exact GP needs) and a SHA-256 checksum
+over all of it: a truncated or tampered file gives a :class:`ModelFileError`.
+"""
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import os
+from typing import Any, Mapping
+
+import torch
+
+from rehabgp.errors import ModelFileError
+from rehabgp.io import atomic_path
+
+__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_model", "load_model", "model_classes"]
+
+FORMAT_NAME = "rehabgp-model"
+FORMAT_VERSION = 1
+
+
+def model_classes() -> dict[str, type]:
+    from rehabgp.models.body_parts import BodyPartModel
+    from rehabgp.models.gplvm import SharedGPLVM
+
+    return {"SharedGPLVM": SharedGPLVM, "BodyPartModel": BodyPartModel}
+
+
+def _versions() -> dict[str, str]:
+    import numpy
+    import pyro
+
+    import rehabgp
+
+    return {"rehabgp": rehabgp.__version__, "torch": torch.__version__, "pyro": pyro.__version__,
+            "numpy": numpy.__version__}
+
+
+def _checksum(meta: str, tensors: Mapping[str, torch.Tensor]) -> str:
+    h = hashlib.sha256(meta.encode("utf-8"))
+    for name in sorted(tensors):
+        t = tensors[name].detach().contiguous().cpu()
+        h.update(name.encode("utf-8"))
+        h.update(str(t.dtype).encode() + str(tuple(t.shape)).encode())
+        h.update(t.numpy().tobytes())
+    return h.hexdigest()
+
+
+def save_model(model: Any, path: str | os.PathLike, overwrite: bool = True,
+               metadata: Mapping[str, Any] | None = None) -> None:
+    """Write ``model`` (anything with ``state()``) to ``path`` atomically.
+
+    :param metadata: extra JSON-serialisable facts (e.g. the Hydra config of the run).
+    """
+    state = model.state()
+    meta = json.dumps({"config": state["config"], "structure": state["structure"], "versions": _versions(),
+                       "metadata": dict(metadata or {})}, sort_keys=True, default=str)
+    tensors = {k: v.detach().cpu().contiguous() for k, v in state["tensors"].items()}
+    payload = {"format": FORMAT_NAME, "format_version": FORMAT_VERSION, "kind": type(model).__name__,
+               "meta": meta, "tensors": tensors, "checksum": _checksum(meta, tensors)}
+    with atomic_path(path, overwrite=overwrite) as tmp:
+        torch.save(payload, tmp)
+
+
+def read_model_file(path: str | os.PathLike) -> dict[str, Any]:
+    """The verified contents of a model file: ``{"kind", "meta" (dict), "tensors"}``."""
+    path = os.fspath(path)
+    if not os.path.isfile(path):
+        raise ModelFileError(f"{path}: no such model file")
+    try:
+        with open(path, "rb") as fh:
+            raw = fh.read()
+        payload = torch.load(io.BytesIO(raw), map_location="cpu", weights_only=True)
+    except Exception as exc:
+        raise ModelFileError(f"{path}: not a readable rehabgp model file (truncated or of another format: "
+                             f"{type(exc).__name__})") from exc
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT_NAME:
+        raise ModelFileError(f"{path}: not a rehabgp model file (no '{FORMAT_NAME}' format marker)")
+    version = payload.get("format_version")
+    if version != FORMAT_VERSION:
+        raise ModelFileError(f"{path}: model format version {version}, this rehabgp reads version {FORMAT_VERSION}")
+    meta, tensors = payload.get("meta"), payload.get("tensors")
+    if not isinstance(meta, str) or not isinstance(tensors, dict):
+        raise ModelFileError(f"{path}: model file lacks its config or tensors")
+    if _checksum(meta, tensors) != payload.get("checksum"):
+        raise ModelFileError(f"{path}: checksum mismatch: the model file was modified or corrupted")
+    return {"kind": payload.get("kind"), "meta": json.loads(meta), "tensors": tensors}
+
+
+def load_model(path: str | os.PathLike) -> Any:
+    """Load a model written by :func:`save_model` (no pickled code is executed)."""
+    content = read_model_file(path)
+    classes = model_classes()
+    kind = content["kind"]
+    if kind not in classes:
+        raise ModelFileError(f"{os.fspath(path)}: unknown model kind {kind!r}")
+    meta = content["meta"]
+    try:
+        model = classes[kind].from_state({"config": meta["config"], "structure": meta["structure"],
+                                          "tensors": content["tensors"]})
+    except ModelFileError:
+        raise
+    except Exception as exc:
+        raise ModelFileError(f"{os.fspath(path)}: model file is inconsistent: {type(exc).__name__}: {exc}") from exc
+    model.file_metadata = meta.get("metadata", {})
+    model.file_versions = meta.get("versions", {})
+    return model

@@ -1,0 +1,121 @@
+"""The robot registry: specs registered under names, plugins found through entry points.
+
+Plugins declare ``[project.entry-points."rehabgp.robots"] name = "module:factory"``;
+the factory returns a :class:`~rehabgp.robots.spec.RobotSpec`. Entry points are read
+lazily, on the first look-up, and a plugin that fails to load raises a
+:class:`~rehabgp.errors.PluginError` that names it.
+"""
+from __future__ import annotations
+
+import re
+from importlib import import_module, metadata
+from typing import Any, Callable
+
+from rehabgp.errors import PluginError
+from rehabgp.robots.spec import RobotSpec
+
+__all__ = ["ENTRY_POINT_GROUP", "register", "load_robot", "registered_robots", "check_robot"]
+
+ENTRY_POINT_GROUP = "rehabgp.robots"
+
+_factories: dict[str, Callable[..., RobotSpec] | str] = {}
+_entry_points_loaded = False
+_VERSIONED = re.compile(r"^(?P<name>.+)-v(?P<version>\d+)$")
+
+
+def register(name: str, factory: Callable[..., RobotSpec] | str, overwrite: bool = False) -> None:
+    """Register a robot under ``name``.
+
+    :param name: the robot's name.
+    :param factory: a callable returning a :class:`RobotSpec`, or ``"module:attr"``.
+    :param overwrite: replace an existing registration.
+    """
+    if name in _factories and not overwrite:
+        raise PluginError(f"robot {name!r} is already registered")
+    _factories[name] = factory
+
+
+def _load_entry_points() -> None:
+    global _entry_points_loaded
+    if _entry_points_loaded:
+        return
+    _entry_points_loaded = True
+    for ep in metadata.entry_points(group=ENTRY_POINT_GROUP):
+        _factories.setdefault(ep.name, ep.value)
+
+
+def registered_robots() -> list[str]:
+    """Names of every robot known to the registry (entry points included)."""
+    _load_entry_points()
+    return sorted(_factories)
+
+
+def _resolve(name: str, target: Callable[..., RobotSpec] | str) -> Callable[..., RobotSpec]:
+    if callable(target):
+        return target
+    module_name, _, attr = target.partition(":")
+    try:
+        obj: Any = import_module(module_name)
+        for part in attr.split(".") if attr else []:
+            obj = getattr(obj, part)
+    except Exception as exc:  # a broken plugin must name itself
+        raise PluginError(f"robot plugin {name!r} ({target}) failed to load: {type(exc).__name__}: {exc}") from exc
+    if not callable(obj):
+        raise PluginError(f"robot plugin {name!r} ({target}) is not callable")
+    return obj
+
+
+def load_robot(name: str, **kwargs: Any) -> RobotSpec:
+    """The :class:`RobotSpec` registered as ``name`` (``name-vN`` checks the version).
+
+    :param name: a registered name, e.g. ``"poppy_humanoid"`` or ``"poppy_humanoid-v1"``.
+    :param kwargs: passed to the plugin's factory (e.g. ``urdf=PATH``, ``head=True``).
+    """
+    _load_entry_points()
+    version = None
+    base = name
+    if name not in _factories:
+        match = _VERSIONED.match(name)
+        if match:
+            base, version = match["name"], int(match["version"])
+    if base not in _factories:
+        known = ", ".join(sorted(_factories)) or "none"
+        raise PluginError(f"no robot named {name!r} (registered: {known})")
+    factory = _resolve(base, _factories[base])
+    try:
+        spec = factory(**kwargs)
+    except PluginError:
+        raise
+    except TypeError as exc:
+        raise PluginError(f"robot plugin {base!r} rejected its arguments {sorted(kwargs)}: {exc}") from exc
+    except Exception as exc:
+        raise PluginError(f"robot plugin {base!r} failed to build its spec: {type(exc).__name__}: {exc}") from exc
+    if not isinstance(spec, RobotSpec):
+        raise PluginError(f"robot plugin {base!r} returned {type(spec).__name__}, expected RobotSpec")
+    if version is not None and spec.version != version:
+        raise PluginError(f"robot {base!r} is version {spec.version}, asked for v{version}")
+    return spec
+
+
+def check_robot(spec: RobotSpec) -> None:
+    """Check that a spec is usable by rehabgp; raise :class:`PluginError` saying what is wrong."""
+    problems = []
+    if not spec.motor_names:
+        problems.append("no motors")
+    if len(set(spec.motor_names)) != len(spec.motor_names):
+        problems.append("duplicate motor names")
+    for m in spec.motor_names:
+        low, high = spec.limits.get(m, (0.0, -1.0))
+        if not low < high:
+            problems.append(f"motor {m!r} has limits {low}..{high}")
+    covered = [m for motors in spec.body_parts.values() for m in motors]
+    if sorted(set(covered)) != sorted(spec.motor_names):
+        problems.append("body parts do not cover every motor exactly")
+    if len(covered) != len(set(covered)):
+        problems.append("a motor belongs to two body parts")
+    if spec.urdf_path is not None and not spec.urdf_path.exists():
+        problems.append(f"URDF {spec.urdf_path} does not exist")
+    if (spec.to_sim is None) != (spec.from_sim is None):
+        problems.append("to_sim and from_sim must be given together")
+    if problems:
+        raise PluginError(f"robot {spec.name!r}: " + "; ".join(problems))

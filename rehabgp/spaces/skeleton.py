@@ -1,0 +1,150 @@
+"""Skeleton observation spaces: joint positions in a view-invariant body frame.
+
+The body frame is built per frame from the pelvis and the sensor's vertical:
+the lateral axis runs from the right hip to the left hip (projected on the
+horizontal plane), the vertical is the sensor's up axis, and the third axis is
+their cross product (forward for a right-handed sensor frame). Joints are
+expressed relative to the root joint (SpineBase on a Kinect) and divided by the
+subject's trunk length (the median over the recording of the root-to-neck-base
+chain). A subject turned to the camera or of another height gets the same
+features; trunk flexion, lateral tilt and rotation relative to the pelvis
+remain in the spine and shoulder joints' coordinates.
+"""
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from rehabgp.data.recording import Recording
+from rehabgp.data.repair import missing_mask, repair_gaps
+from rehabgp.errors import DataError
+from rehabgp.spaces.base import ObservationSpace
+
+__all__ = ["SkeletonSpace", "body_frame", "to_body_frame", "trunk_length"]
+
+_AXES = ("x", "y", "z")
+
+
+def body_frame(positions: np.ndarray, root: int, left_hip: int, right_hip: int,
+               up: np.ndarray) -> np.ndarray:
+    """Per-frame rotation matrices ``(T, 3, 3)`` whose rows are (lateral, up, forward).
+
+    :param positions: ``(T, J, 3)`` joint positions in the sensor frame.
+    :param up: the sensor's vertical, a 3-vector.
+    """
+    up = np.asarray(up, dtype=np.float64)
+    up = up / np.linalg.norm(up)
+    lateral = positions[:, left_hip] - positions[:, right_hip]
+    lateral = lateral - (lateral @ up)[:, None] * up[None, :]
+    norm = np.linalg.norm(lateral, axis=1, keepdims=True)
+    if np.any(norm < 1e-9):
+        raise DataError("the hips coincide in some frames: no body frame can be built")
+    lateral = lateral / norm
+    forward = np.cross(lateral, np.broadcast_to(up, lateral.shape))
+    ups = np.broadcast_to(up, lateral.shape)
+    return np.stack([lateral, ups, forward], axis=1)
+
+
+def trunk_length(positions: np.ndarray, chain: Sequence[int]) -> float:
+    """Median over frames of the summed bone lengths along ``chain``."""
+    segs = np.diff(positions[:, list(chain)], axis=1)
+    lengths = np.linalg.norm(segs, axis=-1).sum(axis=1)
+    value = float(np.median(lengths))
+    if not np.isfinite(value) or value <= 1e-6:
+        raise DataError("trunk length is zero: the spine joints are not tracked")
+    return value
+
+
+def to_body_frame(positions: np.ndarray, root: int, left_hip: int, right_hip: int, up: np.ndarray,
+                  scale: float) -> np.ndarray:
+    """``(T, J, 3)`` positions relative to the root, in the body frame, divided by ``scale``."""
+    R = body_frame(positions, root, left_hip, right_hip, up)
+    centred = positions - positions[:, root:root + 1]
+    return np.einsum("tij,tkj->tki", R, centred) / scale
+
+
+class SkeletonSpace(ObservationSpace):
+    """Joint positions of a skeleton sensor in the view-invariant body frame.
+
+    Sensor plugins differ only by their joint map.
+
+    :param name: space name.
+    :param joints: the sensor's joints, in file order.
+    :param root: joint at the origin of the body frame.
+    :param left_hip: joint giving the pelvis' left side.
+    :param right_hip: joint giving the pelvis' right side.
+    :param trunk_chain: joints whose bone lengths sum to the body scale.
+    :param up: the sensor's vertical in its own coordinates.
+    :param feature_joints: joints that become features (default: all but the root).
+    :param nominal_scale: trunk length (sensor units) used by :meth:`decode`.
+    :param joint_parts: a default ``{part: [joints]}`` map for body-part configs.
+    """
+
+    def __init__(self, name: str, joints: Sequence[str], root: str, left_hip: str, right_hip: str,
+                 trunk_chain: Sequence[str], up: Sequence[float] = (0.0, 1.0, 0.0),
+                 feature_joints: Sequence[str] | None = None, nominal_scale: float = 0.5,
+                 joint_parts: dict[str, list[str]] | None = None, max_gap: int = 15):
+        self.name = name
+        self.joints = list(joints)
+        for j in [root, left_hip, right_hip, *trunk_chain]:
+            if j not in self.joints:
+                raise DataError(f"space {name!r}: joint {j!r} is not one of its joints")
+        self.root, self.left_hip, self.right_hip = root, left_hip, right_hip
+        self.trunk_chain = list(trunk_chain)
+        self.up = np.asarray(up, dtype=np.float64)
+        self.feature_joints = [j for j in self.joints if j != root] if feature_joints is None else list(feature_joints)
+        self.nominal_scale = float(nominal_scale)
+        self.joint_parts = dict(joint_parts or {})
+        self.max_gap = int(max_gap)
+
+    @property
+    def items(self) -> list[str]:
+        return list(self.feature_joints)
+
+    @property
+    def feature_names(self) -> list[str]:
+        return [f"{j}.{a}" for j in self.feature_joints for a in _AXES]
+
+    def item_columns(self, item: str) -> list[int]:
+        k = self.feature_joints.index(item)
+        return [3 * k, 3 * k + 1, 3 * k + 2]
+
+    def _idx(self, recording: Recording) -> dict[str, int]:
+        if recording.kind != "skeleton":
+            raise DataError(f"space {self.name!r} needs a skeleton recording, got a {recording.kind} one",
+                            recording.metadata.get("source"))
+        missing = [j for j in {self.root, self.left_hip, self.right_hip, *self.trunk_chain, *self.feature_joints}
+                   if j not in recording.names]
+        if missing:
+            raise DataError(f"recording lacks joints {sorted(missing)} needed by space {self.name!r}",
+                            recording.metadata.get("source"))
+        return {j: recording.names.index(j) for j in recording.names}
+
+    def body_positions(self, recording: Recording, scale: float | None = None) -> np.ndarray:
+        """``(T, J, 3)`` positions in the body frame, scaled; untracked joints interpolated first."""
+        idx = self._idx(recording)
+        frames = recording.frames
+        if missing_mask(frames).any():
+            frames, _, _ = repair_gaps(frames, max_gap=self.max_gap, min_frames=1,
+                                       source=recording.metadata.get("source"))
+        if scale is None:
+            scale = recording.metadata.get("body_scale")
+        if scale is None:
+            scale = trunk_length(frames, [idx[j] for j in self.trunk_chain])
+        return to_body_frame(frames, idx[self.root], idx[self.left_hip], idx[self.right_hip], self.up, float(scale))
+
+    def encode(self, recording: Recording, scale: float | None = None) -> np.ndarray:
+        idx = self._idx(recording)
+        local = self.body_positions(recording, scale)
+        cols = [idx[j] for j in self.feature_joints]
+        return local[:, cols].reshape(local.shape[0], -1)
+
+    def decode(self, features: np.ndarray, fps: float = 30.0, metadata: dict | None = None) -> Recording:
+        features = np.asarray(features, dtype=np.float64)
+        if features.ndim != 2 or features.shape[1] != self.dim:
+            raise DataError(f"space {self.name!r} decodes (T, {self.dim}) features, got {features.shape}")
+        T = features.shape[0]
+        joints = [self.root] + self.feature_joints
+        frames = np.concatenate([np.zeros((T, 1, 3)), features.reshape(T, -1, 3)], axis=1) * self.nominal_scale
+        return Recording(frames, fps, joints, kind="skeleton", metadata=dict(metadata or {}))

@@ -1,0 +1,153 @@
+"""Building blocks shared by the commands: spaces, data, model, training, loading.
+
+Everything is built from a composed Hydra config; nothing here parses the command line.
+"""
+from __future__ import annotations
+
+import logging
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from rehabgp.data.datasets import PairedSource, select, training_arrays
+from rehabgp.errors import ConfigError, ModelFileError
+from rehabgp.models.body_parts import BodyPartModel, resolve_parts
+from rehabgp.robots.registry import load_robot
+from rehabgp.spaces.base import ObservationSpace
+from rehabgp.spaces.robot import RobotJointSpace
+
+__all__ = ["configure_threads", "build_human_space", "build_robot_space", "build_source", "build_model",
+           "train", "TrainedModel", "load_trained", "container"]
+
+log = logging.getLogger("rehabgp")
+
+
+def container(node: Any) -> Any:
+    """A plain resolved Python object from a config node."""
+    if isinstance(node, DictConfig) or OmegaConf.is_config(node):
+        return OmegaConf.to_container(node, resolve=True)
+    return node
+
+
+def configure_threads(cfg: DictConfig) -> None:
+    """Set torch's thread count from ``cfg.threads`` (``null``: leave torch's default)."""
+    threads = cfg.get("threads")
+    if threads:
+        torch.set_num_threads(int(threads))
+
+
+def build_human_space(sensor_cfg: Any) -> ObservationSpace:
+    """The human observation space from a ``sensor`` config node (``_target_`` + arguments)."""
+    from hydra.utils import instantiate
+
+    node = container(sensor_cfg)
+    if not isinstance(node, dict) or "_target_" not in node:
+        raise ConfigError(f"sensor config needs a _target_ naming an observation space class, got {node!r}")
+    space = instantiate(node)
+    if not isinstance(space, ObservationSpace):
+        raise ConfigError(f"sensor config built {type(space).__name__}, not an ObservationSpace")
+    return space
+
+
+def build_robot_space(robot_cfg: Any) -> RobotJointSpace:
+    """The robot joint space from a ``robot`` config node (``name`` plus plugin arguments)."""
+    node = dict(container(robot_cfg) or {})
+    name = node.pop("name", "poppy_humanoid")
+    motors = node.pop("motors", None)
+    kwargs = {k: v for k, v in node.items() if v is not None and not k.startswith("_")}
+    return RobotJointSpace(load_robot(name, **kwargs), motors=motors)
+
+
+def build_source(data_cfg: Any) -> PairedSource:
+    """The paired dataset from a ``data`` config node (``_target_`` + arguments)."""
+    from hydra.utils import instantiate
+
+    node = {k: v for k, v in dict(container(data_cfg)).items() if k not in ("stride", "name")}
+    return instantiate(node)
+
+
+def build_model(cfg: DictConfig, human_space: ObservationSpace, robot_space: RobotJointSpace) -> BodyPartModel:
+    parts = resolve_parts(container(cfg.body_parts), human_space, robot_space)
+    model_cfg = {k: v for k, v in dict(container(cfg.model)).items() if not k.startswith("_")}
+    return BodyPartModel(parts, model_cfg, human_view=str(cfg.get("human_role", "therapist")), robot_view="robot",
+                         human_dim=human_space.dim, robot_names=robot_space.motors,
+                         human_names=human_space.feature_names)
+
+
+class TrainedModel:
+    """A fitted body-part model with the spaces it reads and writes."""
+
+    def __init__(self, model: BodyPartModel, human_space: ObservationSpace, robot_space: RobotJointSpace,
+                 metadata: dict[str, Any]):
+        self.model = model
+        self.human_space = human_space
+        self.robot_space = robot_space
+        self.metadata = metadata
+
+    def map_recording(self, recording: Any, role: str | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Robot angles (mean, variance) of a human recording."""
+        return self.model.map_to_robot(self.human_space.encode(recording), role)
+
+    def save(self, path: str | os.PathLike, overwrite: bool = False) -> None:
+        self.model.save(path, overwrite=overwrite, metadata=self.metadata)
+
+
+def train(cfg: DictConfig, source: PairedSource | None = None, progress: bool | None = None
+          ) -> tuple[TrainedModel, dict[str, float], PairedSource]:
+    """Fit the body-part model on the training sequences of ``cfg.data``'s role.
+
+    :returns: the trained model, training metrics, and the data source.
+    """
+    configure_threads(cfg)
+    torch.manual_seed(int(cfg.get("seed", 0)))
+    human_space = build_human_space(cfg.sensor)
+    robot_space = build_robot_space(cfg.robot)
+    source = source or build_source(cfg.data)
+    role = str(cfg.get("human_role", "therapist"))
+    train_seqs = select(source.sequences(), role=role, split="train")
+    stride = int(cfg.data.get("stride", 1) or 1)
+    H, R = training_arrays(train_seqs, human_space, robot_space, stride=stride)
+    model = build_model(cfg, human_space, robot_space)
+    show = bool(cfg.get("progress", True)) if progress is None else progress
+    start = time.perf_counter()
+    model.fit(H, R, progress=show)
+    seconds = time.perf_counter() - start
+    metrics: dict[str, float] = {"train_frames": float(H.shape[0]), "train_seconds": seconds,
+                                 "log_likelihood": model.log_likelihood()}
+    for name, part in model.parts.items():
+        fr = part.fit_result
+        metrics[f"{name}.log_likelihood"] = fr.log_likelihood
+        metrics[f"{name}.iterations"] = float(fr.iterations)
+        metrics[f"{name}.seconds"] = fr.seconds
+    metadata = {"sensor": container(cfg.sensor), "robot": container(cfg.robot),
+                "body_parts": container(cfg.body_parts), "human_role": role,
+                "config": container(cfg) if "paths" not in cfg else
+                {k: container(v) for k, v in cfg.items() if k not in ("paths",)}}
+    return TrainedModel(model, human_space, robot_space, metadata), metrics, source
+
+
+def load_trained(path: str | os.PathLike) -> TrainedModel:
+    """A model file written by ``rehabgp-train`` with the spaces named in its metadata."""
+    model = BodyPartModel.load(path)
+    meta = getattr(model, "file_metadata", {}) or {}
+    if "sensor" not in meta or "robot" not in meta:
+        raise ModelFileError(f"{path}: model file lacks its sensor and robot description (not written by rehabgp-train)")
+    human_space = build_human_space(meta["sensor"])
+    robot_space = build_robot_space(meta["robot"])
+    if human_space.dim != model.human_dim:
+        raise ModelFileError(f"{path}: the model reads {model.human_dim} human features but its sensor space gives "
+                             f"{human_space.dim}")
+    return TrainedModel(model, human_space, robot_space, meta)
+
+
+def resolve_output(cfg: DictConfig, name: str) -> Path:
+    """An output path: absolute, or relative to the run's output directory."""
+    from rehabgp.cli.app import output_dir
+
+    p = Path(os.path.expanduser(str(name)))
+    return p if p.is_absolute() else output_dir(cfg) / p
