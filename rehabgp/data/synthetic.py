@@ -271,7 +271,7 @@ def _kinect_noise(frames: np.ndarray, rng: np.random.Generator, sigma: float = 0
 def _warp(n: int, rng: np.random.Generator) -> np.ndarray:
     """A smooth monotonic phase ``[0, 1] -> [0, 1]`` with a non-uniform speed."""
     u = np.linspace(0.0, 1.0, n)
-    e1, e2 = rng.uniform(-0.5, 0.5), rng.uniform(-0.25, 0.25)
+    e1, e2 = rng.uniform(-0.15, 0.15), rng.uniform(-0.08, 0.08)
     phase = u + e1 * np.sin(2 * np.pi * u) / (2 * np.pi) + e2 * np.sin(4 * np.pi * u) / (4 * np.pi)
     return np.clip(phase, 0.0, 1.0)
 

@@ -27,17 +27,34 @@ KINECT_V2_BONES = [
 ]
 
 _UPPER_BODY = ["SpineMid", "SpineShoulder", "Neck", "Head", "ShoulderLeft", "ElbowLeft", "WristLeft", "HandLeft",
-               "ShoulderRight", "ElbowRight", "WristRight", "HandRight", "HipLeft", "HipRight"]
+               "HandTipLeft", "ThumbLeft", "ShoulderRight", "ElbowRight", "WristRight", "HandRight", "HandTipRight",
+               "ThumbRight", "HipLeft", "HipRight"]
+_ARM_ROOTS = {f"{j}{side}": f"Shoulder{side}" for side in ("Left", "Right")
+              for j in ("Elbow", "Wrist", "Hand", "HandTip", "Thumb")}
 
 
 class KinectV2Space(SkeletonSpace):
     """Kinect v2 joints in the body frame (root SpineBase, scale SpineBase-SpineMid-SpineShoulder).
 
-    :param feature_joints: joints that become features (default: the upper body, 14 joints, 42 features;
+    Arm joints are encoded relative to their shoulder in the chest frame (``arm_frame="chest"``)
+    so that arm features do not move with the trunk; ``arm_frame="body"`` keeps every joint in
+    the pelvis frame.
+
+    :param feature_joints: joints that become features (default: the upper body, 18 joints, 54 features;
         the legs are often occluded when seated).
+    :param arm_frame: ``"chest"`` or ``"body"``.
     """
 
-    def __init__(self, feature_joints: list[str] | None = None, name: str = "kinect_v2", **kwargs):
+    def __init__(self, feature_joints: list[str] | None = None, name: str = "kinect_v2", arm_frame: str = "chest",
+                 **kwargs):
+        if arm_frame not in ("chest", "body"):
+            from rehabgp.errors import ConfigError
+
+            raise ConfigError(f"arm_frame must be 'chest' or 'body', got {arm_frame!r}")
+        limb = None
+        if arm_frame == "chest":
+            limb = {"left": "ShoulderLeft", "right": "ShoulderRight", "bottom": "SpineMid", "top": "SpineShoulder",
+                    "roots": _ARM_ROOTS}
         super().__init__(
             name=name,
             joints=KINECT_V2_JOINTS,
@@ -49,9 +66,10 @@ class KinectV2Space(SkeletonSpace):
             feature_joints=feature_joints or _UPPER_BODY,
             nominal_scale=0.5,
             joint_parts={
-                "left_arm": ["ShoulderLeft", "ElbowLeft", "WristLeft", "HandLeft"],
-                "right_arm": ["ShoulderRight", "ElbowRight", "WristRight", "HandRight"],
+                "left_arm": ["ElbowLeft", "WristLeft", "HandLeft", "HandTipLeft", "ThumbLeft"],
+                "right_arm": ["ElbowRight", "WristRight", "HandRight", "HandTipRight", "ThumbRight"],
                 "spine": ["SpineMid", "SpineShoulder", "Neck", "Head", "ShoulderLeft", "ShoulderRight"],
             },
+            limb_frame=limb,
             **kwargs,
         )

@@ -9,10 +9,15 @@ subject's trunk length (the median over the recording of the root-to-neck-base
 chain). A subject turned to the camera or of another height gets the same
 features; trunk flexion, lateral tilt and rotation relative to the pelvis
 remain in the spine and shoulder joints' coordinates.
+
+Limb joints can instead be expressed in a chest frame (``limb_frame``): origin at their
+limb's root joint (the shoulder), axes from the shoulders (lateral) and the upper
+spine (up), scaled the same way. An arm pose then reads the same whatever the trunk
+does, as a robot's arm motors are relative to its bust.
 """
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
@@ -79,12 +84,17 @@ class SkeletonSpace(ObservationSpace):
     :param feature_joints: joints that become features (default: all but the root).
     :param nominal_scale: trunk length (sensor units) used by :meth:`decode`.
     :param joint_parts: a default ``{part: [joints]}`` map for body-part configs.
+    :param max_gap: longest run of untracked frames interpolated per joint.
+    :param limb_frame: ``{"left": str, "right": str, "bottom": str, "top": str, "roots": {joint: root joint}}``:
+        joints listed in ``roots`` are encoded relative to their root in the chest frame whose lateral
+        axis runs from ``right`` to ``left`` and whose up axis from ``bottom`` to ``top``.
     """
 
     def __init__(self, name: str, joints: Sequence[str], root: str, left_hip: str, right_hip: str,
                  trunk_chain: Sequence[str], up: Sequence[float] = (0.0, 1.0, 0.0),
                  feature_joints: Sequence[str] | None = None, nominal_scale: float = 0.5,
-                 joint_parts: dict[str, list[str]] | None = None, max_gap: int = 15):
+                 joint_parts: dict[str, list[str]] | None = None, max_gap: int = 15,
+                 limb_frame: dict[str, Any] | None = None):
         self.name = name
         self.joints = list(joints)
         for j in [root, left_hip, right_hip, *trunk_chain]:
@@ -97,6 +107,13 @@ class SkeletonSpace(ObservationSpace):
         self.nominal_scale = float(nominal_scale)
         self.joint_parts = dict(joint_parts or {})
         self.max_gap = int(max_gap)
+        self.limb_frame = dict(limb_frame) if limb_frame else None
+        if self.limb_frame:
+            needed = [self.limb_frame[k] for k in ("left", "right", "bottom", "top")]
+            needed += list(self.limb_frame["roots"]) + list(self.limb_frame["roots"].values())
+            unknown = [j for j in needed if j not in self.joints]
+            if unknown:
+                raise DataError(f"space {name!r}: limb frame names unknown joints {unknown}")
 
     @property
     def items(self) -> list[str]:
@@ -134,9 +151,25 @@ class SkeletonSpace(ObservationSpace):
             scale = trunk_length(frames, [idx[j] for j in self.trunk_chain])
         return to_body_frame(frames, idx[self.root], idx[self.left_hip], idx[self.right_hip], self.up, float(scale))
 
+    def _chest_frame(self, local: np.ndarray, idx: dict[str, int]) -> np.ndarray:
+        """``(T, 3, 3)`` rows (lateral, up, forward) of the chest frame from body-frame positions."""
+        lf = self.limb_frame
+        lateral = local[:, idx[lf["left"]]] - local[:, idx[lf["right"]]]
+        up = local[:, idx[lf["top"]]] - local[:, idx[lf["bottom"]]]
+        lateral = lateral / np.maximum(np.linalg.norm(lateral, axis=1, keepdims=True), 1e-9)
+        up = up - (up * lateral).sum(1, keepdims=True) * lateral
+        up = up / np.maximum(np.linalg.norm(up, axis=1, keepdims=True), 1e-9)
+        return np.stack([lateral, up, np.cross(lateral, up)], axis=1)
+
     def encode(self, recording: Recording, scale: float | None = None) -> np.ndarray:
         idx = self._idx(recording)
         local = self.body_positions(recording, scale)
+        if self.limb_frame:
+            R = self._chest_frame(local, idx)
+            local = local.copy()
+            for joint, root in self.limb_frame["roots"].items():
+                rel = local[:, idx[joint]] - local[:, idx[root]]
+                local[:, idx[joint]] = np.einsum("tij,tj->ti", R, rel)
         cols = [idx[j] for j in self.feature_joints]
         return local[:, cols].reshape(local.shape[0], -1)
 
@@ -146,5 +179,12 @@ class SkeletonSpace(ObservationSpace):
             raise DataError(f"space {self.name!r} decodes (T, {self.dim}) features, got {features.shape}")
         T = features.shape[0]
         joints = [self.root] + self.feature_joints
-        frames = np.concatenate([np.zeros((T, 1, 3)), features.reshape(T, -1, 3)], axis=1) * self.nominal_scale
+        frames = np.concatenate([np.zeros((T, 1, 3)), features.reshape(T, -1, 3)], axis=1)
+        if self.limb_frame:
+            idx = {j: k for k, j in enumerate(joints)}
+            R = self._chest_frame(frames, idx)
+            for joint, root in self.limb_frame["roots"].items():
+                if joint in idx:
+                    frames[:, idx[joint]] = frames[:, idx[root]] + np.einsum("tji,tj->ti", R, frames[:, idx[joint]])
+        frames = frames * self.nominal_scale
         return Recording(frames, fps, joints, kind="skeleton", metadata=dict(metadata or {}))

@@ -1,0 +1,119 @@
+"""Tolerant parsing of KERAAL file names.
+
+The samples are named ``G3-Kinect-CTK-P1T1-Unknown-C-0.txt`` (group, modality,
+exercise, participant+trial, site, label, recording id) and, for the annotations,
+``G1A-CTK-R1-Brest-022.anvil`` (group, exercise, subject, site, recording id).
+The dataset's readme documents two other patterns,
+``G3_Modality_Exercise_ParticipantTrial_label_Recording`` and
+``GroupId-Modality-ExerciseName-SubjectId-RecordingId``; all of them are read
+here by classifying each ``-`` or ``_`` separated token by its shape, so the
+order of the tokens does not matter. A token that fits no field is kept in
+``"unparsed"``; a field that is absent is ``None``; nothing raises.
+
+The Poppy programs (``cacheTeteKine.json``, ``etirementLatGT.json``,
+``rotationTroncGRev.json``) are named after the exercise in French; their
+exercise code is recognised from the prefix.
+"""
+from __future__ import annotations
+
+import os
+import re
+from pathlib import PurePath
+from typing import Any
+
+__all__ = ["MODALITIES", "EXERCISES", "parse_keraal_name"]
+
+#: modality codes of the file names, and the long names they may be written as
+MODALITIES = {
+    "kinect": "Kinect", "vicon": "Vicon",
+    "op": "OP", "openpose": "OP",
+    "bp": "BP", "blazepose": "BP",
+    "ap": "AP", "alphapose": "AP",
+}
+#: exercise codes: hiding the face, lateral stretch, trunk rotation
+EXERCISES = {"CTK": "hiding the face", "ELK": "lateral stretch", "RTK": "trunk rotation"}
+_PROGRAM_PREFIXES = {"cachetete": "CTK", "etirementlat": "ELK", "rotationtronc": "RTK"}
+
+_GROUP = re.compile(r"^G(\d+)([AB]?)$", re.IGNORECASE)
+_PARTICIPANT_TRIAL = re.compile(r"^P(\d+)T(\d+)$", re.IGNORECASE)
+_SUBJECT = re.compile(r"^([A-Z])(\d+)$", re.IGNORECASE)
+_ERROR = re.compile(r"^E(\d+)(?:B(\d+))?$", re.IGNORECASE)
+_NUMBER = re.compile(r"^\d+$")
+_WORD = re.compile(r"^[A-Za-z][A-Za-z]+$")
+_UNKNOWN = {"unknown", "na", "none"}
+
+_KEYS = ("group", "modality", "exercise", "participant", "trial", "site", "label", "error",
+         "error_type", "body_part", "recording")
+
+
+def _stem_and_extension(name: str) -> tuple[str, str | None]:
+    suffix = PurePath(name).suffix
+    if len(suffix) > 1 and suffix[1:].isalnum() and not suffix[1:].isdigit():
+        return name[: -len(suffix)], suffix[1:].lower()
+    return name, None
+
+
+def parse_keraal_name(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """The fields of a KERAAL file name; unknown or absent fields are ``None``.
+
+    :param path: a file path or name.
+    :returns: ``{"group", "modality", "exercise", "participant", "trial", "site",
+        "label", "error", "error_type", "body_part", "recording", "extension",
+        "unparsed", "raw"}``. ``label`` is ``"correct"`` for ``C`` and the error code
+        (e.g. ``"E1B1"``) otherwise; ``error`` is that code or ``None`` for a correct
+        recording; ``error_type``/``body_part`` are its ``E``/``B`` halves; ids stay
+        strings as written (``"P1"``, ``"T1"``, ``"022"``); a site written ``Unknown``
+        is ``None``; ``raw`` is the file name as given.
+    """
+    try:
+        name = PurePath(os.fspath(path)).name
+    except TypeError:
+        name = str(path)
+    out: dict[str, Any] = {k: None for k in _KEYS}
+    out["raw"] = name
+    out["unparsed"] = []
+    stem, ext = _stem_and_extension(name)
+    out["extension"] = ext
+    tokens = [t for t in re.split(r"[-_\s]+", stem) if t]
+    label_seen = False
+    for i, token in enumerate(tokens):
+        low = token.lower()
+        upper = token.upper()
+        if out["group"] is None and (m := _GROUP.match(token)):
+            out["group"] = "G" + m.group(1) + m.group(2).upper()
+        elif out["modality"] is None and low in MODALITIES:
+            out["modality"] = MODALITIES[low]
+        elif out["exercise"] is None and upper in EXERCISES:
+            out["exercise"] = upper
+        elif out["participant"] is None and (m := _PARTICIPANT_TRIAL.match(token)):
+            out["participant"] = "P" + m.group(1)
+            out["trial"] = "T" + m.group(2)
+        elif not label_seen and token == "C":
+            out["label"] = "correct"
+            label_seen = True
+        elif not label_seen and (m := _ERROR.match(token)):
+            code = upper
+            out["label"] = code
+            out["error"] = code
+            out["error_type"] = "E" + m.group(1)
+            out["body_part"] = None if m.group(2) is None else "B" + m.group(2)
+            label_seen = True
+        elif out["participant"] is None and (m := _SUBJECT.match(token)):
+            out["participant"] = m.group(1).upper() + m.group(2)
+        elif _NUMBER.match(token) and i == len(tokens) - 1:
+            out["recording"] = token
+        elif low in _UNKNOWN:
+            pass  # a field the dataset left unknown (the site of group 3)
+        elif out["site"] is None and _WORD.match(token) and i > 0:
+            out["site"] = token
+        else:
+            out["unparsed"].append(token)
+    if out["exercise"] is None and len(tokens) <= 1:
+        low = stem.lower()
+        for prefix, code in _PROGRAM_PREFIXES.items():
+            if low.startswith(prefix):
+                out["exercise"] = code
+                out["site"] = None
+                out["unparsed"] = []
+                break
+    return out

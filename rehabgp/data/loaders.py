@@ -1,0 +1,127 @@
+"""One entry point for every recording file: the loader is chosen by modality, name or content.
+
+``.txt``: Kinect (175 or 75 values a line) or Vicon (119), by the name's modality
+(``-Kinect-``, ``-Vicon-``) or else the first line's width. ``.json``: BlazePose or
+OpenPose (by the name's ``-BP-``/``-OP-`` or else the schema: 3 or 2 coordinates
+per joint), a pypot Move (``framerate`` + ``positions``), a Poppy exo
+(``fichierN``/``nb_fichiers``) or mov (keyframes ``"1".."N"``). Anvil files are
+annotations, not recordings: :func:`rehabgp.data.anvil.load_anvil` reads them.
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any, Callable
+
+from rehabgp.data._common import read_json, read_text
+from rehabgp.data.blazepose import blazepose_from_json, load_blazepose
+from rehabgp.data.filenames import parse_keraal_name
+from rehabgp.data.kinect import load_kinect
+from rehabgp.data.move import load_move, move_from_json
+from rehabgp.data.openpose import load_openpose, openpose_from_json
+from rehabgp.data.poppy_program import exo_from_json, load_exo, load_mov, mov_from_json
+from rehabgp.data.recording import Recording
+from rehabgp.data.vicon import load_vicon
+from rehabgp.errors import DataError
+
+__all__ = ["MODALITY_LOADERS", "load_recording", "detect_modality"]
+
+#: loader of each modality name :func:`load_recording` accepts
+MODALITY_LOADERS: dict[str, Callable[..., Recording]] = {
+    "kinect": load_kinect,
+    "vicon": load_vicon,
+    "blazepose": load_blazepose,
+    "openpose": load_openpose,
+    "move": load_move,
+    "mov": load_mov,
+    "exo": load_exo,
+}
+_ALIASES = {"kinect_v2": "kinect", "bp": "blazepose", "op": "openpose", "pypot": "move", "poppy_mov": "mov",
+            "poppy_exo": "exo"}
+_NAME_MODALITY = {"Kinect": "kinect", "Vicon": "vicon", "BP": "blazepose", "OP": "openpose"}
+
+
+def _json_modality(doc: Any, path: Any) -> str:
+    if not isinstance(doc, dict):
+        raise DataError(f"a JSON {type(doc).__name__} is no recording format rehabgp knows (BlazePose, "
+                        f"OpenPose, pypot Move, Poppy mov or exo)", path)
+    if "framerate" in doc:
+        return "move"
+    if "positions" in doc:
+        positions = doc["positions"]
+        if isinstance(positions, dict):
+            for frame in positions.values():
+                if isinstance(frame, dict) and frame:
+                    coords = next(iter(frame.values()))
+                    if isinstance(coords, list) and len(coords) == 2:
+                        return "openpose"
+                    if isinstance(coords, list) and len(coords) == 3:
+                        return "blazepose"
+                    break
+        raise DataError("a 'positions' object that is neither BlazePose (frame -> joint -> [x, y, z]) nor "
+                        "OpenPose (frame -> joint -> [x, y]) nor a pypot Move (no 'framerate')", path, "positions")
+    if "nb_fichiers" in doc or doc.get("type") == "exo" or any(k.startswith("fichier") for k in doc):
+        return "exo"
+    if any(isinstance(k, str) and k.isdigit() for k in doc):
+        return "mov"
+    raise DataError(f"no recording format rehabgp knows has keys {list(doc)[:6]} (expected 'positions', "
+                    f"'framerate', 'fichierN' or keyframes '1'..'N')", path)
+
+
+def detect_modality(path: str | os.PathLike) -> str:
+    """The modality :func:`load_recording` would use for ``path`` (reads the file if the name is silent)."""
+    return _detect(path)[0]
+
+
+def _detect(path: str | os.PathLike) -> tuple[str, Any]:
+    p = Path(path)
+    ext = p.suffix.lower()
+    named = _NAME_MODALITY.get(parse_keraal_name(p).get("modality") or "")
+    if ext == ".anvil":
+        raise DataError("an Anvil file is an annotation, not a recording: use rehabgp.data.load_anvil", path)
+    if ext == ".txt":
+        if named in ("kinect", "vicon"):
+            return named, None
+        lines = read_text(path).splitlines()
+        first = next((line for line in lines if line.strip()), None)
+        if first is None:
+            raise DataError("empty file: expected one line per frame", path)
+        width = len(first.split())
+        if width in (175, 75):
+            return "kinect", None
+        if width == 119:
+            return "vicon", None
+        raise DataError(f"expected 175 or 75 values a line (Kinect v2) or 119 (Vicon), got {width}", path, "line 1")
+    if ext == ".json":
+        doc = read_json(path)
+        if named in ("blazepose", "openpose"):
+            return named, doc
+        return _json_modality(doc, path), doc
+    raise DataError(f"unknown recording file type {ext or '(no extension)'!r}: expected .txt (Kinect, Vicon) "
+                    f"or .json (BlazePose, OpenPose, pypot Move, Poppy mov/exo)", path)
+
+
+_FROM_JSON: dict[str, Callable[..., Recording]] = {
+    "blazepose": blazepose_from_json, "openpose": openpose_from_json, "move": move_from_json,
+    "mov": mov_from_json, "exo": exo_from_json,
+}
+
+
+def load_recording(path: str | os.PathLike, modality: str | None = None, **kwargs: Any) -> Recording:
+    """Load any supported recording file.
+
+    :param path: the file.
+    :param modality: force a loader: ``kinect``, ``vicon``, ``blazepose``, ``openpose``, ``move``,
+        ``mov`` or ``exo`` (default: from the extension, the name and the content).
+    :param kwargs: passed to the loader (e.g. ``fps``, ``max_gap``, ``mov_dir``).
+    :raises DataError: an unknown type or modality, or the loader's own errors.
+    """
+    if modality is not None:
+        key = _ALIASES.get(modality.lower(), modality.lower())
+        if key not in MODALITY_LOADERS:
+            raise DataError(f"unknown modality {modality!r}; expected one of {sorted(MODALITY_LOADERS)}", path)
+        return MODALITY_LOADERS[key](path, **kwargs)
+    key, doc = _detect(path)
+    if doc is not None:
+        return _FROM_JSON[key](doc, path, **kwargs)
+    return MODALITY_LOADERS[key](path, **kwargs)

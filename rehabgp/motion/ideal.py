@@ -1,0 +1,88 @@
+"""The ideal robot motion of an exercise (paper, section 3.2).
+
+The therapist's demonstrations are projected into each body part's latent space
+through the back constraint; a GMM over (normalised time, latent point) and GMR
+conditioned on time give the ideal latent trajectory with its covariance; the
+latent-to-robot GP projects it into the robot space. The robot variance carries the
+latent uncertainty through: it is the law-of-total-variance combination of the GP's
+predictive variance and the spread of the GP mean over latent samples.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+
+from rehabgp.errors import DataError
+from rehabgp.motion.gmr import IdealMotion, fit_ideal_motion
+
+__all__ = ["IdealRobotMotion", "ideal_robot_motion"]
+
+
+@dataclass
+class IdealRobotMotion:
+    """An exercise's ideal motion in the latent spaces and in the robot space.
+
+    :param times: ``(T,)`` normalised times in ``[0, 1]``.
+    :param latents: ``{part: (T, Q)}`` GMR mean latent trajectory.
+    :param latent_covs: ``{part: (T, Q, Q)}`` GMR covariance.
+    :param robot_mean: ``(T, M)`` robot angles in degrees.
+    :param robot_var: ``(T, M)`` their variance (GP variance plus the latent uncertainty carried through).
+    :param motions: ``{part: IdealMotion}`` (the fitted mixtures).
+    :param demonstrations: ``{part: [(T_i, Q)]}`` the projected demonstrations.
+    """
+
+    exercise: str
+    times: np.ndarray
+    latents: dict[str, np.ndarray]
+    latent_covs: dict[str, np.ndarray]
+    robot_mean: np.ndarray
+    robot_var: np.ndarray
+    motions: dict[str, IdealMotion] = field(repr=False)
+    demonstrations: dict[str, list[np.ndarray]] = field(repr=False)
+
+
+def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: int | None = None,
+                       exercise: str = "", n_components: int | str = "bic", init: str = "time",
+                       alignment: str = "resample", candidates: Sequence[int] = range(2, 11), role: str | None = None,
+                       variance_samples: int = 32, seed: int = 0, reg_covar: float = 1e-4) -> IdealRobotMotion:
+    """GMM/GMR over the latent projections of ``demonstrations`` and its projection to the robot.
+
+    :param model: a fitted :class:`~rehabgp.models.body_parts.BodyPartModel`.
+    :param demonstrations: human feature sequences ``(T_i, D_h)`` of one exercise.
+    :param n_out: frames of the output (default: the median demonstration length).
+    :param n_components: GMM components, or ``"bic"``.
+    :param init: ``"time"`` or ``"kmeans"`` EM initialisation.
+    :param alignment: ``"resample"`` (time normalisation) or ``"dtw"``.
+    :param role: back constraint that reads the demonstrations (default: the model's human view).
+    :param variance_samples: latent samples used to carry the GMR covariance into the robot variance.
+    """
+    if not demonstrations:
+        raise DataError(f"exercise {exercise!r}: no demonstrations to learn an ideal motion from")
+    projected: dict[str, list[np.ndarray]] = {p: [] for p in model.part_names}
+    for demo in demonstrations:
+        for part, X in model.latent(demo, role).items():
+            projected[part].append(X)
+    if n_out is None:
+        n_out = int(np.median([d.shape[0] for d in demonstrations]))
+    motions, latents, covs = {}, {}, {}
+    for part, trajs in projected.items():
+        motion = fit_ideal_motion(trajs, n_components=n_components, init=init, alignment=alignment, n_out=n_out,
+                                  seed=seed, candidates=candidates, reg_covar=reg_covar)
+        motions[part], latents[part], covs[part] = motion, motion.mean, motion.cov
+    times = np.linspace(0.0, 1.0, n_out)
+    mean, var = model.predict_robot(latents)
+    if variance_samples > 0:
+        # law of total variance over latent draws: E[var] + Var[mean]
+        rng = np.random.default_rng(seed)
+        factors = {p: np.linalg.cholesky(covs[p] + 1e-10 * np.eye(covs[p].shape[-1])) for p in latents}
+        means, variances = [], []
+        for _ in range(variance_samples):
+            draw = {p: latents[p] + np.einsum("tij,tj->ti", factors[p], rng.standard_normal(latents[p].shape))
+                    for p in latents}
+            m, v = model.predict_robot(draw)
+            means.append(m)
+            variances.append(v)
+        var = np.mean(variances, axis=0) + np.var(means, axis=0)
+    return IdealRobotMotion(exercise, times, latents, covs, mean, var, motions, projected)

@@ -1,0 +1,81 @@
+"""load_recording: dispatch by name, content and forced modality; every sample; random input."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from rehabgp.data import load_recording
+from rehabgp.data.loaders import detect_modality
+from rehabgp.data.move import save_move
+from rehabgp.errors import DataError
+
+from .conftest import KERAAL, keraal_files, need, write_file
+
+EXPECTED = {"kinect": "kinect", "vicon": "vicon", "blazepose": "blazepose", "openpose": "openpose"}
+
+
+def test_every_sample_loads_through_the_dispatcher(keraal):
+    files = keraal_files("group3/*/*.*") + keraal_files("poppyMovements/*/*.json")
+    assert len(files) == 15 + 18
+    for path in files:
+        rec = load_recording(path)
+        folder = path.parent.name
+        modality = EXPECTED.get(folder, {"mov": "poppy_mov", "exo": "poppy_exo"}.get(folder))
+        assert rec.metadata["modality"] == modality, path
+        assert rec.kind == ("robot" if folder in ("mov", "exo") else "skeleton")
+
+
+@pytest.mark.parametrize("sample, modality", [
+    ("group3/kinect/G3-Kinect-CTK-P1T1-Unknown-C-0.txt", "kinect"),
+    ("group3/vicon/G3-Vicon-RTK-P1T1-Unknown-C-0.txt", "vicon"),
+    ("group3/blazepose/G3-BP-ELK-P1T1-Unknown-C-0.json", "blazepose"),
+    ("group3/openpose/G3-OP-CTK-P1T1-Unknown-C-0.json", "openpose"),
+    ("poppyMovements/mov/ecarteBras.json", "mov"),
+])
+def test_content_decides_when_the_name_is_silent(keraal, tmp_path, sample, modality):
+    src = need(KERAAL / sample)
+    neutral = write_file(tmp_path, "recording" + src.suffix, src.read_bytes())
+    assert detect_modality(neutral) == modality
+    assert load_recording(neutral).n_frames == load_recording(src).n_frames
+
+
+def test_exo_and_move_by_schema(keraal, tmp_path):
+    exo = need(KERAAL / "poppyMovements" / "exo" / "cacheTeteKine.json")
+    assert detect_modality(exo) == "exo"
+    move = save_move(np.zeros((4, 2)), ["abs_y", "abs_x"], tmp_path / "G3-Kinect-move.json", fps=10)
+    assert detect_modality(move) == "move"  # a Kinect name cannot make JSON a Kinect file
+    assert load_recording(move).metadata["modality"] == "move"
+
+
+def test_forced_modality_and_kwargs(keraal):
+    path = need(KERAAL / "group3" / "kinect" / "G3-Kinect-CTK-P1T1-Unknown-C-0.txt")
+    assert load_recording(path, modality="kinect_v2", fps=15.0).fps == 15.0
+    with pytest.raises(DataError, match="expected 119 values"):
+        load_recording(path, modality="vicon")
+    with pytest.raises(DataError, match="unknown modality"):
+        load_recording(path, modality="mocap")
+
+
+def test_refusals(tmp_path, keraal):
+    with pytest.raises(DataError, match="annotation, not a recording"):
+        load_recording(need(KERAAL / "group1A" / "annotator" / "G1A-CTK-R1-Brest-022.anvil"))
+    with pytest.raises(DataError, match="unknown recording file type '.csv'"):
+        load_recording(write_file(tmp_path, "x.csv", "1,2"))
+    with pytest.raises(DataError, match="got 4"):
+        load_recording(write_file(tmp_path, "x.txt", "1 2 3 4\n"))
+    with pytest.raises(DataError, match="no recording format"):
+        load_recording(write_file(tmp_path, "x.json", json.dumps({"hello": 1})))
+    with pytest.raises(DataError, match="neither BlazePose"):
+        load_recording(write_file(tmp_path, "y.json", json.dumps({"positions": {"1": {"a": [1, 2, 3, 4]}}})))
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.binary(max_size=1500), st.sampled_from(["r.txt", "r.json", "G3-OP-x.json", "G3-Vicon-x.txt"]))
+def test_random_bytes(scratch, data, name):
+    try:
+        load_recording(write_file(scratch, name, data))
+    except DataError:
+        pass
