@@ -8,6 +8,7 @@ defaults:
   - body_parts: paper
   - kernel: rbf
   - model: shared_gplvm
+  - override hydra/launcher: joblib
   - _self_
 
 seed: 0
@@ -16,11 +17,27 @@ output: model.pt
 overwrite: false
 progress: true
 threads: null
-experiments: [mapping]
+experiments: [mapping, imitation]
+
+# GMM/GMR ideal motion (experiments/imitation.py)
+imitation:
+  n_components: bic        # or an int
+  candidates: [2, 3, 4, 5, 6, 7, 8, 9, 10]
+  init: time               # or kmeans
+  alignment: resample      # time normalisation; or dtw
+  baselines: [no_latent, mean_demo, linear_latent]
+  figures: true
+  replay: true
+  seed: ${seed}
 
 hydra:
   job:
     chdir: false
+  launcher:
+    # parallel sweep jobs (rehabgp-demo -m ...); each job gets cores // n_jobs threads
+    n_jobs: 2
+  sweep:
+    dir: multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
   callbacks:
     prepare_tracking:
       _target_: rehabgp.tracking.callbacks.PrepareTracking

@@ -34,11 +34,34 @@ def container(node: Any) -> Any:
     return node
 
 
-def configure_threads(cfg: DictConfig) -> None:
-    """Set torch's thread count from ``cfg.threads`` (``null``: leave torch's default)."""
+def configure_threads(cfg: DictConfig) -> int | None:
+    """Set torch's and BLAS's thread counts from ``cfg.threads``.
+
+    ``null`` leaves the defaults for a single run; in a Hydra multirun with a parallel
+    launcher (``hydra.launcher.n_jobs``) each job gets ``cores // n_jobs`` threads so that
+    parallel jobs do not oversubscribe the machine.
+    """
     threads = cfg.get("threads")
+    if not threads:
+        try:
+            from hydra.core.hydra_config import HydraConfig
+            from hydra.types import RunMode
+
+            hc = HydraConfig.get()
+            if hc.mode == RunMode.MULTIRUN:
+                n_jobs = int(hc.launcher.get("n_jobs", 1) or 1)
+                threads = max(1, (os.cpu_count() or 1) // max(n_jobs, 1))
+        except Exception:  # not running under Hydra
+            threads = None
     if threads:
         torch.set_num_threads(int(threads))
+        try:
+            from threadpoolctl import threadpool_limits
+
+            threadpool_limits(int(threads))
+        except ImportError:  # pragma: no cover - threadpoolctl is a dependency
+            pass
+    return int(threads) if threads else None
 
 
 def build_human_space(sensor_cfg: Any) -> ObservationSpace:

@@ -2,3 +2,4 @@
 _target_: rehabgp.spaces.kinect.KinectV2Space
 feature_joints: null
 max_gap: 15
+arm_frame: chest

@@ -40,7 +40,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
             except ImportError as exc:
                 raise ConfigError(f"unknown experiment {name!r} (no module rehabgp_experiments.{name})") from exc
             part, table = module.evaluate(cfg, trained, source, logger=logger, out_dir=out_dir)
-            results.update(part)
+            results.update({k: v for k, v in part.items() if not k.startswith("_")})
             print(table)
             print()
         results["seconds"] = time.perf_counter() - start

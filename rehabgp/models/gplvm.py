@@ -60,8 +60,14 @@ class GPView(Parameterized):
     def dim(self) -> int:
         return int(self.Y.shape[1])
 
+    def _k(self, X: torch.Tensor, Z: torch.Tensor | None = None, diag: bool = False) -> torch.Tensor:
+        # ``forward``, not ``__call__``: a PyroModule call syncs its parameters with Pyro's global
+        # param store by name ("kernel.variance"), which would make every view of every model in
+        # the process share (and freeze) one set of kernel hyperparameters.
+        return self.kernel.forward(X, Z, diag=diag)
+
     def covariance(self, X: torch.Tensor) -> torch.Tensor:
-        K = self.kernel(X)
+        K = self._k(X)
         return K + self.noise * torch.eye(X.shape[0], dtype=X.dtype)
 
     def log_marginal(self, X: torch.Tensor) -> torch.Tensor:
@@ -90,15 +96,15 @@ class GPView(Parameterized):
             raise ConfigError(f"view {self.name!r} is not conditioned: fit the model first")
         X, L, alpha = self._cache
         with torch.no_grad():
-            Ks = self.kernel(Xs, X)
+            Ks = self._k(Xs, X)
             mean = Ks @ alpha
             v = torch.linalg.solve_triangular(L, Ks.T, upper=False)
             if full_cov:
-                cov = self.kernel(Xs) - v.T @ v
+                cov = self._k(Xs) - v.T @ v
                 if include_noise:
                     cov = cov + self.noise * torch.eye(Xs.shape[0], dtype=Xs.dtype)
                 return mean, cov
-            var = self.kernel(Xs, diag=True) - (v ** 2).sum(0)
+            var = self._k(Xs, diag=True) - (v ** 2).sum(0)
             var = var.clamp_min(0.0)
             if include_noise:
                 var = var + self.noise
@@ -347,7 +353,7 @@ class SharedGPLVM(Parameterized):
                     opt.step()
                     evaluations += 1
                     n_iter = i + 1
-                    value = float(loss)
+                    value = float(loss.detach())
                     self.history.append(value)
                     if bar is not None:
                         bar.update(1)

@@ -72,6 +72,16 @@ def flatten_metrics(results: Mapping[str, Any], prefix: str = "") -> dict[str, f
     return out
 
 
+def _task_overrides() -> list[str] | None:
+    """The command-line overrides of the current Hydra job, if any."""
+    try:
+        from hydra.core.hydra_config import HydraConfig
+
+        return list(HydraConfig.get().overrides.task)
+    except Exception:
+        return None
+
+
 def _artifact_root(tracking_uri: str) -> str | None:
     if tracking_uri.startswith("sqlite:///"):
         db = Path(tracking_uri[len("sqlite:///"):])
@@ -155,9 +165,8 @@ def tracked_run(cfg: DictConfig, run_name: str | None = None, base_dir: str | os
         items = list(params.items())
         for i in range(0, len(items), 100):
             mlflow.log_params(dict(items[i:i + 100]))
-        overrides = tracking.get("overrides")
-        if overrides:
-            mlflow.set_tag("overrides", " ".join(overrides))
+        overrides = _task_overrides()
+        mlflow.set_tag("overrides", " ".join(overrides) if overrides else "(defaults)")
         with tempfile.TemporaryDirectory() as tmp:
             cfg_path = Path(tmp) / "config.yaml"
             cfg_path.write_text(OmegaConf.to_yaml(cfg, resolve=True), encoding="utf-8")

@@ -1,0 +1,263 @@
+"""Robot imitation: the paper's Table 1 with baselines, on the embedded default.
+
+For each exercise the therapist's correct training demonstrations are projected into
+every body part's latent space; a GMM over (normalised time, latent point) and GMR give
+the ideal latent trajectory, projected to the robot through the latent-to-robot GP
+(:func:`rehabgp.motion.ideal.ideal_robot_motion`). It is compared with the ideal robot
+demonstration of the exercise (time-normalised to the same number of frames): RMSE over
+all motors in degrees, and normalised RMSE (RMSE divided by the mean over motors of the
+ground truth's standard deviation over time).
+
+Baselines, on the same data and demonstrations:
+
+- ``no_latent``: frame-wise GP regression human -> robot, then GMM/GMR over time in the
+  robot space;
+- ``mean_demo``: the time-normalised mean of the demonstrations' human features, mapped
+  frame-wise by the same GP regression;
+- ``linear_latent``: per body part a linear shared latent space of the same dimension
+  (PCA of the standardised human and robot features together, least-squares maps
+  human -> latent and latent -> robot), with the same GMM/GMR.
+
+Run alone: ``python experiments/imitation.py`` (a Hydra app over ``conf/imitation.yaml``).
+"""
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig
+
+from rehabgp.data.datasets import select, training_arrays
+from rehabgp.evaluation import format_table, normalised_rmse, resample_to, rmse
+from rehabgp.models.gpr import GPRegressor
+from rehabgp.motion import fit_ideal_motion, ideal_robot_motion
+from rehabgp.workflow import TrainedModel
+
+__all__ = ["evaluate", "run", "main", "imitation_settings", "LinearSharedLatent"]
+
+log = logging.getLogger("rehabgp.imitation")
+
+DEFAULTS = {"n_components": "bic", "candidates": [2, 3, 4, 5, 6, 7, 8, 9, 10], "init": "time",
+            "alignment": "resample", "baselines": ["no_latent", "mean_demo", "linear_latent"], "figures": True,
+            "replay": True, "seed": 0}
+
+
+def imitation_settings(cfg: DictConfig) -> dict[str, Any]:
+    """``cfg.imitation`` over the defaults."""
+    from rehabgp.workflow import container
+
+    settings = dict(DEFAULTS)
+    settings.update({k: v for k, v in (container(cfg.get("imitation")) or {}).items() if v is not None})
+    return settings
+
+
+class LinearSharedLatent:
+    """A linear shared latent space: PCA of standardised [human, robot], least-squares maps.
+
+    :param latent_dim: latent dimension.
+    :param ridge: ridge factor of the least-squares maps.
+    """
+
+    def __init__(self, latent_dim: int = 2, ridge: float = 1e-3):
+        self.latent_dim, self.ridge = int(latent_dim), float(ridge)
+
+    @staticmethod
+    def _lstsq(A: np.ndarray, B: np.ndarray, ridge: float) -> np.ndarray:
+        A1 = np.c_[A, np.ones(len(A))]
+        G = A1.T @ A1
+        return np.linalg.solve(G + ridge * np.trace(G) / len(G) * np.eye(len(G)), A1.T @ B)
+
+    def fit(self, H: np.ndarray, R: np.ndarray) -> "LinearSharedLatent":
+        self.hm, self.hs = H.mean(0), np.where(H.std(0) > 1e-8, H.std(0), 1.0)
+        self.rm, self.rs = R.mean(0), np.where(R.std(0) > 1e-8, R.std(0), 1.0)
+        Hs, Rs = (H - self.hm) / self.hs, (R - self.rm) / self.rs
+        joint = np.c_[Hs / np.sqrt(H.shape[1]), Rs / np.sqrt(R.shape[1])]
+        U, S, _ = np.linalg.svd(joint - joint.mean(0), full_matrices=False)
+        X = U[:, :self.latent_dim] * S[:self.latent_dim]
+        self.to_latent = self._lstsq(Hs, X, self.ridge)
+        self.to_robot = self._lstsq(X, Rs, self.ridge)
+        return self
+
+    def latent(self, H: np.ndarray) -> np.ndarray:
+        return np.c_[(H - self.hm) / self.hs, np.ones(len(H))] @ self.to_latent
+
+    def robot(self, X: np.ndarray) -> np.ndarray:
+        return (np.c_[X, np.ones(len(X))] @ self.to_robot) * self.rs + self.rm
+
+
+def _scores(pred: np.ndarray, truth: np.ndarray) -> dict[str, float]:
+    return {"rmse_deg": rmse(pred, truth), "nrmse": normalised_rmse(pred, truth)}
+
+
+def _robot_renderer(trained: TrainedModel) -> Any:
+    """A function angles -> RGB image from the simulator, or ``None`` when it is unavailable."""
+    try:
+        from rehabgp.sim import render_pose  # type: ignore[attr-defined]
+    except Exception:  # the simulator plugin is optional for figures
+        return None
+
+    def render(angles: np.ndarray) -> np.ndarray | None:
+        try:
+            return render_pose(trained.robot_space.spec, np.asarray(angles), trained.robot_space.motors)
+        except Exception as exc:  # a figure must not kill the run
+            log.warning("robot rendering failed: %s", exc)
+            return None
+
+    return render
+
+
+def _figures(trained: TrainedModel, ideals: dict[str, Any], out_dir: Path, logger: Any) -> list[str]:
+    from rehabgp.plots import plot_latent_space, plot_poses
+
+    import matplotlib.pyplot as plt
+
+    written = []
+    model = trained.model
+    letters = "ABCD"
+    exercises = list(ideals)
+    marks_by_ex = []
+    for k, letter in enumerate(letters):
+        ex = exercises[k % len(exercises)]
+        frac = [0.3, 0.5, 0.25, 0.7][k]
+        marks_by_ex.append((letter, ex, int(frac * (len(ideals[ex].times) - 1))))
+    for part in model.part_names:
+        sub = model.parts[part]
+        if sub.latent_dim < 2:
+            continue
+        demos = {ex: ideals[ex].demonstrations[part] for ex in exercises}
+        paths = {f"{ex} GMR": ideals[ex].latents[part] for ex in exercises}
+        gmms = {ex: ideals[ex].motions[part].gmm for ex in exercises}
+        marks = {letter: ideals[ex].latents[part][t] for letter, ex, t in marks_by_ex}
+        fig = plot_latent_space(sub, model.robot_view, f"{part}: latent space (exercises, GMM, GMR)",
+                                demonstrations=demos, paths=paths, gmms=gmms, marks=marks)
+        path = out_dir / f"latent_{part}.png"
+        fig.savefig(path, dpi=110)
+        logger and logger.artifact(path, "figures")
+        plt.close(fig)
+        written.append(str(path))
+    render = _robot_renderer(trained)
+    pose_marks = {}
+    for letter, ex, t in marks_by_ex:
+        lat = {p: ideals[ex].latents[p][t:t + 1] for p in model.part_names}
+        human = trained.human_space.decode(model.predict_human(lat))
+        pose_marks[f"{letter} ({ex})"] = (human, ideals[ex].robot_mean[t])
+    fig = plot_poses(pose_marks, trained.robot_space.motors, robot_image=render,
+                     title="Human and robot poses at the marked latent points")
+    path = out_dir / "poses.png"
+    fig.savefig(path, dpi=110)
+    logger and logger.artifact(path, "figures")
+    plt.close(fig)
+    written.append(str(path))
+    return written
+
+
+def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = None, out_dir: Any = None
+             ) -> tuple[dict[str, Any], str]:
+    """Table 1 and its baselines: ``({"imitation": ..., "baselines": ...}, table text)``."""
+    st = imitation_settings(cfg)
+    model = trained.model
+    role = model.human_view
+    out_dir = Path(out_dir) if out_dir is not None else None
+    exercises = list(source.exercises)
+    demos, truths = {}, {}
+    for ex in exercises:
+        seqs = select(source.sequences(), role=role, exercise=ex, label="correct", split="train")
+        demos[ex] = [trained.human_space.encode(s.human) for s in seqs]
+        truths[ex] = trained.robot_space.encode(source.ideal_robot(ex))
+    gmm_args = dict(n_components=st["n_components"], init=st["init"], alignment=st["alignment"],
+                    candidates=st["candidates"], seed=int(st["seed"]))
+    ideals, results = {}, {}
+    for ex in exercises:
+        ideals[ex] = ideal_robot_motion(model, demos[ex], n_out=truths[ex].shape[0], exercise=ex, **gmm_args)
+        results[ex] = _scores(ideals[ex].robot_mean, truths[ex])
+    results["mean"] = {k: float(np.mean([results[ex][k] for ex in exercises])) for k in ("rmse_deg", "nrmse")}
+
+    baselines: dict[str, dict[str, float]] = {}
+    wanted = list(st["baselines"] or [])
+    if wanted:
+        train_seqs = select(source.sequences(), role=role, split="train")
+        stride = int(cfg.data.get("stride", 1) or 1)
+        H, R = training_arrays(train_seqs, trained.human_space, trained.robot_space, stride=stride)
+        per_ex: dict[str, dict[str, dict[str, float]]] = {b: {} for b in wanted}
+        gpr = None
+        if {"no_latent", "mean_demo"} & set(wanted):
+            gpr = GPRegressor(seed=int(cfg.get("seed", 0))).fit(H, R)
+        linear = {}
+        if "linear_latent" in wanted:
+            for part, spec in model.part_specs.items():
+                q = model.parts[part].latent_dim
+                linear[part] = LinearSharedLatent(q).fit(H[:, spec["human"]], R[:, spec["robot"]])
+        for ex in exercises:
+            n = truths[ex].shape[0]
+            if "no_latent" in wanted:
+                robot_demos = [gpr.predict(d)[0] for d in demos[ex]]
+                motion = fit_ideal_motion(robot_demos, n_out=n, **gmm_args)
+                per_ex["no_latent"][ex] = _scores(motion.mean, truths[ex])
+            if "mean_demo" in wanted:
+                mean_human = np.mean([resample_to(d, n) for d in demos[ex]], axis=0)
+                per_ex["mean_demo"][ex] = _scores(gpr.predict(mean_human)[0], truths[ex])
+            if "linear_latent" in wanted:
+                pred = np.zeros_like(truths[ex])
+                for part, spec in model.part_specs.items():
+                    lat = [linear[part].latent(d[:, spec["human"]]) for d in demos[ex]]
+                    motion = fit_ideal_motion(lat, n_out=n, **gmm_args)
+                    pred[:, spec["robot"]] = linear[part].robot(motion.mean)
+                per_ex["linear_latent"][ex] = _scores(pred, truths[ex])
+        for name, scores in per_ex.items():
+            baselines[name] = {"imitation_rmse_deg": float(np.mean([s["rmse_deg"] for s in scores.values()])),
+                               "imitation_nrmse": float(np.mean([s["nrmse"] for s in scores.values()])),
+                               "per_exercise": scores}
+
+    header = [""] + [f"Exercise {i + 1} ({ex})" for i, ex in enumerate(exercises)] + ["Mean"]
+    rows = [["RMSE (deg)"] + [results[ex]["rmse_deg"] for ex in exercises] + [results["mean"]["rmse_deg"]],
+            ["Normalised RMSE"] + [results[ex]["nrmse"] for ex in exercises] + [results["mean"]["nrmse"]]]
+    for name, b in baselines.items():
+        rows.append([f"{name}: RMSE (deg)"] + [b["per_exercise"][ex]["rmse_deg"] for ex in exercises]
+                    + [b["imitation_rmse_deg"]])
+        rows.append([f"{name}: normalised RMSE"] + [b["per_exercise"][ex]["nrmse"] for ex in exercises]
+                    + [b["imitation_nrmse"]])
+    table = format_table(header, rows, title="Table 1: robot imitation (shared GP-LVM + GMR; baselines below)")
+
+    if out_dir is not None and st["figures"]:
+        _figures(trained, ideals, out_dir, logger)
+        for ex in exercises:
+            from rehabgp.data.move import save_move
+
+            path = out_dir / f"ideal_{ex}.json"
+            save_move(ideals[ex].robot_mean, trained.robot_space.motors, path, fps=source.ideal_robot(ex).fps,
+                      overwrite=True)
+            logger and logger.artifact(path, "ideal_motions")
+            if st["replay"]:
+                _replay_gif(trained, ideals[ex].robot_mean, out_dir / f"ideal_{ex}.gif", logger)
+    return {"imitation": results, "baselines": baselines, "_ideals": ideals}, table
+
+
+def _replay_gif(trained: TrainedModel, angles: np.ndarray, path: Path, logger: Any) -> None:
+    try:
+        from rehabgp.sim import replay_to_gif  # type: ignore[attr-defined]
+    except Exception:
+        return
+    try:
+        replay_to_gif(angles, trained.robot_space.motors, trained.robot_space.spec, path, progress=False)
+        logger and logger.artifact(path, "replays")
+    except Exception as exc:  # a video must not kill the run
+        log.warning("replay of %s failed: %s", path.name, exc)
+
+
+def run(cfg: DictConfig) -> dict[str, Any]:
+    """Train on ``cfg.data`` and print Table 1 (the standalone experiment)."""
+    from rehabgp.cli.demo import run as demo_run
+
+    return demo_run(cfg)
+
+
+def main() -> None:
+    from rehabgp.cli.app import hydra_command
+
+    hydra_command("imitation", run, prog="imitation")()
+
+
+if __name__ == "__main__":
+    main()
