@@ -1,0 +1,40 @@
+# rehabgp-imitate exercise=... output=...: the ideal robot motion of an exercise (trains unless model_path=...).
+defaults:
+  - paths: default
+  - tracking: sqlite
+  - data: synthetic
+  - sensor: kinect_v2
+  - robot: poppy_humanoid
+  - body_parts: paper
+  - kernel: rbf
+  - model: shared_gplvm
+  - _self_
+
+seed: 0
+human_role: therapist
+overwrite: false
+progress: true
+threads: null
+experiments: [imitation]
+exercise: null
+model_path: null
+rate: 30.0
+output: null
+
+# GMM/GMR ideal motion (experiments/imitation.py)
+imitation:
+  n_components: bic        # or an int
+  candidates: [2, 3, 4, 5, 6, 7, 8, 9, 10]
+  init: time               # or kmeans
+  alignment: resample      # time normalisation; or dtw
+  baselines: [no_latent, mean_demo, linear_latent]
+  figures: true
+  replay: true
+  seed: ${seed}
+
+hydra:
+  job:
+    chdir: false
+  callbacks:
+    prepare_tracking:
+      _target_: rehabgp.tracking.callbacks.PrepareTracking

@@ -1,0 +1,67 @@
+"""``rehabgp-imitate exercise=... output=...``: the ideal robot motion of an exercise as a pypot Move JSON."""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig
+
+from rehabgp.cli.app import hydra_command, launch_dir, output_dir, resolve_input
+from rehabgp.data.datasets import select
+from rehabgp.errors import ConfigError
+from rehabgp.io import check_output
+from rehabgp.motion import ideal_robot_motion
+from rehabgp.tracking import tracked_run
+from rehabgp.workflow import build_source, configure_threads, load_trained, train
+
+__all__ = ["run", "main"]
+
+
+def run(cfg: DictConfig) -> dict[str, Any]:
+    """Train (or load ``model_path``), learn the GMM/GMR ideal motion of ``exercise``, write it."""
+    from rehabgp_experiments.imitation import imitation_settings
+
+    from rehabgp.data.move import save_move
+
+    exercise = cfg.get("exercise")
+    if not exercise:
+        raise ConfigError("exercise=... is required (e.g. rehabgp-imitate exercise=CTK output=ideal.json)")
+    out = resolve_input(cfg, cfg.get("output") or f"ideal_{exercise}.json")
+    overwrite = bool(cfg.get("overwrite", False))
+    check_output(out, overwrite)
+    configure_threads(cfg)
+    with tracked_run(cfg, run_name="imitate", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
+        if cfg.get("model_path"):
+            trained = load_trained(resolve_input(cfg, cfg.model_path))
+            data_cfg = trained.metadata.get("config", {}).get("data")
+            if not data_cfg:
+                raise ConfigError(f"{cfg.model_path}: the model file does not say which data it was trained on")
+            source = build_source(data_cfg)
+        else:
+            trained, _, source = train(cfg)
+        if exercise not in source.exercises:
+            raise ConfigError(f"exercise {exercise!r} is not in the data (it has {source.exercises})")
+        demos = [trained.human_space.encode(s.human) for s in
+                 select(source.sequences(), role=trained.model.human_view, exercise=exercise, label="correct",
+                        split="train")]
+        if not demos:
+            raise ConfigError(f"no correct {trained.model.human_view} demonstrations of {exercise} to learn from")
+        rate = float(cfg.get("rate", 30.0))
+        fps = source.sequences()[0].human.fps
+        seconds = float(np.median([(len(d) - 1) / fps for d in demos]))
+        st = imitation_settings(cfg)
+        ideal = ideal_robot_motion(trained.model, demos, n_out=int(round(seconds * rate)) + 1, exercise=exercise,
+                                   n_components=st["n_components"], init=st["init"], alignment=st["alignment"],
+                                   candidates=st["candidates"], seed=int(st["seed"]))
+        spec = trained.robot_space.spec
+        angles = spec.clip(ideal.robot_mean, trained.robot_space.motors)
+        save_move(angles, trained.robot_space.motors, out, fps=rate, overwrite=overwrite)
+        logger.artifact(out)
+        metrics = {"frames": float(len(angles)), "seconds": seconds,
+                   "mean_std_deg": float(np.sqrt(ideal.robot_var).mean())}
+        logger.metrics(metrics)
+    print(f"ideal {exercise} motion: {len(angles)} frames at {rate:g} Hz written to {out}")
+    return {"output": str(out), **metrics}
+
+
+main = hydra_command("imitate", run, prog="rehabgp-imitate")

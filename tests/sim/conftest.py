@@ -1,0 +1,47 @@
+"""Fixtures of the simulation tests: the shared KERAAL samples (read-only, never copied)."""
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+KERAAL = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "keraal"
+
+
+@pytest.fixture(scope="session")
+def keraal() -> Path:
+    if not KERAAL.is_dir():
+        pytest.skip(f"KERAAL samples not found at {KERAAL.resolve()} (shared, read-only data)")
+    return KERAAL.resolve()
+
+
+@pytest.fixture(autouse=True)
+def _quiet_wrist_warnings():
+    logging.getLogger("rehabgp.data.poppy_program").setLevel(logging.ERROR)
+    yield
+
+
+def robot_share(img: np.ndarray, background=None) -> float:
+    """The share of pixels that differ clearly from the background (the top-left pixel)."""
+    img = np.asarray(img, dtype=np.float64)
+    bg = img[0, 0] if background is None else np.asarray(background, dtype=np.float64)
+    return float(np.mean(np.abs(img - bg).sum(axis=2) > 60))
+
+
+@pytest.fixture(scope="session")
+def share():
+    return robot_share
+
+
+def _robots_on_path() -> None:
+    """``robot_contract`` (tests/robots) gives the synthetic skeleton these tests use too."""
+    import sys
+
+    here = str(Path(__file__).resolve().parents[1] / "robots")
+    if here not in sys.path:
+        sys.path.insert(0, here)
+
+
+_robots_on_path()
