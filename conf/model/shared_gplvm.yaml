@@ -14,3 +14,4 @@ tol: 1.0e-7
 init: pca
 seed: ${seed}
 inducing: null
+standardise: view    # one scale per view (view) or per column (column)

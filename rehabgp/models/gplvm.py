@@ -23,7 +23,7 @@ from torch.distributions import constraints
 from rehabgp.errors import ConfigError, DataError, NumericalError
 from rehabgp.models.backconstraint import RBFBackConstraint, median_bandwidth
 from rehabgp.models.kernels import kernel_spec, make_kernel, make_prior
-from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal
+from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal, guarded_loss
 
 __all__ = ["GPView", "SharedGPLVM", "FitResult"]
 
@@ -144,17 +144,22 @@ class SharedGPLVM(Parameterized):
     :param init: latent initialisation: ``pca`` of the concatenated standardised views, or ``pca_back``.
     :param seed: random seed (used by initialisation tie-breaks and sampling).
     :param inducing: ``None`` for the exact model (the sparse variant is selected elsewhere).
+    :param standardise: ``"view"``: centre each column and divide a whole view by one scale (its
+        columns keep their relative sizes, so low-motion, noise-dominated columns are not blown up);
+        ``"column"``: divide each column by its own standard deviation.
     """
 
     def __init__(self, latent_dim: int = 2, kernel: Any = "rbf", noise: float = 0.1, noise_prior: Any = None,
                  bandwidth: float | None = None, bandwidth_scale: float = 1.0, optimizer: str = "lbfgs",
                  max_iter: int = 500, lr: float = 1.0, tol: float = 1e-7, init: str = "pca", seed: int = 0,
-                 inducing: int | None = None):
+                 inducing: int | None = None, standardise: str = "view"):
         super().__init__()
         if int(latent_dim) < 1:
             raise ConfigError(f"latent_dim must be >= 1, got {latent_dim}")
         if optimizer not in ("lbfgs", "adam"):
             raise ConfigError(f"optimizer must be 'lbfgs' or 'adam', got {optimizer!r}")
+        if standardise not in ("view", "column"):
+            raise ConfigError(f"standardise must be 'view' or 'column', got {standardise!r}")
         if init not in ("pca", "pca_back"):
             raise ConfigError(f"init must be 'pca' or 'pca_back', got {init!r}")
         self.latent_dim = int(latent_dim)
@@ -171,6 +176,7 @@ class SharedGPLVM(Parameterized):
         self.init = init
         self.seed = int(seed)
         self.inducing = inducing
+        self.standardise = standardise
         self.views = nn.ModuleDict()
         self.back_constraints = nn.ModuleDict()
         self.back_view: str | None = None
@@ -186,7 +192,8 @@ class SharedGPLVM(Parameterized):
         return {"latent_dim": self.latent_dim, "kernel": self.kernel_config, "noise": self.noise_init,
                 "noise_prior": self.noise_prior_config, "bandwidth": self.bandwidth,
                 "bandwidth_scale": self.bandwidth_scale, "optimizer": self.optimizer, "max_iter": self.max_iter,
-                "lr": self.lr, "tol": self.tol, "init": self.init, "seed": self.seed, "inducing": self.inducing}
+                "lr": self.lr, "tol": self.tol, "init": self.init, "seed": self.seed, "inducing": self.inducing,
+                "standardise": self.standardise}
 
     @property
     def is_fitted(self) -> bool:
@@ -269,6 +276,8 @@ class SharedGPLVM(Parameterized):
         self._stds = {}
         for k, v in data.items():
             std = v.std(0)
+            if self.standardise == "view":
+                std = torch.full_like(std, float(torch.sqrt((std ** 2).mean())))
             self._stds[k] = torch.where(std > 1e-8 * (1.0 + v.abs().max()), std, torch.ones_like(std))
         std_data = {k: self._standardise(k, v) for k, v in data.items()}
         X0 = self._initial_latent(std_data, back_view)
@@ -318,10 +327,8 @@ class SharedGPLVM(Parameterized):
                 def closure() -> torch.Tensor:
                     nonlocal evaluations
                     opt.zero_grad()
-                    loss = self.objective()
-                    loss.backward()
                     evaluations += 1
-                    return loss
+                    return guarded_loss(self.objective, params)
 
                 chunk = 10 if bar is not None else iters
                 done = 0

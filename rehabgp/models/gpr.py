@@ -15,7 +15,7 @@ from torch.distributions import constraints
 
 from rehabgp.errors import ConfigError, DataError
 from rehabgp.models.kernels import make_kernel
-from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal
+from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal, guarded_loss
 
 __all__ = ["GPRegressor"]
 
@@ -57,9 +57,8 @@ class GPRegressor(Parameterized):
 
         def closure() -> torch.Tensor:
             opt.zero_grad()
-            loss = -gaussian_log_marginal(self.kernel(Xt) + self.noise * eye, Yt, "gp_regression")
-            loss.backward()
-            return loss
+            return guarded_loss(lambda: -gaussian_log_marginal(self.kernel(Xt) + self.noise * eye, Yt,
+                                                               "gp_regression"), params)
 
         opt.step(closure)
         with torch.no_grad():

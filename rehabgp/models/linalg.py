@@ -7,7 +7,7 @@ import torch
 
 from rehabgp.errors import NumericalError
 
-__all__ = ["DEFAULT_JITTERS", "cholesky", "cholesky_with_jitter", "gaussian_log_marginal"]
+__all__ = ["DEFAULT_JITTERS", "cholesky", "cholesky_with_jitter", "gaussian_log_marginal", "guarded_loss"]
 
 DEFAULT_JITTERS: tuple[float, ...] = (0.0, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2)
 
@@ -77,3 +77,26 @@ def gaussian_log_marginal(K: torch.Tensor, Y: torch.Tensor, view: str = "?") -> 
     :param view: named in the error if the factorisation fails.
     """
     return _GaussianLogMarginal.apply(K, Y, view)
+
+
+#: the loss returned for parameters where the objective cannot be evaluated
+FAILED_LOSS = 1e25
+
+
+def guarded_loss(objective, params) -> torch.Tensor:
+    """``objective()`` with its gradient, or :data:`FAILED_LOSS` with zero gradients where it fails.
+
+    A line search that steps into parameters where the kernel matrix is not positive
+    definite (or overflows) sees a very large loss and backtracks, instead of crashing.
+    """
+    try:
+        loss = objective()
+        if not torch.isfinite(loss):
+            raise NumericalError("objective is not finite")
+        loss.backward()
+        return loss.detach()
+    except NumericalError:
+        for p in params:
+            if p.grad is not None:
+                p.grad.zero_()
+        return torch.tensor(FAILED_LOSS, dtype=torch.float64)

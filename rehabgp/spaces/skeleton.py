@@ -105,7 +105,8 @@ class SkeletonSpace(ObservationSpace):
         self.up = np.asarray(up, dtype=np.float64)
         self.feature_joints = [j for j in self.joints if j != root] if feature_joints is None else list(feature_joints)
         self.nominal_scale = float(nominal_scale)
-        self.joint_parts = dict(joint_parts or {})
+        self.joint_parts = {p: [j for j in js if j in self.feature_joints] for p, js in (joint_parts or {}).items()}
+        self.joint_parts = {p: js for p, js in self.joint_parts.items() if js}
         self.max_gap = int(max_gap)
         self.limb_frame = dict(limb_frame) if limb_frame else None
         if self.limb_frame:
@@ -114,6 +115,9 @@ class SkeletonSpace(ObservationSpace):
             unknown = [j for j in needed if j not in self.joints]
             if unknown:
                 raise DataError(f"space {name!r}: limb frame names unknown joints {unknown}")
+            # only the limb joints that are features are re-expressed in the chest frame
+            roots = {j: r for j, r in self.limb_frame["roots"].items() if j in self.feature_joints}
+            self.limb_frame = dict(self.limb_frame, roots=roots) if roots else None
 
     @property
     def items(self) -> list[str]:
@@ -131,8 +135,11 @@ class SkeletonSpace(ObservationSpace):
         if recording.kind != "skeleton":
             raise DataError(f"space {self.name!r} needs a skeleton recording, got a {recording.kind} one",
                             recording.metadata.get("source"))
-        missing = [j for j in {self.root, self.left_hip, self.right_hip, *self.trunk_chain, *self.feature_joints}
-                   if j not in recording.names]
+        needed = {self.root, self.left_hip, self.right_hip, *self.trunk_chain, *self.feature_joints}
+        if self.limb_frame:
+            lf = self.limb_frame
+            needed |= {lf["left"], lf["right"], lf["bottom"], lf["top"], *lf["roots"].values()}
+        missing = [j for j in needed if j not in recording.names]
         if missing:
             raise DataError(f"recording lacks joints {sorted(missing)} needed by space {self.name!r}",
                             recording.metadata.get("source"))
@@ -142,7 +149,8 @@ class SkeletonSpace(ObservationSpace):
         """``(T, J, 3)`` positions in the body frame, scaled; untracked joints interpolated first."""
         idx = self._idx(recording)
         frames = recording.frames
-        if missing_mask(frames).any():
+        # a decoded recording holds its root at the origin on purpose: nothing is untracked
+        if not recording.metadata.get("decoded") and missing_mask(frames).any():
             frames, _, _ = repair_gaps(frames, max_gap=self.max_gap, min_frames=1,
                                        source=recording.metadata.get("source"))
         if scale is None:
@@ -187,4 +195,5 @@ class SkeletonSpace(ObservationSpace):
                 if joint in idx:
                     frames[:, idx[joint]] = frames[:, idx[root]] + np.einsum("tji,tj->ti", R, frames[:, idx[joint]])
         frames = frames * self.nominal_scale
-        return Recording(frames, fps, joints, kind="skeleton", metadata=dict(metadata or {}))
+        metadata = dict(metadata or {}, decoded=True)
+        return Recording(frames, fps, joints, kind="skeleton", metadata=metadata)

@@ -1,0 +1,58 @@
+"""``rehabgp-demo`` end to end on a shrunk configuration."""
+from __future__ import annotations
+
+import json
+
+import pytest
+from cli_helpers import SMALL_JOB, artifact_paths, mlflow_client, run_cli, runs_named
+
+
+@pytest.fixture(scope="module")
+def demo(launch_dir):
+    run_dir = launch_dir / "demo_run"
+    proc = run_cli("rehabgp-demo", "experiments=[mapping]", *SMALL_JOB, f"hydra.run.dir={run_dir}", cwd=launch_dir)
+    assert proc.returncode == 0, proc.stderr
+    return proc, run_dir
+
+
+def test_demo_writes_results_with_the_mapping(demo):
+    proc, run_dir = demo
+    results_path = run_dir / "results.json"
+    assert results_path.is_file() and (run_dir / "model.pt").is_file()
+    results = json.loads(results_path.read_text())
+    assert {"train", "mapping", "seconds"} <= set(results)
+    mapping = results["mapping"]
+    assert list(mapping) == ["CTK"]  # data.exercises=[CTK]
+    for role in ("therapist", "patient"):
+        entry = mapping["CTK"][role]
+        assert set(entry) == {"rmse_deg", "nrmse", "mean_pose_rmse_deg"}
+        assert 0 < entry["rmse_deg"] < 0.5 * entry["mean_pose_rmse_deg"], entry
+    assert results["train"]["train_frames"] > 0
+    assert f"results written to {results_path}" in proc.stdout
+
+
+def test_demo_prints_its_table(demo):
+    proc, run_dir = demo
+    out = proc.stdout
+    assert "Human -> robot mapping of held-out sequences" in out
+    header = next(line for line in out.splitlines() if "RMSE (deg)" in line)
+    assert "exercise" in header and "mean-pose RMSE (deg)" in header
+    results = json.loads((run_dir / "results.json").read_text())
+    rows = [line.split() for line in out.splitlines() if line.startswith("CTK")]
+    assert len(rows) == 2
+    patient = next(r for r in rows if r[1] == "patient")
+    assert patient[-3] == f"{results['mapping']['CTK']['patient']['rmse_deg']:.2f}"
+
+
+def test_demo_run_is_tracked(demo, launch_dir):
+    _, run_dir = demo
+    runs = runs_named(launch_dir, "demo")
+    assert len(runs) == 1
+    run = runs[0]
+    assert run.info.status == "FINISHED"
+    assert run.data.params["experiments"] == '["mapping"]' and run.data.params["model.max_iter"] == "15"
+    results = json.loads((run_dir / "results.json").read_text())
+    metrics = run.data.metrics
+    assert metrics["mapping.CTK.patient.rmse_deg"] == pytest.approx(results["mapping"]["CTK"]["patient"]["rmse_deg"])
+    assert "train.log_likelihood" in metrics and "seconds" in metrics
+    assert {"config.yaml", "results.json"} <= artifact_paths(mlflow_client(launch_dir), run.info.run_id)

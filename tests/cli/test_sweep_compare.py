@@ -1,0 +1,39 @@
+"""A parallel sweep with Hydra's joblib launcher, every job its own MLflow run, listed by rehabgp-compare."""
+from __future__ import annotations
+
+import pytest
+from cli_helpers import SMALL_JOB, run_cli
+from mlflow.tracking import MlflowClient
+
+
+@pytest.mark.slow
+def test_joblib_sweep_then_compare(tmp_path):
+    sweep = ["-m", "model.latent_dim=1,2", "experiments=[mapping]", f"hydra.sweep.dir={tmp_path}/multirun",
+             "tracking.experiment=sweep", *SMALL_JOB]
+    done = run_cli("rehabgp-demo", *sweep, cwd=tmp_path, timeout=600)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "joblib" in done.stdout + done.stderr.lower() or (tmp_path / "multirun").is_dir()
+
+    client = MlflowClient(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    exp = client.get_experiment_by_name("sweep")
+    runs = client.search_runs([exp.experiment_id])
+    assert len(runs) == 2
+    assert sorted(r.data.params["model.latent_dim"] for r in runs) == ["1", "2"]
+    for r in runs:
+        assert r.info.status == "FINISHED"
+        assert "model.latent_dim=" in r.data.tags["overrides"]
+        assert "mapping.CTK.therapist.rmse_deg" in r.data.metrics
+
+    listed = run_cli("rehabgp-compare", "tracking.experiment=sweep", "metrics=[mapping.CTK.therapist.rmse_deg,seconds]",
+                     "sort=mapping.CTK.therapist.rmse_deg", cwd=tmp_path)
+    assert listed.returncode == 0, listed.stderr
+    assert listed.stdout.count("model.latent_dim=") == 2
+    values = [float(line.split()[-2]) for line in listed.stdout.splitlines() if "model.latent_dim=" in line]
+    assert values == sorted(values)
+
+
+def test_compare_unknown_experiment_is_one_line(tmp_path):
+    done = run_cli("rehabgp-compare", "tracking.experiment=nothing_here", cwd=tmp_path)
+    assert done.returncode == 2
+    assert "no experiment 'nothing_here'" in done.stderr
+    assert "Traceback" not in done.stderr

@@ -1,0 +1,213 @@
+"""The embedded synthetic KERAAL-like dataset: seeded, Kinect-like, paired, with meaningful errors."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rehabgp.data.datasets import SyntheticSource, select, training_arrays
+from rehabgp.data.repair import missing_mask
+from rehabgp.data.synthetic import (ERRORS, EXERCISES, PATIENT, ROBOT_MOTORS, THERAPIST, exercise_angles,
+                                    generate_dataset, human_skeleton, minimum_jerk)
+from rehabgp.spaces import KINECT_V2_JOINTS
+
+J = {name: k for k, name in enumerate(KINECT_V2_JOINTS)}
+M = {name: k for k, name in enumerate(ROBOT_MOTORS)}
+
+
+@pytest.fixture(scope="module")
+def full():
+    """The default dataset (every exercise, every label)."""
+    return generate_dataset(seed=0)
+
+
+def small(seed: int):
+    return generate_dataset(seed=seed, n_train_reps=1, n_test_reps=0, n_error_reps=0, n_patient_reps=1,
+                            exercises=["CTK"])
+
+
+def clean_frames(seq):
+    subject = THERAPIST if seq.subject == "therapist" else PATIENT
+    angles = exercise_angles(seq.exercise, seq.phase, seq.label, seq.human.metadata["amplitude"])
+    return human_skeleton(angles, subject)
+
+
+def bone(frames, a, b):
+    return np.linalg.norm(frames[:, J[a]] - frames[:, J[b]], axis=-1)
+
+
+# ---------------------------------------------------------------------- seeding
+def test_deterministic_for_a_seed():
+    a, b = small(7), small(7)
+    assert len(a.sequences) == len(b.sequences) == 3
+    for s, t in zip(a.sequences, b.sequences):
+        np.testing.assert_array_equal(s.human.frames, t.human.frames)
+        np.testing.assert_array_equal(s.robot.frames, t.robot.frames)
+        assert s.human.metadata == t.human.metadata
+    for key in a.robot_demos:
+        np.testing.assert_array_equal(a.robot_demos[key].frames, b.robot_demos[key].frames)
+
+
+def test_different_seeds_differ():
+    a, b = small(7), small(8)
+    first_a, first_b = a.sequences[0], b.sequences[0]
+    assert (first_a.human.n_frames != first_b.human.n_frames
+            or not np.allclose(first_a.human.frames, first_b.human.frames))
+    assert not np.allclose(a.robot_demos[("CTK", "correct")].frames, b.robot_demos[("CTK", "correct")].frames)
+
+
+# ---------------------------------------------------------------------- what a recording is
+def test_kinect_v2_skeletons_in_metres_at_30_hz(full):
+    for seq in full.sequences:
+        rec = seq.human
+        assert rec.kind == "skeleton" and rec.fps == 30.0
+        assert rec.names == KINECT_V2_JOINTS and rec.frames.shape[1:] == (25, 3)
+        tracked = ~missing_mask(rec.frames)
+        root = rec.frames[tracked[:, J["SpineBase"]], J["SpineBase"]]
+        assert np.all((root[:, 2] > 1.5) & (root[:, 2] < 4.0))  # metres in front of the camera
+    frames = full.select(role="therapist", exercise="CTK")[0].human.frames
+    ok = ~missing_mask(frames)[:, [J["ShoulderLeft"], J["ElbowLeft"]]].any(1)
+    assert np.median(bone(frames[ok], "ShoulderLeft", "ElbowLeft")) == pytest.approx(0.29, abs=0.03)
+    ok = ~missing_mask(frames)[:, [J["SpineBase"], J["SpineMid"]]].any(1)
+    assert np.median(bone(frames[ok], "SpineBase", "SpineMid")) == pytest.approx(0.25, abs=0.03)
+
+
+def test_repetitions_last_about_the_nominal_duration(full):
+    durations = {"CTK": 6.0, "ELK": 8.0, "RTK": 8.0}
+    lengths = {}
+    for seq in full.select(role="therapist", label="correct"):
+        assert 0.8 * durations[seq.exercise] <= seq.human.duration <= 1.2 * durations[seq.exercise]
+        lengths.setdefault(seq.exercise, set()).add(seq.human.n_frames)
+    assert all(len(v) > 1 for v in lengths.values())  # timing varies between repetitions
+
+
+def test_human_and_robot_are_paired_frame_by_frame(full):
+    for seq in full.sequences:
+        assert seq.robot.kind == "robot" and seq.robot.names == ROBOT_MOTORS
+        assert seq.robot.n_frames == seq.human.n_frames and seq.robot.fps == seq.human.fps
+        assert seq.phase.shape == (seq.human.n_frames,)
+        assert np.all(np.diff(seq.phase) >= 0) and seq.phase[0] == 0.0 and seq.phase[-1] == pytest.approx(1.0)
+        assert seq.robot.metadata["label"] == seq.label == seq.human.metadata["label"]
+
+
+def test_roles_labels_and_splits(full):
+    assert set(full.exercises) == set(EXERCISES)
+    for ex in EXERCISES:
+        train = full.select(role="therapist", exercise=ex, split="train")
+        assert sorted({s.label for s in train}) == sorted(["correct", *ERRORS[ex]])
+        assert len([s for s in train if s.label == "correct"]) == 3
+        assert [s.label for s in full.select(role="therapist", exercise=ex, split="test")] == ["correct"]
+        patient = full.select(role="patient", exercise=ex)
+        assert sorted(s.label for s in patient) == sorted(["correct", *ERRORS[ex]])
+        assert all(s.human.metadata["split"] == "test" and s.subject == "patient" for s in patient)
+        assert set(full.robot_demos) >= {(ex, label) for label in ["correct", *ERRORS[ex]]}
+
+
+def test_kinect_like_noise_of_about_one_and_a_half_centimetres(full):
+    errors = []
+    for seq in full.select(exercise="ELK"):
+        noisy = seq.human.frames
+        ok = ~missing_mask(noisy)
+        errors.append(np.linalg.norm(noisy - clean_frames(seq), axis=-1)[ok])
+    errors = np.concatenate(errors)
+    assert 0.01 < np.median(errors) < 0.02
+    assert 0.012 < np.sqrt(np.mean(np.minimum(errors, 0.05) ** 2)) < 0.02
+    assert np.max(errors) > 0.05  # occasional jitter
+
+
+def test_untracked_joints_occur_as_zeros_over_a_full_dataset(full):
+    zeros = sum(int(np.all(s.human.frames == 0.0, axis=-1).sum()) for s in full.sequences)
+    assert zeros > 0
+    total = sum(s.human.n_frames * 25 for s in full.sequences)
+    assert zeros < 0.01 * total  # occasional
+
+
+def test_robot_demonstrations_have_about_one_degree_of_noise(full):
+    for demo in full.robot_demos.values():
+        residual = demo.frames - demo.metadata["clean"]
+        assert 0.8 < residual.std() < 1.2
+        assert demo.fps == 30.0 and demo.names == ROBOT_MOTORS
+
+
+def test_the_patient_is_another_morphology(full):
+    t = full.select(role="therapist", exercise="CTK", split="test")[0].human.frames
+    p = full.select(role="patient", exercise="CTK", label="correct")[0].human.frames
+
+    def trunk(frames):
+        ok = ~missing_mask(frames)[:, [J["SpineBase"], J["SpineMid"], J["SpineShoulder"]]].any(1)
+        return np.median(bone(frames[ok], "SpineBase", "SpineMid") + bone(frames[ok], "SpineMid", "SpineShoulder"))
+
+    assert trunk(p) / trunk(t) == pytest.approx(1.12, abs=0.06)
+    assert np.abs(np.median(p[:, J["SpineBase"]], 0) - np.median(t[:, J["SpineBase"]], 0)).max() > 0.2
+
+
+# ---------------------------------------------------------------------- incorrect variants
+def clean_demo(full, ex, label):
+    return full.robot_demos[(ex, label)].metadata["clean"]
+
+
+def test_ctk_arms_not_raised_has_smaller_shoulder_flexion(full):
+    good, bad = clean_demo(full, "CTK", "correct"), clean_demo(full, "CTK", "arms_not_raised")
+    for motor in ("l_shoulder_y", "r_shoulder_y"):  # minus the flexion: less negative when less raised
+        assert bad[:, M[motor]].min() > good[:, M[motor]].min() + 30.0
+        assert good[:, M[motor]].min() < -80.0
+    human_good = full.select(role="patient", exercise="CTK", label="correct")[0].human.frames
+    human_bad = full.select(role="patient", exercise="CTK", label="arms_not_raised")[0].human.frames
+
+    def hand_height(frames):
+        ok = ~missing_mask(frames)[:, [J["HandLeft"], J["SpineBase"]]].any(1)
+        return np.percentile(frames[ok, J["HandLeft"], 1] - frames[ok, J["SpineBase"], 1], 95)
+
+    assert hand_height(human_bad) < hand_height(human_good) - 0.1
+
+
+def test_rtk_errors(full):
+    good = clean_demo(full, "RTK", "correct")
+    not_raised = clean_demo(full, "RTK", "arms_not_raised")
+    bent = clean_demo(full, "RTK", "arms_not_outstretched")
+    assert not_raised[:, M["l_shoulder_x"]].max() < good[:, M["l_shoulder_x"]].max() - 30.0
+    assert not_raised[:, M["r_shoulder_x"]].min() > good[:, M["r_shoulder_x"]].min() + 30.0  # mirrored
+    spread = good[:, M["l_shoulder_x"]] > 80.0
+    assert spread.any()
+    assert np.all(bent[spread, M["l_elbow_y"]] < good[spread, M["l_elbow_y"]] - 50.0)  # minus the elbow flexion
+    np.testing.assert_allclose(bent[:, M["abs_z"]], good[:, M["abs_z"]])  # the trunk still rotates
+
+
+def test_elk_arm_not_tilted_keeps_the_trunk_straight(full):
+    good, bad = clean_demo(full, "ELK", "correct"), clean_demo(full, "ELK", "arm_not_tilted")
+    for motor in ("abs_x", "bust_x"):
+        assert np.abs(good[:, M[motor]]).max() > 5.0
+        np.testing.assert_allclose(bad[:, M[motor]], 0.0, atol=1e-9)
+    assert bad[:, M["l_shoulder_x"]].max() < good[:, M["l_shoulder_x"]].max() - 30.0
+
+
+# ---------------------------------------------------------------------- building blocks
+def test_minimum_jerk_profile():
+    t = np.linspace(0, 1, 101)
+    s = minimum_jerk(t)
+    assert s[0] == 0.0 and s[-1] == 1.0 and s[50] == pytest.approx(0.5)
+    assert np.all(np.diff(s) >= 0)
+    assert abs(s[1] - s[0]) < 1e-4 and abs(s[-1] - s[-2]) < 1e-4  # starts and stops at rest
+    np.testing.assert_array_equal(minimum_jerk(np.array([-1.0, 2.0])), [0.0, 1.0])
+
+
+def test_exercise_angles_start_and_end_at_rest():
+    for ex in EXERCISES:
+        angles = exercise_angles(ex, np.array([0.0, 1.0]))
+        np.testing.assert_allclose(angles[0], angles[1])
+    with pytest.raises(KeyError):
+        exercise_angles("XYZ", np.array([0.0]))
+
+
+def test_synthetic_source_gives_paired_training_arrays():
+    from rehabgp.spaces import KinectV2Space, RobotJointSpace
+
+    source = SyntheticSource(seed=1, n_train_reps=1, n_error_reps=0, n_test_reps=1, n_patient_reps=0,
+                             exercises=["RTK"])
+    assert source.exercises == ["RTK"]
+    train = select(source.sequences(), role="therapist", split="train")
+    assert len(train) == 1 and train[0].name.startswith("synthetic:therapist:RTK")
+    H, R = training_arrays(train, KinectV2Space(), RobotJointSpace("poppy_humanoid"), stride=4)
+    assert H.shape[0] == R.shape[0] == len(range(0, train[0].human.n_frames, 4))
+    assert R.shape[1] == 13 and np.all(np.isfinite(H))
+    assert source.ideal_robot("RTK").metadata["label"] == "correct"
+    assert source.robot_demo("RTK", "arms_not_outstretched").metadata["label"] == "arms_not_outstretched"

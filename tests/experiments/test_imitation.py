@@ -1,0 +1,66 @@
+"""The imitation experiment (Table 1) on a shrunk synthetic set, with its figures and Move files."""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hydra import compose, initialize_config_module
+
+from rehabgp.data.move import load_move
+from rehabgp.workflow import train
+
+SHRUNK = ["model.max_iter=25", "data.stride=6", "data.n_train_reps=2", "data.n_error_reps=0",
+          "data.exercises=[CTK,RTK]", "progress=false", "tracking.enabled=false", "imitation.candidates=[2,3,4]",
+          "imitation.replay=false"]
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    out = tmp_path_factory.mktemp("imitation")
+    with initialize_config_module("rehabgp_conf", version_base="1.3"):
+        cfg = compose("demo", overrides=SHRUNK + [f"paths.output_dir={out}", f"paths.launch_dir={out}"])
+    model, _, source = train(cfg)
+    return cfg, model, source, out
+
+
+def test_table_and_baselines(trained):
+    from rehabgp_experiments.imitation import evaluate
+
+    cfg, model, source, out = trained
+    results, table = evaluate(cfg, model, source, logger=None, out_dir=out)
+    assert set(results["imitation"]) == {"CTK", "RTK", "mean"}
+    for ex in ("CTK", "RTK"):
+        entry = results["imitation"][ex]
+        assert 0 < entry["rmse_deg"] < 30 and 0 < entry["nrmse"] < 1.5
+    assert results["imitation"]["mean"]["nrmse"] == pytest.approx(
+        np.mean([results["imitation"][e]["nrmse"] for e in ("CTK", "RTK")]))
+    assert set(results["baselines"]) == {"no_latent", "mean_demo", "linear_latent"}
+    for b in results["baselines"].values():
+        assert np.isfinite(b["imitation_rmse_deg"]) and np.isfinite(b["imitation_nrmse"])
+    assert "Normalised RMSE" in table and "Exercise 1 (CTK)" in table and "linear_latent" in table
+    json.dumps({k: v for k, v in results.items() if not k.startswith("_")})  # JSON-serialisable
+
+    # figures: one latent space per part and the pose sheet
+    for part in ("left_arm", "right_arm", "spine"):
+        assert (out / f"latent_{part}.png").stat().st_size > 10_000
+    assert (out / "poses.png").stat().st_size > 10_000
+    # the ideal motion as a Move JSON that reads back with the ground truth's length
+    move = load_move(out / "ideal_CTK.json")
+    assert move.n_frames == source.ideal_robot("CTK").n_frames
+    assert move.names == model.robot_space.motors
+
+
+def test_ideal_motion_variance_carries_latent_uncertainty(trained):
+    from rehabgp.data.datasets import select
+    from rehabgp.motion import ideal_robot_motion
+
+    cfg, model, source, _ = trained
+    demos = [model.human_space.encode(s.human) for s in
+             select(source.sequences(), role="therapist", exercise="CTK", label="correct", split="train")]
+    with_latent = ideal_robot_motion(model.model, demos, n_out=50, candidates=[2, 3], variance_samples=16)
+    gp_only = ideal_robot_motion(model.model, demos, n_out=50, candidates=[2, 3], variance_samples=0)
+    np.testing.assert_allclose(with_latent.robot_mean, gp_only.robot_mean)
+    assert np.all(with_latent.robot_var > 0)
+    assert with_latent.robot_var.mean() > gp_only.robot_var.mean()
