@@ -71,7 +71,7 @@ def build_human_space(sensor_cfg: Any) -> ObservationSpace:
     node = container(sensor_cfg)
     if not isinstance(node, dict) or "_target_" not in node:
         raise ConfigError(f"sensor config needs a _target_ naming an observation space class, got {node!r}")
-    space = instantiate(node)
+    space = _instantiate(node)
     if not isinstance(space, ObservationSpace):
         raise ConfigError(f"sensor config built {type(space).__name__}, not an ObservationSpace")
     return space
@@ -91,7 +91,23 @@ def build_source(data_cfg: Any) -> PairedSource:
     from hydra.utils import instantiate
 
     node = {k: v for k, v in dict(container(data_cfg)).items() if k not in ("stride", "name")}
-    return instantiate(node)
+    return _instantiate(node)
+
+
+def _instantiate(node: Any) -> Any:
+    """``hydra.utils.instantiate`` that lets the project's own errors through unwrapped."""
+    from hydra.errors import InstantiationException
+    from hydra.utils import instantiate
+
+    from rehabgp.errors import RehabgpError
+
+    try:
+        return instantiate(node)
+    except InstantiationException as exc:
+        cause = exc.__cause__
+        if isinstance(cause, RehabgpError):
+            raise cause from None
+        raise ConfigError(f"cannot build {node.get('_target_')!r} from the config: {cause or exc}") from exc
 
 
 def build_model(cfg: DictConfig, human_space: ObservationSpace, robot_space: RobotJointSpace) -> BodyPartModel:

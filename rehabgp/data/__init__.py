@@ -10,6 +10,10 @@ from rehabgp.data.move import load_move, save_move
 from rehabgp.data.poppy_program import keyframe_period, load_exo, load_mov
 from rehabgp.data.anvil import AnvilAnnotation, AnvilElement, load_anvil
 from rehabgp.data.loaders import detect_modality, load_recording
+from rehabgp.data.datasets import PairedSequence, SyntheticSource, training_arrays
+from rehabgp.data.pairing import align_pair
+from rehabgp.data.manifest import ManifestSource
+from rehabgp.data.keraal import KeraalSource
 
 __all__ = [
     "Recording", "RepairReport", "missing_mask", "repair_gaps",
@@ -22,4 +26,5 @@ __all__ = [
     "keyframe_period", "load_mov", "load_exo",
     "AnvilAnnotation", "AnvilElement", "load_anvil",
     "load_recording", "detect_modality",
+    "PairedSequence", "SyntheticSource", "training_arrays", "align_pair", "ManifestSource", "KeraalSource",
 ]

@@ -1,0 +1,73 @@
+"""The real-data experiment (experiments/keraal.py), shrunk: tiny models on the shared KERAAL sample."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+KERAAL = ROOT / ".." / "shared" / "data" / "keraal"
+SHRUNK = ["data.stride=8", "model.max_iter=5", "gpr.max_iter=5", "gmr.n_components=2", "holdout_folds=2",
+          "progress=false", "tracking.enabled=false", "threads=1"]
+
+
+def _main(args: list[str], capfd, monkeypatch) -> subprocess.CompletedProcess:
+    from rehabgp_experiments.keraal import main
+
+    capfd.readouterr()
+    monkeypatch.setattr(sys, "argv", ["keraal.py", *args])
+    code = 0
+    try:
+        main()
+    except SystemExit as exc:
+        code = exc.code if isinstance(exc.code, int) else 1
+    out, err = capfd.readouterr()
+    return subprocess.CompletedProcess(args, code, out, err)
+
+
+def test_prints_the_table_and_writes_results(tmp_path, capfd, monkeypatch):
+    if not KERAAL.is_dir():
+        pytest.skip(f"KERAAL samples not found at {KERAAL.resolve()} (shared, read-only data)")
+    run_dir = tmp_path / "run"
+    proc = _main([f"data.root={KERAAL}", f"hydra.run.dir={run_dir}", *SHRUNK], capfd, monkeypatch)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    out = proc.stdout
+    for label in ("shared GP-LVM + GMR", "retargeting baseline", "direct GP regression"):
+        assert label in out
+    assert "CTK RMSE" in out and "RTK nRMSE" in out and "mean RMSE" in out
+    assert "held-out frames (2-fold" in out
+    results = json.loads((run_dir / "keraal_results.json").read_text(encoding="utf-8"))
+    assert results["exercises"] == ["CTK", "ELK", "RTK"]
+    for method in ("gplvm_gmr", "retargeting", "gpr"):
+        entry = results["keraal"][method]
+        assert set(entry) == {"CTK", "ELK", "RTK", "mean"}
+        assert all(0 <= v["rmse_deg"] < 180 and v["nrmse"] > 0 for v in entry.values())
+    assert set(results["keraal_holdout"]["results"]) == {"gplvm_framewise", "gpr", "retargeting"}
+    # the retargeting needs no training: its error is the same in both tables
+    assert results["keraal_holdout"]["results"]["retargeting"]["mean"]["rmse_deg"] == \
+        pytest.approx(results["keraal"]["retargeting"]["mean"]["rmse_deg"])
+    assert results["keraal_details"]["ELK"]["alignment"][0]["mirrored"]
+    # a second run into the same folder refuses to overwrite the results
+    proc = _main([f"data.root={KERAAL}", f"hydra.run.dir={run_dir}", *SHRUNK], capfd, monkeypatch)
+    assert proc.returncode == 2 and "overwrite=true" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_without_a_root_says_so(tmp_path, capfd, monkeypatch):
+    proc = _main([f"hydra.run.dir={tmp_path}", *SHRUNK], capfd, monkeypatch)
+    lines = [line for line in proc.stderr.splitlines() if line.strip()]
+    assert proc.returncode == 2 and len(lines) == 1, proc.stderr
+    assert "data.root=PATH is required" in lines[0]
+
+
+def test_results_table_layout():
+    from rehabgp_experiments.keraal import format_results
+
+    results = {"gplvm_gmr": {"CTK": {"rmse_deg": 1.0, "nrmse": 0.1}, "mean": {"rmse_deg": 1.0, "nrmse": 0.1}},
+               "gpr": {}}
+    table = format_results(results, ["CTK"], "title")
+    assert "shared GP-LVM + GMR" in table and "direct GP regression" not in table
+    header = [line for line in table.splitlines() if line.startswith("method")][0].split()
+    assert header == ["method", "CTK", "RMSE", "mean", "RMSE", "CTK", "nRMSE", "mean", "nRMSE"]
