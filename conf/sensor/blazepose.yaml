@@ -1,0 +1,2 @@
+# The blazepose skeleton space (mirrors rehabgp_plugins.sensors.blazepose.BlazePoseSpace)
+_target_: rehabgp_plugins.sensors.blazepose.BlazePoseSpace

@@ -1,0 +1,2 @@
+# The vicon skeleton space (mirrors rehabgp_plugins.sensors.vicon.ViconSpace)
+_target_: rehabgp_plugins.sensors.vicon.ViconSpace
