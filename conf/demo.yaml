@@ -8,6 +8,7 @@ defaults:
   - body_parts: paper
   - kernel: rbf
   - model: shared_gplvm
+  - adaptation: paper
   - override hydra/launcher: joblib
   - _self_
 
@@ -17,7 +18,7 @@ output: model.pt
 overwrite: false
 progress: true
 threads: null
-experiments: [mapping, imitation]
+experiments: [mapping, imitation, transfer]
 
 # GMM/GMR ideal motion (experiments/imitation.py)
 imitation:

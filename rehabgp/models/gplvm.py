@@ -22,10 +22,12 @@ from torch.distributions import constraints
 
 from rehabgp.errors import ConfigError, DataError, NumericalError
 from rehabgp.models.backconstraint import RBFBackConstraint, median_bandwidth
+from rehabgp.models.fused import fused_kind, fused_log_marginal
 from rehabgp.models.kernels import kernel_spec, make_kernel, make_prior
 from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal, guarded_loss
+from rehabgp.models.sparse import SparseGPView, kmeans
 
-__all__ = ["GPView", "SharedGPLVM", "FitResult"]
+__all__ = ["GPView", "SparseGPView", "SharedGPLVM", "FitResult"]
 
 _LOG_2PI = math.log(2.0 * math.pi)
 
@@ -137,27 +139,38 @@ class SharedGPLVM(Parameterized):
     :param bandwidth: back-constraint RBF bandwidth; ``None``: ``bandwidth_scale`` x the median
         pairwise distance of the standardised back-view data.
     :param bandwidth_scale: factor on the median heuristic.
-    :param optimizer: ``lbfgs`` (default) or ``adam``.
+    :param optimizer: ``lbfgs`` (default: SciPy's L-BFGS-B, 50 correction pairs, Moré-Thuente line search),
+        ``torch_lbfgs`` (``torch.optim.LBFGS`` with a strong Wolfe line search) or ``adam``.
     :param max_iter: optimiser iterations.
-    :param lr: learning rate (Adam) or initial step (L-BFGS).
-    :param tol: relative change of the objective under which L-BFGS stops.
+    :param lr: learning rate (Adam) or initial step (``torch_lbfgs``).
+    :param tol: relative change of the objective, ``(f_k - f_k+1) / max(|f_k|, |f_k+1|, 1)``, under which
+        the optimiser stops (SciPy's ``ftol``); L-BFGS-B also stops when the largest gradient entry is
+        under ``1e-6``.
     :param init: latent initialisation: ``pca`` of the concatenated standardised views, or ``pca_back``.
     :param seed: random seed (used by initialisation tie-breaks and sampling).
-    :param inducing: ``None`` for the exact model (the sparse variant is selected elsewhere).
+    :param inducing: ``None`` for the exact model; an int ``M`` for the sparse variant: each view a
+        :class:`~rehabgp.models.sparse.SparseGPView` with ``M`` inducing inputs learned in the latent space
+        (initialised by k-means of the initial latent points), and the back constraint over ``M`` centres
+        (k-means of the back-view data) unless ``back_centres`` says otherwise.
+    :param back_centres: number of back-constraint centres: ``None`` for every training point (exact model)
+        or ``inducing`` (sparse model); an int picks that many k-means centres of the back-view data.
     :param standardise: ``"view"``: centre each column and divide a whole view by one scale (its
         columns keep their relative sizes, so low-motion, noise-dominated columns are not blown up);
         ``"column"``: divide each column by its own standard deviation.
     """
 
+    #: use the fused objective (:mod:`rehabgp.models.fused`) where every view's kernel allows it
+    fused: bool = True
+
     def __init__(self, latent_dim: int = 2, kernel: Any = "rbf", noise: float = 0.1, noise_prior: Any = None,
                  bandwidth: float | None = None, bandwidth_scale: float = 1.0, optimizer: str = "lbfgs",
                  max_iter: int = 500, lr: float = 1.0, tol: float = 1e-7, init: str = "pca", seed: int = 0,
-                 inducing: int | None = None, standardise: str = "view"):
+                 inducing: int | None = None, standardise: str = "view", back_centres: int | None = None):
         super().__init__()
         if int(latent_dim) < 1:
             raise ConfigError(f"latent_dim must be >= 1, got {latent_dim}")
-        if optimizer not in ("lbfgs", "adam"):
-            raise ConfigError(f"optimizer must be 'lbfgs' or 'adam', got {optimizer!r}")
+        if optimizer not in ("lbfgs", "torch_lbfgs", "adam"):
+            raise ConfigError(f"optimizer must be 'lbfgs', 'torch_lbfgs' or 'adam', got {optimizer!r}")
         if standardise not in ("view", "column"):
             raise ConfigError(f"standardise must be 'view' or 'column', got {standardise!r}")
         if init not in ("pca", "pca_back"):
@@ -175,7 +188,13 @@ class SharedGPLVM(Parameterized):
         self.tol = float(tol)
         self.init = init
         self.seed = int(seed)
-        self.inducing = inducing
+        if inducing is not None and (isinstance(inducing, bool) or int(inducing) < 1):
+            raise ConfigError(f"inducing must be null (exact model) or a positive number of inducing points, "
+                              f"got {inducing!r}")
+        if back_centres is not None and (isinstance(back_centres, bool) or int(back_centres) < 1):
+            raise ConfigError(f"back_centres must be null or a positive int, got {back_centres!r}")
+        self.inducing = None if inducing is None else int(inducing)
+        self.back_centres = None if back_centres is None else int(back_centres)
         self.standardise = standardise
         self.views = nn.ModuleDict()
         self.back_constraints = nn.ModuleDict()
@@ -185,6 +204,7 @@ class SharedGPLVM(Parameterized):
         self._stds: dict[str, torch.Tensor] = {}
         self.fit_result: FitResult | None = None
         self.history: list[float] = []
+        self.trace: list[tuple[float, int, float]] = []
 
     # ------------------------------------------------------------------ configuration
     def config(self) -> dict[str, Any]:
@@ -193,7 +213,7 @@ class SharedGPLVM(Parameterized):
                 "noise_prior": self.noise_prior_config, "bandwidth": self.bandwidth,
                 "bandwidth_scale": self.bandwidth_scale, "optimizer": self.optimizer, "max_iter": self.max_iter,
                 "lr": self.lr, "tol": self.tol, "init": self.init, "seed": self.seed, "inducing": self.inducing,
-                "standardise": self.standardise}
+                "standardise": self.standardise, "back_centres": self.back_centres}
 
     @property
     def is_fitted(self) -> bool:
@@ -245,15 +265,47 @@ class SharedGPLVM(Parameterized):
         return X / X.std(0).clamp_min(1e-8)
 
     # ------------------------------------------------------------------ objective
+    def _train_features(self) -> torch.Tensor:
+        """``K_bc(Y_b, C)`` of the training back-view data: fixed (the bandwidth and centres are), so cached."""
+        bc = self.back_constraints[self.back_view]
+        key = (id(bc), id(self._Yback), bc.bandwidth)
+        cached = getattr(self, "_phi_cache", None)
+        if cached is None or cached[0] != key:
+            with torch.no_grad():
+                cached = (key, bc.features(self._Yback))
+            self._phi_cache = cached
+        return cached[1]
+
     def _latent_train(self) -> torch.Tensor:
-        return self.back_constraints[self.back_view](self._Yback)
+        bc = self.back_constraints[self.back_view]
+        return torch.addmm(bc.bias, self._train_features(), bc.weights)
+
+    def _fused_kinds(self) -> list[str] | None:
+        """Each view's fused kernel kind, or ``None`` where one view needs the generic autograd path."""
+        if not getattr(self, "fused", True):
+            return None
+        kinds = []
+        for view in self.views.values():
+            kind = fused_kind(view.kernel) if type(view) is GPView else None
+            if kind is None:
+                return None
+            kinds.append(kind)
+        return kinds
+
+    def _joint_log_marginal(self, X: torch.Tensor) -> torch.Tensor:
+        kinds = self._fused_kinds()
+        if kinds is None:
+            return sum((view.log_marginal(X) for view in self.views.values()), torch.zeros((), dtype=torch.float64))
+        views = list(self.views.values())
+        hypers = [t for v in views for t in (v.kernel.variance, v.kernel.lengthscale, v.noise)]
+        return fused_log_marginal(X, kinds, [v.Y for v in views], [v.name for v in views], hypers)
 
     def objective(self) -> torch.Tensor:
         """The negative joint log marginal likelihood (minus log priors) at the current parameters."""
         X = self._latent_train()
-        total = torch.zeros((), dtype=torch.float64)
+        total = self._joint_log_marginal(X)
         for view in self.views.values():
-            total = total + view.log_marginal(X) + view.log_prior()
+            total = total + view.log_prior()
         return -total
 
     def log_likelihood(self) -> float:
@@ -261,7 +313,7 @@ class SharedGPLVM(Parameterized):
         self._check_fitted()
         with torch.no_grad():
             X = self._latent_train()
-            return float(sum(view.log_marginal(X) for view in self.views.values()))
+            return float(self._joint_log_marginal(X))
 
     # ------------------------------------------------------------------ fitting
     def build(self, views: Mapping[str, Any], back_view: str) -> "SharedGPLVM":
@@ -284,15 +336,28 @@ class SharedGPLVM(Parameterized):
         Yb = std_data[back_view]
         self.register_buffer("_Yback", Yb)
         bandwidth = self.bandwidth or self.bandwidth_scale * median_bandwidth(Yb)
-        bc = RBFBackConstraint(Yb, self.latent_dim, bandwidth)
+        n_centres = self.back_centres or self.inducing
+        centres = Yb if n_centres is None or n_centres >= Yb.shape[0] else kmeans(Yb, n_centres, seed=self.seed)
+        bc = RBFBackConstraint(centres, self.latent_dim, bandwidth)
         bc.initialise(Yb, X0)
         self.back_constraints = nn.ModuleDict({back_view: bc})
+        self._phi_cache = None
+        Z0 = None if self.inducing is None else kmeans(X0, self.inducing, seed=self.seed + 1)
         views_mod = nn.ModuleDict()
         for name, Y in std_data.items():
             kernel = make_kernel(input_dim=self.latent_dim, **self.kernel_config)
-            views_mod[name] = GPView(name, Y, kernel, noise=self.noise_init, noise_prior=self.noise_prior_config)
+            views_mod[name] = self._make_view(name, Y, kernel, Z0)
         self.views = views_mod
         return self
+
+    def _make_view(self, name: str, Y: torch.Tensor, kernel: nn.Module, Z: torch.Tensor | None) -> nn.Module:
+        if self.inducing is None:
+            return GPView(name, Y, kernel, noise=self.noise_init, noise_prior=self.noise_prior_config)
+        return SparseGPView(name, Y, kernel, Z, noise=self.noise_init, noise_prior=self.noise_prior_config)
+
+    @property
+    def is_sparse(self) -> bool:
+        return self.inducing is not None
 
     def fit(self, views: Mapping[str, Any], back_view: str = "human", max_iter: int | None = None,
             progress: bool | str = False) -> "SharedGPLVM":
@@ -308,7 +373,10 @@ class SharedGPLVM(Parameterized):
         self.build(views, back_view)
         iters = self.max_iter if max_iter is None else int(max_iter)
         start = time.perf_counter()
+        self._fit_start = start
         self.history = []
+        #: ``(seconds, evaluations, objective)`` after each L-BFGS-B iteration
+        self.trace: list[tuple[float, int, float]] = []
         evaluations = 0
         bar = None
         if progress:
@@ -320,6 +388,8 @@ class SharedGPLVM(Parameterized):
         n_iter = 0
         try:
             if self.optimizer == "lbfgs":
+                n_iter, evaluations, converged = self._fit_lbfgsb(params, iters, bar)
+            elif self.optimizer == "torch_lbfgs":
                 opt = torch.optim.LBFGS(params, lr=self.lr, max_iter=iters, max_eval=int(iters * 1.5) + 10,
                                         tolerance_grad=1e-6, tolerance_change=self.tol, history_size=50,
                                         line_search_fn="strong_wolfe")
@@ -377,6 +447,55 @@ class SharedGPLVM(Parameterized):
             raise NumericalError("the fitted log likelihood is not finite; try another initialisation or more noise")
         self.fit_result = FitResult(ll, n_iter, evaluations, time.perf_counter() - start, converged)
         return self
+
+    def _fit_lbfgsb(self, params: list[torch.Tensor], iters: int, bar: Any) -> tuple[int, int, bool]:
+        """SciPy's L-BFGS-B over the flattened parameters; ``(iterations, evaluations, converged)``."""
+        import time
+
+        from scipy.optimize import minimize
+
+        sizes = [p.numel() for p in params]
+        x0 = np.concatenate([p.detach().reshape(-1).numpy() for p in params]).astype(np.float64)
+        flat_grad = np.empty_like(x0)
+        count = [0]
+        last = [math.inf]
+
+        def assign(x: np.ndarray) -> None:
+            with torch.no_grad():
+                offset = 0
+                for p, n in zip(params, sizes):
+                    p.copy_(torch.from_numpy(x[offset:offset + n]).view_as(p))
+                    offset += n
+
+        def fun(x: np.ndarray) -> tuple[float, np.ndarray]:
+            assign(x)
+            for p in params:
+                p.grad = None
+            count[0] += 1
+            loss = float(guarded_loss(self.objective, params))
+            offset = 0
+            for p, n in zip(params, sizes):
+                if p.grad is None:
+                    flat_grad[offset:offset + n] = 0.0
+                else:
+                    flat_grad[offset:offset + n] = p.grad.reshape(-1).numpy()
+                offset += n
+            last[0] = loss
+            return loss, flat_grad.copy()
+
+        def callback(xk: np.ndarray) -> None:
+            self.history.append(last[0])
+            self.trace.append((time.perf_counter() - self._fit_start, count[0], last[0]))
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix(nll=f"{last[0]:.1f}")
+
+        res = minimize(fun, x0, jac=True, method="L-BFGS-B", callback=callback,
+                       options={"maxiter": int(iters), "maxfun": int(iters * 1.5) + 10, "maxcor": 50,
+                                "ftol": float(self.tol), "gtol": 1e-6})
+        assign(np.asarray(res.x, dtype=np.float64))
+        self.fit_message = str(res.message)
+        return int(res.nit), count[0], bool(res.status == 0)
 
     def _condition(self) -> None:
         with torch.no_grad():
@@ -508,8 +627,8 @@ class SharedGPLVM(Parameterized):
         views = nn.ModuleDict()
         for name in model.view_names:
             kernel = make_kernel(input_dim=model.latent_dim, **model.kernel_config)
-            views[name] = GPView(name, tensors[f"param.views.{name}.Y"], kernel, noise=model.noise_init,
-                                 noise_prior=model.noise_prior_config)
+            views[name] = model._make_view(name, tensors[f"param.views.{name}.Y"], kernel,
+                                           tensors.get(f"param.views.{name}.Z"))
         model.views = views
         bcs = nn.ModuleDict()
         sources = {}

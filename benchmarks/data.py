@@ -1,0 +1,104 @@
+"""Benchmark data: the embedded synthetic KERAAL-like data set, encoded as the project trains on it.
+
+Everything is deterministic (seeded) so that two runs, or two libraries, see identical arrays.
+"""
+from __future__ import annotations
+
+import functools
+from typing import Any
+
+import numpy as np
+
+__all__ = ["compose_config", "paired_arrays", "single_view", "evenly"]
+
+
+def compose_config(name: str = "train", overrides: list[str] | None = None) -> Any:
+    """The composed Hydra config of a rehabgp command (no run directory is created)."""
+    from hydra import compose, initialize_config_module
+
+    with initialize_config_module("rehabgp_conf", version_base="1.3"):
+        return compose(name, overrides=list(overrides or []))
+
+
+@functools.lru_cache(maxsize=8)
+def paired_arrays(n_train_reps: int = 3, seed: int = 0, split: str = "train") -> tuple[np.ndarray, np.ndarray]:
+    """Every therapist frame of a split of the synthetic data set: human features ``(N, 54)``, robot angles
+    ``(N, 13)`` (about 930 training frames per training repetition)."""
+    from rehabgp.data.datasets import select, training_arrays
+    from rehabgp.workflow import build_human_space, build_robot_space, build_source
+
+    cfg = compose_config("train", [f"data.n_train_reps={n_train_reps}", f"seed={seed}"])
+    human_space, robot_space = build_human_space(cfg.sensor), build_robot_space(cfg.robot)
+    seqs = select(build_source(cfg.data).sequences(), role="therapist", split=split)
+    H, R = training_arrays(seqs, human_space, robot_space, stride=1)
+    return H, R
+
+
+def body_part_data(n: int, seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` paired training frames (evenly spaced over enough synthetic repetitions)."""
+    reps = max(3, int(np.ceil(n / 900)))
+    H, R = paired_arrays(reps, seed)
+    idx = evenly(H.shape[0], n)
+    return H[idx], R[idx]
+
+
+def test_data(seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """The therapist's held-out test frames of the default data set (other repetitions, same exercises)."""
+    return paired_arrays(3, seed, "test")
+
+
+def trained_model(H: np.ndarray, R: np.ndarray, model_overrides: dict[str, Any] | None = None) -> Any:
+    """A :class:`~rehabgp.workflow.TrainedModel` of the default three-part config fitted on ``(H, R)``."""
+    from rehabgp.workflow import TrainedModel, build_human_space, build_model, build_robot_space
+
+    overrides = [f"model.{k}={'null' if v is None else v}" for k, v in (model_overrides or {}).items()]
+    cfg = compose_config("train", overrides + ["progress=false"])
+    human_space, robot_space = build_human_space(cfg.sensor), build_robot_space(cfg.robot)
+    model = build_model(cfg, human_space, robot_space)
+    model.fit(H, R)
+    return TrainedModel(model, human_space, robot_space, {})
+
+
+def evenly(n_total: int, n: int) -> np.ndarray:
+    """``n`` evenly spaced row indices out of ``n_total`` (all of them, repeated cyclically, if ``n > n_total``)."""
+    if n <= n_total:
+        return np.linspace(0, n_total - 1, n).round().astype(int)
+    return np.arange(n) % n_total
+
+
+def single_view(n: int, dim: int = 49, seed: int = 0) -> np.ndarray:
+    """``(n, dim)`` rows for the single-view comparison with GPy: the ``dim`` highest-variance columns of the
+    human features plus robot angles (67 columns), ``n`` frames evenly spaced over the recordings, standardised
+    (centred, one scale for the whole view, as rehabgp's ``standardise: view``) so that both libraries fit the
+    very same numbers."""
+    reps = max(3, int(np.ceil(n / 900)))
+    H, R = paired_arrays(reps, seed)
+    Y = np.concatenate([H, R / 45.0], axis=1)
+    cols = np.sort(np.argsort(-Y.var(0))[:dim])
+    Y = Y[evenly(Y.shape[0], n)][:, cols]
+    Y = Y - Y.mean(0)
+    return Y / np.sqrt((Y.std(0, ddof=1) ** 2).mean())
+
+
+def test_frames(seed: int = 0) -> tuple[list[np.ndarray], list[str]]:
+    """Kinect joint positions ``(T, 25, 3)`` of the therapist's test recordings (in the sensor's joint order),
+    and the same frames as Kinect text lines."""
+    from rehabgp.data.datasets import select
+    from rehabgp.data.kinect import save_kinect
+    from rehabgp.spaces.kinect import KINECT_V2_JOINTS
+    from rehabgp.workflow import build_source
+    import tempfile
+    import os
+
+    cfg = compose_config("train", [f"seed={seed}"])
+    frames, lines = [], []
+    for seq in select(build_source(cfg.data).sequences(), role="therapist", split="test"):
+        rec = seq.human
+        order = [rec.names.index(j) for j in KINECT_V2_JOINTS]
+        frames.append(rec.frames[:, order])
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "rec.txt")
+            save_kinect(rec, path)
+            with open(path, encoding="utf-8") as fh:
+                lines.extend(ln for ln in fh.read().splitlines() if ln.strip())
+    return frames, lines

@@ -1,0 +1,149 @@
+"""``rehabgp-adapt``: fit a patient's own back constraint and write the adapted model.
+
+    rehabgp-adapt model_path=model.pt patient=patient_RTK.txt exercise=RTK [adaptation=paper]
+
+The patient's recordings of one exercise (a file, a directory of recordings or a list)
+are encoded with the model's human space; the ideal latent trajectory ``X*`` of the
+exercise comes from the therapist's correct demonstrations (GMM/GMR, paper section 3.2),
+time-normalised to each patient sequence (``ideal.alignment: dtw`` to warp it). The
+demonstrations are, unless ``demonstrations=`` names therapist recordings, regenerated from
+the data source the model was trained on, as its file records it
+(``metadata.config.data``: the embedded synthetic default is rebuilt from its seed; a
+recorded dataset is re-read from its files), taking its therapist's correct training
+sequences of ``exercise``.
+
+The strategy (``adaptation``, default the paper's) fits the back constraint ``role``
+(``patient``) of every body part; the therapist's constraint and every GP stay as they are.
+The output is a model file like ``rehabgp-train``'s, with the patient role in it (use it
+with ``rehabgp-predict role=patient``) and the adaptation recorded in its metadata
+(``adaptations``: one entry per update). A role that exists in the input model is adapted
+further (``reset=true`` restarts from the therapist's constraint), so adapting one exercise
+after another keeps every update.
+"""
+from __future__ import annotations
+
+import json
+import logging
+import os
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig, ListConfig
+
+from rehabgp.cli.app import hydra_command, launch_dir, output_dir, resolve_input
+from rehabgp.errors import ConfigError, DataError
+from rehabgp.io import check_output
+from rehabgp.tracking import tracked_run
+from rehabgp.workflow import configure_threads, container, load_trained, resolve_output
+
+__all__ = ["run", "main", "recording_paths", "therapist_demonstrations"]
+
+log = logging.getLogger("rehabgp.adapt")
+
+_RECORDING_SUFFIXES = (".txt", ".json")
+
+
+def _required(cfg: DictConfig, key: str) -> Any:
+    value = cfg.get(key)
+    if value in (None, "", "???") or (isinstance(value, (list, ListConfig)) and not value):
+        raise ConfigError(f"{key}=... is required (e.g. rehabgp-adapt model_path=model.pt patient=patient.txt "
+                          "exercise=RTK)")
+    return value
+
+
+def recording_paths(cfg: DictConfig, value: Any, what: str) -> list[Path]:
+    """Files named by ``value``: one path, a directory (its ``.txt``/``.json`` recordings, sorted) or a list."""
+    items = list(value) if isinstance(value, (list, tuple, ListConfig)) else [value]
+    paths: list[Path] = []
+    for item in items:
+        p = resolve_input(cfg, str(item))
+        if p.is_dir():
+            found = sorted(f for f in p.iterdir() if f.is_file() and f.suffix.lower() in _RECORDING_SUFFIXES)
+            if not found:
+                raise DataError(f"{what}: directory {p} holds no recordings (.txt, .json)")
+            paths += found
+        elif p.is_file():
+            paths.append(p)
+        else:
+            raise DataError(f"{what}: no such file or directory: {p}")
+    return paths
+
+
+def therapist_demonstrations(trained: Any, exercise: str) -> list[Any]:
+    """The therapist's correct training sequences of ``exercise`` (human features), from the model's data source."""
+    from rehabgp.data.datasets import select
+    from rehabgp.workflow import build_source
+
+    data_cfg = ((trained.metadata or {}).get("config") or {}).get("data")
+    if not data_cfg:
+        raise ConfigError("the model file does not record its data source; pass demonstrations=... (the therapist's "
+                          "correct recordings of the exercise)")
+    source = build_source(data_cfg)
+    if exercise not in source.exercises:
+        raise ConfigError(f"exercise {exercise!r} is not in the model's data source (it has {source.exercises})")
+    role = trained.metadata.get("human_role") or trained.model.human_view
+    seqs = select(source.sequences(), role=role, exercise=exercise, label="correct", split="train")
+    if not seqs:
+        raise DataError(f"the model's data source has no correct {role} training sequence of {exercise}")
+    return [trained.human_space.encode(s.human) for s in seqs]
+
+
+def run(cfg: DictConfig) -> dict[str, Any]:
+    """Adapt the model at ``cfg.model_path`` to ``cfg.patient`` for ``cfg.exercise``; write ``cfg.output``."""
+    from rehabgp.adaptation import align_ideal, build_strategy, fit_ideal
+    from rehabgp.data.loaders import load_recording
+
+    configure_threads(cfg)
+    model_path = resolve_input(cfg, str(_required(cfg, "model_path")))
+    exercise = str(_required(cfg, "exercise"))
+    patient_paths = recording_paths(cfg, _required(cfg, "patient"), "patient")
+    role = str(cfg.get("role") or "patient")
+    out = resolve_output(cfg, cfg.get("output") or "adapted.pt")
+    overwrite = bool(cfg.get("overwrite", False))
+    check_output(out, overwrite)
+    strategy = build_strategy(cfg.get("adaptation"))
+    ideal_cfg = dict(container(cfg.get("ideal")) or {})
+    alignment = str(ideal_cfg.get("alignment") or "resample")
+    trained = load_trained(model_path)
+    if role == trained.model.human_view:
+        raise ConfigError(f"role={role!r} is the therapist's back constraint; name the patient's (e.g. role=patient)")
+    with tracked_run(cfg, run_name="adapt", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
+        patient = [trained.human_space.encode(load_recording(p)) for p in patient_paths]
+        if cfg.get("demonstrations"):
+            demo_paths = recording_paths(cfg, cfg.demonstrations, "demonstrations")
+            demos = [trained.human_space.encode(load_recording(p)) for p in demo_paths]
+        else:
+            demos = therapist_demonstrations(trained, exercise)
+        ideal = fit_ideal(trained.model, demos, exercise=exercise,
+                          n_components=ideal_cfg.get("n_components", "bic"),
+                          candidates=ideal_cfg.get("candidates") or range(2, 11),
+                          seed=int(ideal_cfg.get("seed", cfg.get("seed", 0)) or 0))
+        targets = align_ideal(ideal, patient, trained.model, alignment=alignment, window=ideal_cfg.get("window"))
+        adapted = strategy.adapt(trained.model, patient, targets, role=role, reset=bool(cfg.get("reset", False)))
+        report = strategy.report
+        metadata = dict(trained.metadata)
+        entry = {"role": role, "exercise": exercise, "strategy": strategy.config(), "alignment": alignment,
+                 "patient": [os.fspath(p) for p in patient_paths], "demonstrations": len(demos),
+                 "source_model": os.fspath(model_path), "report": report}
+        metadata["adaptations"] = list(metadata.get("adaptations") or []) + [entry]
+        adapted.save(out, overwrite=overwrite, metadata=metadata)
+        metrics = {"sequences": float(len(patient)), "frames": float(report["frames"]),
+                   "seconds": float(report["seconds"])}
+        for part, e in report["parts"].items():
+            metrics[f"{part}.discrepancy_before"] = float(e["discrepancy_before"])
+            metrics[f"{part}.discrepancy_after"] = float(e["discrepancy_after"])
+            metrics[f"{part}.adapted"] = float(bool(e["adapted"]))
+        logger.metrics(metrics)
+        logger.json(entry, "adaptation.json")
+        logger.artifact(out)
+    print(f"{role!r} back constraint adapted for {exercise} on {len(patient)} sequence(s), {report['frames']} frames, "
+          f"strategy {strategy.name}, {report['seconds']:.1f} s")
+    for part, e in report["parts"].items():
+        state = "adapted" if e["adapted"] else "kept"
+        print(f"  {part}: {state}; discrepancy to the ideal {e['discrepancy_before']:.2f} -> {e['discrepancy_after']:.2f}")
+    print(f"adapted model written to {out} (use it with rehabgp-predict role={role})")
+    return {"model_path": os.fspath(out), "role": role, "exercise": exercise,
+            **{k: v for k, v in metrics.items()}, "report": json.loads(json.dumps(report))}
+
+
+main = hydra_command("adapt", run, prog="rehabgp-adapt")

@@ -1,0 +1,165 @@
+"""The sparse (inducing-point, VFE) variant: its bound against numpy, the exact model it reduces to, its
+gradients, its back constraint over M centres, prediction, configuration and model files."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import torch
+from gp_helpers import paired_views
+
+from rehabgp.errors import ConfigError
+from rehabgp.models import SharedGPLVM
+from rehabgp.models.sparse import SparseGPView, kmeans
+
+
+def rbf(A, B, variance, lengthscale):
+    d2 = ((A[:, None, :] - B[None, :, :]) ** 2).sum(-1)
+    return variance * np.exp(-0.5 * d2 / lengthscale ** 2)
+
+
+def numpy_vfe(X, Y, Z, variance, lengthscale, noise, jitter):
+    """``log N(Y | 0, Qff + s2 I) - D/(2 s2) tr(Kff - Qff)`` summed over columns, densely in numpy."""
+    N, D = Y.shape
+    Kuu = rbf(Z, Z, variance, lengthscale) + jitter * np.eye(len(Z))
+    Kuf = rbf(Z, X, variance, lengthscale)
+    Qff = Kuf.T @ np.linalg.solve(Kuu, Kuf)
+    C = Qff + noise * np.eye(N)
+    _, logdet = np.linalg.slogdet(C)
+    fit = -0.5 * np.trace(np.linalg.solve(C, Y @ Y.T)) - 0.5 * D * logdet - 0.5 * N * D * math.log(2 * math.pi)
+    return fit - 0.5 * D / noise * (N * variance - np.trace(Qff))
+
+
+@pytest.fixture(scope="module")
+def sparse_fit():
+    views = paired_views(40)
+    model = SharedGPLVM(latent_dim=2, max_iter=20, inducing=8).fit(views, back_view="human")
+    return model, views
+
+
+def test_bound_matches_a_dense_numpy_computation(sparse_fit):
+    model, _ = sparse_fit
+    X = model.X_train
+    for name, view in model.views.items():
+        assert isinstance(view, SparseGPView) and view.num_inducing == 8
+        Z = view.Z.detach().numpy()
+        v, l = float(view.kernel.variance.detach()), float(view.kernel.lengthscale.detach())
+        jitter = 1e-6 * v
+        expected = numpy_vfe(X, view.Y.numpy(), Z, v, l, float(view.noise.detach()), jitter)
+        with torch.no_grad():
+            assert float(view.log_marginal(torch.as_tensor(X))) == pytest.approx(expected, rel=1e-7)
+    assert model.log_likelihood() == pytest.approx(-float(model.objective().detach()), rel=1e-12)
+
+
+def test_bound_is_below_the_exact_marginal_and_equals_it_with_every_point_inducing():
+    views = paired_views(25)
+    exact = SharedGPLVM(latent_dim=2, max_iter=5).fit(views, back_view="human")
+    X = torch.as_tensor(exact.X_train)
+    for name, gp in exact.views.items():
+        exact_value = float(gp.log_marginal(X).detach())
+        for Z, rel in ((X[::5], None), (X, 1e-3)):
+            sparse = SparseGPView(name, gp.Y, gp.kernel, Z, noise=float(gp.noise.detach()))
+            with torch.no_grad():
+                bound = float(sparse.log_marginal(X))
+            assert bound <= exact_value + 1e-6
+            if rel is not None:  # Z = X: Q_ff = K_ff (up to the K_uu jitter)
+                assert bound == pytest.approx(exact_value, rel=rel)
+
+
+def test_gradients_match_central_finite_differences(sparse_fit):
+    model, _ = sparse_fit
+    named = [(n, p) for n, p in model.named_parameters() if p.requires_grad]
+    assert {"views.human.Z", "views.robot.Z", "back_constraints.human.weights"} <= {n for n, _ in named}
+    model.zero_grad()
+    model.objective().backward()
+    h = 1e-6
+    for name, p in named:
+        analytic = p.grad.detach().reshape(-1).numpy().copy()
+        flat = p.data.view(-1)
+        picks = range(min(flat.numel(), 4))
+        for i in picks:
+            old = float(flat[i])
+            with torch.no_grad():
+                flat[i] = old + h
+                up = float(model.objective())
+                flat[i] = old - h
+                down = float(model.objective())
+                flat[i] = old
+            assert analytic[i] == pytest.approx((up - down) / (2 * h), rel=1e-4, abs=1e-4), name
+
+
+def test_back_constraint_has_m_centres_and_inducing_inputs_start_at_kmeans(sparse_fit):
+    model, views = sparse_fit
+    bc = model.back_constraints["human"]
+    assert tuple(bc.centres.shape) == (8, 3)
+    assert tuple(model._train_features().shape) == (40, 8)  # N x M features: no N x N matrix
+    model_b = SharedGPLVM(latent_dim=2, inducing=8, back_centres=12).build(views, back_view="human")
+    assert tuple(model_b.back_constraints["human"].centres.shape) == (12, 3)
+
+
+def test_kmeans_is_deterministic_and_covers_clusters():
+    rng = np.random.default_rng(0)
+    blobs = np.concatenate([rng.normal(c, 0.05, size=(30, 2)) for c in ((0, 0), (3, 0), (0, 3))])
+    X = torch.as_tensor(blobs)
+    a, b = kmeans(X, 3, seed=1), kmeans(X, 3, seed=1)
+    torch.testing.assert_close(a, b)
+    found = sorted(map(tuple, np.round(a.numpy()).astype(int).tolist()))
+    assert found == [(0, 0), (0, 3), (3, 0)]
+    assert kmeans(X[:4], 10).shape == (4, 2)
+
+
+def test_sparse_prediction_tracks_the_data_and_the_exact_model():
+    views = paired_views(60)
+    exact = SharedGPLVM(latent_dim=2, max_iter=60).fit(views, back_view="human")
+    sparse = SharedGPLVM(latent_dim=2, max_iter=60, inducing=20).fit(views, back_view="human")
+    err = {}
+    for name, m in (("exact", exact), ("sparse", sparse)):
+        mean, var = m.predict("robot", m.latent({"human": views["human"]}))
+        assert np.all(var > 0)
+        err[name] = float(np.sqrt(((mean - views["robot"]) ** 2).mean()))
+    assert err["sparse"] < 0.1 * views["robot"].std()
+    assert err["sparse"] < 1.5 * err["exact"] + 0.5
+
+
+def test_full_covariance_and_samples_work_for_the_sparse_view(sparse_fit):
+    model, _ = sparse_fit
+    X = model.X_train[:6]
+    mean, cov = model.predict("robot", X, full_cov=True)
+    assert cov.shape == (6, 6) and np.allclose(cov, cov.T, atol=1e-10)
+    _, var = model.predict("robot", X)
+    std2 = model._stds["robot"].numpy() ** 2
+    np.testing.assert_allclose(np.diag(cov)[:, None] * std2, var, rtol=1e-6, atol=1e-9)
+    assert model.sample("robot", X, n_samples=3).shape == (3, 6, 2)
+
+
+def test_round_trip_keeps_inducing_inputs_and_predictions(tmp_path, sparse_fit):
+    model, views = sparse_fit
+    path = tmp_path / "sparse.pt"
+    model.save(path)
+    loaded = SharedGPLVM.load(path)
+    assert loaded.inducing == 8 and isinstance(loaded.views["robot"], SparseGPView)
+    torch.testing.assert_close(loaded.views["robot"].Z, model.views["robot"].Z, rtol=0, atol=0)
+    X = loaded.latent({"human": views["human"][:7]})
+    np.testing.assert_array_equal(X, model.latent({"human": views["human"][:7]}))
+    for a, b in zip(loaded.predict("robot", X), model.predict("robot", X)):
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("kwargs", [{"inducing": 0}, {"inducing": -3}, {"inducing": True}, {"back_centres": 0}])
+def test_bad_sparse_config_is_refused(kwargs):
+    with pytest.raises(ConfigError):
+        SharedGPLVM(**kwargs)
+
+
+def test_body_part_model_selects_the_sparse_variant_by_config():
+    from gp_helpers import BODY_PARTS, body_part_data
+
+    from rehabgp.models import BodyPartModel
+
+    human, robot = body_part_data()
+    model = BodyPartModel(BODY_PARTS, {"latent_dim": 2, "max_iter": 5, "inducing": 6}, human_view="therapist",
+                          robot_view="robot", human_dim=6, robot_names=["a", "b", "c", "d"]).fit(human, robot)
+    assert all(isinstance(v, SparseGPView) for part in model.parts.values() for v in part.views.values())
+    mean, var = model.map_to_robot(human)
+    assert mean.shape == (20, 4) and np.isfinite(mean).all()
