@@ -51,7 +51,7 @@ def trained_model(H: np.ndarray, R: np.ndarray, model_overrides: dict[str, Any] 
     """A :class:`~rehabgp.workflow.TrainedModel` of the default three-part config fitted on ``(H, R)``."""
     from rehabgp.workflow import TrainedModel, build_human_space, build_model, build_robot_space
 
-    overrides = [f"model.{k}={'null' if v is None else v}" for k, v in (model_overrides or {}).items()]
+    overrides = [f"++model.{k}={'null' if v is None else v}" for k, v in (model_overrides or {}).items()]
     cfg = compose_config("train", overrides + ["progress=false"])
     human_space, robot_space = build_human_space(cfg.sensor), build_robot_space(cfg.robot)
     model = build_model(cfg, human_space, robot_space)

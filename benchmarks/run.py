@@ -98,7 +98,9 @@ def section_gpy(args: argparse.Namespace) -> dict[str, Any]:
     version = gpy_available()
     sizes = [150, 300] if args.quick else [600, 1200]
     iters = 60 if args.quick else args.gpy_iters
-    out: dict[str, Any] = {"gpy_version": version, "iterations": iters, "latent_dim": 2, "dim": 49, "rows": []}
+    ours_iters = 30 if args.quick else args.max_iter
+    out: dict[str, Any] = {"gpy_version": version, "gpy_iterations": iters, "rehabgp_iterations": ours_iters,
+                           "latent_dim": 2, "dim": 49, "rows": []}
     # warm-up: first calls import and initialise both libraries (not part of a fit's time)
     warm = single_view(60)
     fit_rehabgp(warm, max_iter=3)
@@ -109,12 +111,12 @@ def section_gpy(args: argparse.Namespace) -> dict[str, Any]:
         init = rehabgp_init(Y)
         row: dict[str, Any] = {"n": n, "load_before": load()}
         with PeakRSS() as mem:
-            ours = fit_rehabgp(Y, max_iter=iters)
+            ours = fit_rehabgp(Y, max_iter=ours_iters)
         row.update({"rehabgp_s": ours["seconds"], "rehabgp_nll": ours["nll"], "rehabgp_evals": ours["evaluations"],
                     "rehabgp_iters": ours["iterations"], "rehabgp_peak_mib": mem.mib})
         trace = ours["model"].trace
         if args.autograd:
-            plain = fit_rehabgp(Y, max_iter=iters, fused=False)
+            plain = fit_rehabgp(Y, max_iter=iters, fused=False, warm_start=None)
             row.update({"autograd_s": plain["seconds"], "autograd_nll": plain["nll"]})
         if version:
             with PeakRSS() as mem:
@@ -134,7 +136,8 @@ def section_gpy(args: argparse.Namespace) -> dict[str, Any]:
               file=sys.stderr, flush=True)
     out["table"] = table(
         f"(1) exact model vs GPy {version or '(not installed)'} BCGPLVM: one view, D=49, Q=2, RBF kernel, RBF back "
-        f"constraint (same bandwidth), L-BFGS(-B) from the same initialisation, {iters} iterations",
+        f"constraint (same bandwidth), L-BFGS-B from the same initialisation; GPy {iters} iterations, rehabgp its "
+        f"defaults ({ours_iters} iterations, warm start on half the frames)",
         out["rows"],
         [("n", "N", "d"), ("rehabgp_s", "rehabgp s", ".1f"), ("rehabgp_evals", "evals", "d"),
          ("rehabgp_nll", "rehabgp NLL", ".1f"), ("gpy_s", "GPy s", ".1f"), ("gpy_evals", "GPy evals", "d"),
@@ -210,7 +213,7 @@ def section_sparse(args: argparse.Namespace, keep: dict[str, Any]) -> dict[str, 
     keep["sparse_latency_model"] = (trained, big, iters)
     print(f"  sparse: sparse n={big} {row['seconds']:.1f} s rmse {row['rmse_deg']:.2f}", file=sys.stderr, flush=True)
     return {"rows": rows, "table": table(
-        f"(2b) sparse model (VFE, M={args.inducing} inducing points and back-constraint centres per part), default "
+        f"(2b) sparse model (VFE, M={args.inducing} inducing points, max(M, 256) back-constraint centres per part), "
         f"{iters} iterations; test RMSE on the therapist's held-out repetitions",
         rows, [("model", "model", "s"), ("n", "N", "d"), ("seconds", "seconds", ".1f"),
                ("evaluations", "evals", "d"), ("rmse_deg", "test RMSE deg", ".2f"),
@@ -289,10 +292,10 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--quick", action="store_true", help="small sizes (checks the suite, not the figures)")
     parser.add_argument("--sections", default="gpy,scaling,sparse,latency")
     parser.add_argument("--threads", type=int, default=None, help="torch and BLAS threads (default: all cores)")
-    parser.add_argument("--gpy-iters", type=int, default=500, help="L-BFGS iterations for both libraries")
+    parser.add_argument("--gpy-iters", type=int, default=500, help="GPy's L-BFGS-B iterations")
     parser.add_argument("--autograd", action="store_true", help="also time the plain autograd objective")
     parser.add_argument("--scaling-iters", type=int, default=50)
-    parser.add_argument("--max-iter", type=int, default=200, help="the default model.max_iter")
+    parser.add_argument("--max-iter", type=int, default=200, help="rehabgp's iterations (the default model.max_iter)")
     parser.add_argument("--inducing", type=int, default=64)
     parser.add_argument("--sparse-n", type=int, default=20000)
     parser.add_argument("--compare-n", type=int, default=1000, help="N where exact and sparse are compared")

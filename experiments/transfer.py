@@ -31,9 +31,11 @@ Results: ``{"transfer": {ex: {"correct", "incorrect_before", "incorrect_after": 
 latent space before (red) and after (green) the update against the ideal (blue), with the
 patient's and the robot's poses at marked points).
 
-Run alone: ``python experiments/transfer.py`` (a Hydra app over ``conf/demo.yaml`` running
-this experiment only; add ``+adaptation=paper`` or another strategy while the demo config
-has no ``adaptation`` default).
+Run alone: ``python experiments/transfer.py [adaptation=parts] [transfer.alignment=dtw]`` (a
+Hydra app over ``conf/demo.yaml`` that trains and runs this experiment only). Settings
+(``cfg.transfer``, all optional; :data:`DEFAULTS`): ``n_samples``, ``seed``, ``alignment``,
+``window``, ``n_components``, ``candidates``, ``init``, ``errors``, ``specificity``, ``figures``,
+``marks``, ``role``.
 """
 from __future__ import annotations
 

@@ -13,10 +13,10 @@ Strategies (Hydra group ``adaptation``, ``conf/adaptation/<name>.yaml``):
 >>> adapted.map_to_robot(patient_seqs[0], role="patient")                      # doctest: +SKIP
 """
 from rehabgp.adaptation.base import (AdaptationStrategy, PartProblem, align_ideal, build_strategy, fit_ideal,
-                                     gp_mean, therapist_state)
+                                     gp_mean, therapist_state, torch_threads)
 from rehabgp.adaptation.none import NoAdaptation
 from rehabgp.adaptation.paper import PaperAdaptation
 from rehabgp.adaptation.parts import AffectedPartsAdaptation
 
 __all__ = ["AdaptationStrategy", "PartProblem", "PaperAdaptation", "NoAdaptation", "AffectedPartsAdaptation",
-           "align_ideal", "build_strategy", "fit_ideal", "gp_mean", "therapist_state"]
+           "align_ideal", "build_strategy", "fit_ideal", "gp_mean", "therapist_state", "torch_threads"]

@@ -323,7 +323,10 @@ def align_ideal(ideal: Any, patient_features: Sequence[np.ndarray], model: Any =
 
 # ---------------------------------------------------------------------- construction
 def build_strategy(node: Any = None) -> AdaptationStrategy:
-    """A strategy from an ``adaptation`` config node (``_target_`` + arguments), a strategy, or ``None`` (the paper's)."""
+    """A strategy from an ``adaptation`` config node (``_target_`` + arguments), a strategy, or ``None``.
+
+    ``None`` gives the paper's strategy with its default settings.
+    """
     if isinstance(node, AdaptationStrategy):
         return node
     if node is None:

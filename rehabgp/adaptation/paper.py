@@ -81,9 +81,11 @@ class PaperAdaptation(AdaptationStrategy):
 
     def __init__(self, gp_weight: float = 1.0, robot_weight: float = 0.0, latent_weight: float = 0.0,
                  weight_decay: float = 0.01, anchor_weight: float = 30.0, anchor_radius: float = 0.3,
-                 optimizer: str = "lbfgs", max_iter: int = 200, lr: float = 1.0, tol: float = 1e-10, adapt_bias: bool = True,
-                 threads: int | None = 1, anchor_space: str = "both", latent_radius: float = 1.0):
+                 optimizer: str = "lbfgs", max_iter: int = 200, lr: float = 1.0, tol: float = 1e-10,
+                 adapt_bias: bool = True, threads: int | None = 1, anchor_space: str = "both",
+                 latent_radius: float = 1.0, anchor_sharpness: float = 2.0):
         super().__init__()
+        self.anchor_sharpness = float(anchor_sharpness)
         if anchor_space not in ("features", "latent", "both"):
             raise ConfigError(f"anchor_space must be 'features', 'latent' or 'both', got {anchor_space!r}")
         self.anchor_space = anchor_space
@@ -116,7 +118,8 @@ class PaperAdaptation(AdaptationStrategy):
                 "weight_decay": self.weight_decay, "anchor_weight": self.anchor_weight,
                 "anchor_radius": self.anchor_radius, "optimizer": self.optimizer, "max_iter": self.max_iter,
                 "lr": self.lr, "tol": self.tol, "adapt_bias": self.adapt_bias, "threads": self.threads,
-                "anchor_space": self.anchor_space, "latent_radius": self.latent_radius}
+                "anchor_space": self.anchor_space, "latent_radius": self.latent_radius,
+                "anchor_sharpness": self.anchor_sharpness}
 
     # ------------------------------------------------------------------ objective
     def _anchor_weights(self, problem: PartProblem) -> torch.Tensor:
@@ -130,10 +133,11 @@ class PaperAdaptation(AdaptationStrategy):
                 hC = ref.features(ref.centres) @ ref.weights + ref.bias
                 hP = torch.cat([problem.reference_latent(k) for k in range(len(problem.inputs))])
                 d = torch.cdist(hC / scale, hP / scale).min(1).values
-                weights.append(1.0 - torch.exp(-0.5 * d ** 2 / self.latent_radius ** 2))
+                weights.append(1.0 - torch.exp(-0.5 * (d / self.latent_radius) ** self.anchor_sharpness))
             if self.anchor_space in ("features", "both"):
                 d = torch.cdist(ref.centres, torch.cat(problem.inputs)).min(1).values
-                weights.append(1.0 - torch.exp(-0.5 * d ** 2 / (self.anchor_radius * ref.bandwidth) ** 2))
+                r = self.anchor_radius * ref.bandwidth
+                weights.append(1.0 - torch.exp(-0.5 * (d / r) ** self.anchor_sharpness))
             return torch.stack(weights).max(0).values
 
     def _data_term(self, problem: PartProblem) -> Any:
@@ -195,8 +199,7 @@ class PaperAdaptation(AdaptationStrategy):
         W_ref, b_ref = ref.weights.detach(), ref.bias.detach()
         M, Q = W_ref.shape
         n = M + 1 if self.adapt_bias else M
-        lengthscale = problem.view.kernel.lengthscale.detach().reshape(-1).expand(Q) if \
-            problem.view.kernel.lengthscale.numel() > 1 else problem.view.kernel.lengthscale.detach().reshape(1).repeat(Q)
+        lengthscale = problem.view.kernel.lengthscale.detach().reshape(-1).expand(Q)   # scalar or ARD
         w_norm = float((W_ref ** 2).sum()) + float((b_ref ** 2).sum()) + 1e-12
         with torch.no_grad():
             if self.anchor_weight:

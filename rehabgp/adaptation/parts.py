@@ -47,6 +47,7 @@ class AffectedPartsAdaptation(PaperAdaptation):
         if self.parts != "auto":
             unknown = [p for p in self.parts if p not in problems]
             if unknown:
-                raise ConfigError(f"adaptation.parts names unknown body parts {unknown}; the model has {list(problems)}")
+                raise ConfigError(f"adaptation.parts names unknown body parts {unknown}; "
+                                  f"the model has {list(problems)}")
             return list(self.parts)
         return [name for name, problem in problems.items() if problem.discrepancy() >= self.threshold]

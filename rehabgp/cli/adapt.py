@@ -140,7 +140,8 @@ def run(cfg: DictConfig) -> dict[str, Any]:
           f"strategy {strategy.name}, {report['seconds']:.1f} s")
     for part, e in report["parts"].items():
         state = "adapted" if e["adapted"] else "kept"
-        print(f"  {part}: {state}; discrepancy to the ideal {e['discrepancy_before']:.2f} -> {e['discrepancy_after']:.2f}")
+        print(f"  {part}: {state}; discrepancy to the ideal {e['discrepancy_before']:.2f} -> "
+              f"{e['discrepancy_after']:.2f}")
     print(f"adapted model written to {out} (use it with rehabgp-predict role={role})")
     return {"model_path": os.fspath(out), "role": role, "exercise": exercise,
             **{k: v for k, v in metrics.items()}, "report": json.loads(json.dumps(report))}

@@ -30,6 +30,10 @@ from rehabgp.models.sparse import SparseGPView, kmeans
 __all__ = ["GPView", "SparseGPView", "SharedGPLVM", "FitResult"]
 
 _LOG_2PI = math.log(2.0 * math.pi)
+#: a fractional warm start is skipped below this many frames (small fits are cheap anyway)
+WARM_START_MIN = 200
+#: default number of back-constraint centres of the sparse model (k-means of the back-view data)
+SPARSE_BACK_CENTRES = 256
 
 
 def _as_tensor(a: Any) -> torch.Tensor:
@@ -122,6 +126,8 @@ class FitResult:
     evaluations: int
     seconds: float
     converged: bool
+    #: evaluations of the warm start on a subsample of the frames (see ``SharedGPLVM(warm_start=...)``)
+    warm_evaluations: int = 0
 
 
 class SharedGPLVM(Parameterized):
@@ -150,10 +156,17 @@ class SharedGPLVM(Parameterized):
     :param seed: random seed (used by initialisation tie-breaks and sampling).
     :param inducing: ``None`` for the exact model; an int ``M`` for the sparse variant: each view a
         :class:`~rehabgp.models.sparse.SparseGPView` with ``M`` inducing inputs learned in the latent space
-        (initialised by k-means of the initial latent points), and the back constraint over ``M`` centres
-        (k-means of the back-view data) unless ``back_centres`` says otherwise.
+        (initialised by k-means of the initial latent points), and the back constraint over
+        ``max(M, 256)`` centres (k-means of the back-view data) unless ``back_centres`` says otherwise.
     :param back_centres: number of back-constraint centres: ``None`` for every training point (exact model)
-        or ``inducing`` (sparse model); an int picks that many k-means centres of the back-view data.
+        or ``max(inducing, 256)`` (sparse model: its cost is ``N x centres``, linear in ``N``); an int picks
+        that many k-means centres of the back-view data.
+    :param warm_start: exact model with L-BFGS-B only: first fit on a subsample of evenly spaced frames for up to half the
+        iterations (the back constraint keeps all its centres, so the parameters carry over; an exact
+        evaluation on ``n`` of ``N`` frames costs ``(n / N)^3`` of a full one), then on all frames from
+        there. A float in ``(0, 1)`` is the fraction of the frames (default ``0.5``; only where that is at
+        least :data:`WARM_START_MIN` frames), an int a number of frames (at most ``N / 2``), ``None`` none.
+        On the benchmark data it reaches a given objective in about half the full evaluations.
     :param standardise: ``"view"``: centre each column and divide a whole view by one scale (its
         columns keep their relative sizes, so low-motion, noise-dominated columns are not blown up);
         ``"column"``: divide each column by its own standard deviation.
@@ -165,7 +178,8 @@ class SharedGPLVM(Parameterized):
     def __init__(self, latent_dim: int = 2, kernel: Any = "rbf", noise: float = 0.1, noise_prior: Any = None,
                  bandwidth: float | None = None, bandwidth_scale: float = 1.0, optimizer: str = "lbfgs",
                  max_iter: int = 500, lr: float = 1.0, tol: float = 1e-7, init: str = "pca", seed: int = 0,
-                 inducing: int | None = None, standardise: str = "view", back_centres: int | None = None):
+                 inducing: int | None = None, standardise: str = "view", back_centres: int | None = None,
+                 warm_start: int | float | None = 0.5):
         super().__init__()
         if int(latent_dim) < 1:
             raise ConfigError(f"latent_dim must be >= 1, got {latent_dim}")
@@ -195,6 +209,13 @@ class SharedGPLVM(Parameterized):
             raise ConfigError(f"back_centres must be null or a positive int, got {back_centres!r}")
         self.inducing = None if inducing is None else int(inducing)
         self.back_centres = None if back_centres is None else int(back_centres)
+        if warm_start is not None:
+            bad = isinstance(warm_start, bool) or not isinstance(warm_start, (int, float))
+            if bad or (isinstance(warm_start, float) and not 0.0 < warm_start < 1.0) or (
+                    isinstance(warm_start, int) and warm_start < 2):
+                raise ConfigError(f"warm_start must be null, a fraction in (0, 1) or a number of frames >= 2, "
+                                  f"got {warm_start!r}")
+        self.warm_start = warm_start
         self.standardise = standardise
         self.views = nn.ModuleDict()
         self.back_constraints = nn.ModuleDict()
@@ -213,7 +234,8 @@ class SharedGPLVM(Parameterized):
                 "noise_prior": self.noise_prior_config, "bandwidth": self.bandwidth,
                 "bandwidth_scale": self.bandwidth_scale, "optimizer": self.optimizer, "max_iter": self.max_iter,
                 "lr": self.lr, "tol": self.tol, "init": self.init, "seed": self.seed, "inducing": self.inducing,
-                "standardise": self.standardise, "back_centres": self.back_centres}
+                "standardise": self.standardise, "back_centres": self.back_centres,
+                "warm_start": self.warm_start}
 
     @property
     def is_fitted(self) -> bool:
@@ -336,7 +358,9 @@ class SharedGPLVM(Parameterized):
         Yb = std_data[back_view]
         self.register_buffer("_Yback", Yb)
         bandwidth = self.bandwidth or self.bandwidth_scale * median_bandwidth(Yb)
-        n_centres = self.back_centres or self.inducing
+        n_centres = self.back_centres
+        if n_centres is None and self.inducing is not None:
+            n_centres = max(self.inducing, SPARSE_BACK_CENTRES)
         centres = Yb if n_centres is None or n_centres >= Yb.shape[0] else kmeans(Yb, n_centres, seed=self.seed)
         bc = RBFBackConstraint(centres, self.latent_dim, bandwidth)
         bc.initialise(Yb, X0)
@@ -386,8 +410,14 @@ class SharedGPLVM(Parameterized):
         params = [p for p in self.parameters() if p.requires_grad]
         converged = False
         n_iter = 0
+        warm_evals = 0
         try:
             if self.optimizer == "lbfgs":
+                n_warm = self._warm_frames()
+                if n_warm:
+                    n = int(self._Yback.shape[0])
+                    idx = torch.linspace(0, n - 1, n_warm).round().long()
+                    _, warm_evals, _ = self._fit_lbfgsb(params, max(1, iters // 2), None, self._subset_objective(idx))
                 n_iter, evaluations, converged = self._fit_lbfgsb(params, iters, bar)
             elif self.optimizer == "torch_lbfgs":
                 opt = torch.optim.LBFGS(params, lr=self.lr, max_iter=iters, max_eval=int(iters * 1.5) + 10,
@@ -445,11 +475,49 @@ class SharedGPLVM(Parameterized):
         ll = self.log_likelihood()
         if not math.isfinite(ll):
             raise NumericalError("the fitted log likelihood is not finite; try another initialisation or more noise")
-        self.fit_result = FitResult(ll, n_iter, evaluations, time.perf_counter() - start, converged)
+        self.fit_result = FitResult(ll, n_iter, evaluations, time.perf_counter() - start, converged, warm_evals)
         return self
 
-    def _fit_lbfgsb(self, params: list[torch.Tensor], iters: int, bar: Any) -> tuple[int, int, bool]:
+    def _warm_frames(self) -> int:
+        """Frames of the warm-start stage (0: none)."""
+        n = int(self._Yback.shape[0])
+        ws = self.warm_start
+        if ws is None or self.is_sparse:  # a sparse evaluation costs O(N) anyway
+            return 0
+        k = int(round(ws * n)) if isinstance(ws, float) else int(ws)
+        if isinstance(ws, float) and k < WARM_START_MIN:
+            return 0
+        return k if 2 <= k <= n // 2 else 0
+
+    def _subset_objective(self, idx: torch.Tensor) -> Any:
+        """The objective on the frames ``idx`` only (the back constraint keeps every centre)."""
+        bc = self.back_constraints[self.back_view]
+        phi = self._train_features()[idx]
+        views = list(self.views.values())
+        Ys = [v.Y[idx] for v in views]
+        names = [v.name for v in views]
+
+        def objective() -> torch.Tensor:
+            X = torch.addmm(bc.bias, phi, bc.weights)
+            kinds = self._fused_kinds()
+            if kinds is None:
+                eye = torch.eye(X.shape[0], dtype=X.dtype)
+                total = sum((gaussian_log_marginal(v._k(X) + v.noise * eye, Y, v.name) for v, Y in zip(views, Ys)),
+                            torch.zeros((), dtype=torch.float64))
+            else:
+                hypers = [t for v in views for t in (v.kernel.variance, v.kernel.lengthscale, v.noise)]
+                total = fused_log_marginal(X, kinds, Ys, names, hypers)
+            for v in views:
+                total = total + v.log_prior()
+            return -total
+
+        return objective
+
+    def _fit_lbfgsb(self, params: list[torch.Tensor], iters: int, bar: Any, objective: Any = None
+                    ) -> tuple[int, int, bool]:
         """SciPy's L-BFGS-B over the flattened parameters; ``(iterations, evaluations, converged)``."""
+        trace = objective is None
+        objective = objective or self.objective
         import time
 
         from scipy.optimize import minimize
@@ -472,7 +540,7 @@ class SharedGPLVM(Parameterized):
             for p in params:
                 p.grad = None
             count[0] += 1
-            loss = float(guarded_loss(self.objective, params))
+            loss = float(guarded_loss(objective, params))
             offset = 0
             for p, n in zip(params, sizes):
                 if p.grad is None:
@@ -484,6 +552,8 @@ class SharedGPLVM(Parameterized):
             return loss, flat_grad.copy()
 
         def callback(xk: np.ndarray) -> None:
+            if not trace:
+                return
             self.history.append(last[0])
             self.trace.append((time.perf_counter() - self._fit_start, count[0], last[0]))
             if bar is not None:

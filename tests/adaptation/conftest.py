@@ -1,7 +1,6 @@
 """A tiny trained model of one exercise (RTK) and the patient's sequences, shared by the adaptation tests."""
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
 SHRINK = ["model.max_iter=15", "data.stride=12", "data.exercises=[RTK]", "progress=false", "tracking.enabled=false"]

@@ -85,25 +85,22 @@ def test_rehabgp_adapt_then_predict_role_patient(files):
 
     # rehabgp-predict reads the patient role of the adapted file (a real console-script run)
     env = dict(os.environ, OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
-    moves = {}
-    for role in ("patient", "therapist"):
-        moves[role] = root / f"move_{role}.json"
-        proc = subprocess.run([sys.executable, "-c", "from rehabgp.cli.predict import main; main()",
-                               f"model_path={out}", f"input={patient['arms_not_raised']}", f"output={moves[role]}",
-                               f"role={role}", "tracking.enabled=false", "threads=1", f"hydra.run.dir={root / role}"],
-                              capture_output=True, text=True, cwd=root, env=env, timeout=120)
-        assert proc.returncode == 0, proc.stderr[-2000:]
-        assert moves[role].is_file()
+    move = root / "move_patient.json"
+    proc = subprocess.run([sys.executable, "-c", "from rehabgp.cli.predict import main; main()",
+                           f"model_path={out}", f"input={patient['arms_not_raised']}", f"output={move}",
+                           "role=patient", "tracking.enabled=false", "threads=1", f"hydra.run.dir={root / 'predict'}"],
+                          capture_output=True, text=True, cwd=root, env=env, timeout=120)
+    assert proc.returncode == 0, proc.stderr[-2000:]
     from rehabgp.data.move import load_move
 
-    patient_move, therapist_move = load_move(moves["patient"]), load_move(moves["therapist"])
-    assert not np.allclose(patient_move.frames, therapist_move.frames)
-    # the patient's move is the adapted model's mapping through the patient back constraint
-    mean, _ = adapted.map_recording(load_recording(patient["arms_not_raised"]), role="patient")
-    motors = adapted.robot_space.motors
-    low, high = adapted.robot_space.spec.limit_arrays(motors)
-    got = patient_move.select(motors).frames
-    np.testing.assert_allclose(got, np.clip(mean, low, high), atol=1e-3)
+    got = load_move(move).select(adapted.robot_space.motors).frames
+    # it is the adapted model's mapping through the patient back constraint, not the therapist's
+    recording = load_recording(patient["arms_not_raised"])
+    low, high = adapted.robot_space.spec.limit_arrays(adapted.robot_space.motors)
+    as_patient = np.clip(adapted.map_recording(recording, role="patient")[0], low, high)
+    as_therapist = np.clip(adapted.map_recording(recording, role="therapist")[0], low, high)
+    np.testing.assert_allclose(got, as_patient, atol=1e-3)
+    assert np.abs(got - as_therapist).max() > 10.0
 
 
 def test_rehabgp_adapt_errors(files):

@@ -89,13 +89,14 @@ def test_gradients_match_central_finite_differences(sparse_fit):
             assert analytic[i] == pytest.approx((up - down) / (2 * h), rel=1e-4, abs=1e-4), name
 
 
-def test_back_constraint_has_m_centres_and_inducing_inputs_start_at_kmeans(sparse_fit):
+def test_back_constraint_centres_and_inducing_inputs(sparse_fit):
     model, views = sparse_fit
-    bc = model.back_constraints["human"]
-    assert tuple(bc.centres.shape) == (8, 3)
-    assert tuple(model._train_features().shape) == (40, 8)  # N x M features: no N x N matrix
-    model_b = SharedGPLVM(latent_dim=2, inducing=8, back_centres=12).build(views, back_view="human")
-    assert tuple(model_b.back_constraints["human"].centres.shape) == (12, 3)
+    # max(M, 256) centres by default, at most every frame
+    assert tuple(model.back_constraints["human"].centres.shape) == (40, 3)
+    few = SharedGPLVM(latent_dim=2, inducing=8, back_centres=12).build(views, back_view="human")
+    assert tuple(few.back_constraints["human"].centres.shape) == (12, 3)
+    assert tuple(few._train_features().shape) == (40, 12)  # N x centres features: no N x N matrix
+    assert tuple(few.views["robot"].Z.shape) == (8, 2)
 
 
 def test_kmeans_is_deterministic_and_covers_clusters():

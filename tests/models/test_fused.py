@@ -1,0 +1,44 @@
+"""The fused exact objective against the generic autograd path it replaces: same value, same gradients."""
+from __future__ import annotations
+
+import pytest
+import torch
+from gp_helpers import paired_views
+
+from rehabgp.models import SharedGPLVM
+from rehabgp.models.fused import fused_kind
+
+
+def value_and_grads(model, fused):
+    model.fused = fused
+    model.zero_grad()
+    loss = model.objective()
+    loss.backward()
+    return float(loss.detach()), {n: p.grad.detach().clone() for n, p in model.named_parameters() if p.requires_grad}
+
+
+@pytest.mark.parametrize("kernel", ["rbf", "matern32", "matern52"])
+def test_fused_objective_equals_the_autograd_one(kernel):
+    model = SharedGPLVM(latent_dim=2, kernel=kernel, max_iter=4).fit(paired_views(30), back_view="human")
+    assert model._fused_kinds() == [kernel, kernel]
+    gen = torch.Generator().manual_seed(1)
+    with torch.no_grad():  # away from the optimum, so that every gradient is sizeable
+        for p in model.parameters():
+            p.add_(0.1 * torch.randn(p.shape, generator=gen, dtype=p.dtype))
+    fused, gf = value_and_grads(model, True)
+    plain, gp = value_and_grads(model, False)
+    assert fused == pytest.approx(plain, rel=1e-10)
+    for name in gp:
+        torch.testing.assert_close(gf[name], gp[name], rtol=1e-7, atol=1e-8, msg=name)
+    with torch.no_grad():
+        model.fused = True
+        assert model.log_likelihood() == pytest.approx(-plain, rel=1e-10)
+
+
+def test_ard_and_rational_quadratic_kernels_take_the_autograd_path():
+    from rehabgp.models.kernels import make_kernel
+
+    assert fused_kind(make_kernel("rbf", ard=True)) is None
+    assert fused_kind(make_kernel("rq")) is None
+    model = SharedGPLVM(latent_dim=2, kernel={"name": "rbf", "ard": True}, max_iter=2).fit(paired_views(12))
+    assert model._fused_kinds() is None and model.fit_result.evaluations >= 1
