@@ -33,7 +33,8 @@ sys.path.insert(0, str(HERE))
 
 # ---------------------------------------------------------------------- measurement helpers
 class PeakRSS:
-    """Peak resident memory growth (MiB) of this process while the block runs (polled every 5 ms)."""
+    """Peak resident memory growth (MiB) of this process while the block runs (polled every 5 ms), above its
+    resident memory at the start (after a garbage collection and ``malloc_trim``)."""
 
     def __init__(self, interval: float = 0.005):
         self.interval = interval
@@ -44,6 +45,14 @@ class PeakRSS:
             return int(fh.read().split()[1]) * self.page
 
     def __enter__(self) -> "PeakRSS":
+        import ctypes
+        import gc
+
+        gc.collect()
+        try:  # hand memory freed by earlier fits back to the system, so that it is not reused unseen
+            ctypes.CDLL("libc.so.6").malloc_trim(0)
+        except (OSError, AttributeError):  # not glibc
+            pass
         self.base = self._rss()
         self.peak = self.base
         self._stop = threading.Event()

@@ -9,9 +9,10 @@ robot_weight: 0.0     # the same on the robot view of the shared model (0: human
 latent_weight: 0.0    # plain latent distance |h_P(y_t) - x*_t|^2 / (2 l^2) (0: off)
 weight_decay: 0.01    # |W_P - W_T|^2 / |W_T|^2
 anchor_weight: 30.0   # keep h_P(c) = h_T(c) on therapist training poses c far from the patient's
-anchor_radius: 0.3    # ... released within this many back-constraint bandwidths of the patient's frames
-latent_radius: 1.0    # ... or this many human-GP lengthscales of their therapist latent points
-anchor_space: both    # features | latent | both (anchored where either distance is large)
+anchor_radius: 0.15   # ... released within about this many back-constraint bandwidths of the patient's frames
+anchor_sharpness: 4.0 # p of the release 1 - exp(-(d / r)^p / 2) (2: Gaussian, 4: sharper)
+anchor_space: features # features | latent | both (latent: distances between therapist latent points)
+latent_radius: 1.0    # r in human-GP lengthscales for anchor_space latent / both
 optimizer: lbfgs      # lbfgs | adam
 max_iter: 200
 lr: 1.0

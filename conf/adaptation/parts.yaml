@@ -8,9 +8,10 @@ robot_weight: 0.0
 latent_weight: 0.0
 weight_decay: 0.01
 anchor_weight: 30.0
-anchor_radius: 0.3
+anchor_radius: 0.15
+anchor_sharpness: 4.0
+anchor_space: features
 latent_radius: 1.0
-anchor_space: both
 optimizer: lbfgs
 max_iter: 200
 lr: 1.0

@@ -26,15 +26,17 @@ Two regularisers keep the rest of the therapist's knowledge:
 * an anchor ``anchor_weight * mean_c a_c |(h_P(c) - h_ref(c)) / l|^2 / 2`` over the back
   constraint's centres ``c`` (the therapist's training poses): the patient's latent map must
   stay the therapist's on every training pose the patient did not show. ``a_c`` is 0 near the
-  patient's frames and 1 far from them, the larger of ``1 - exp(-d^2 / (2 r^2))`` measured in
-  the feature space (``d``: distance of ``c`` to the nearest patient frame, ``r``:
-  ``anchor_radius`` back-constraint bandwidths) and in the therapist's latent space (``d``:
-  distance of ``h_ref(c)`` to the nearest ``h_ref(y_t)``, ``r``: ``latent_radius`` human-GP
-  lengthscales); ``anchor_space`` picks one of them or ``both`` (default). The RBF features are
-  wide (bandwidth: the median pairwise distance), so without the anchor an update for one
-  error (RTK "arms not raised") also moves the latent images of other poses (RTK "arms not
-  outstretched", about a quarter of a bandwidth away): on the embedded default their RMSE
-  drops by half without it and changes by a few percent with it.
+  patient's frames and 1 away from them: ``a_c = 1 - exp(-(d_c / r)^p / 2)`` with ``d_c`` the
+  distance of ``c`` to the nearest patient frame in the back constraint's feature space, ``r``
+  ``anchor_radius`` back-constraint bandwidths and ``p`` = ``anchor_sharpness`` (4: a sharp
+  release, so the centres the patient's frames lie on, about 0.07 bandwidths from them, are
+  free while poses a quarter of a bandwidth away are held). ``anchor_space: latent`` measures
+  ``d_c`` between ``h_ref(c)`` and the patient's latent points instead (``r``: ``latent_radius``
+  human-GP lengthscales), ``both`` takes the larger weight. The RBF features are wide
+  (bandwidth: the median pairwise distance), so without the anchor an update for one error
+  (RTK "arms not raised") also moves the latent images of other poses (RTK "arms not
+  outstretched", about a quarter of a bandwidth away from them): on the embedded default their
+  RMSE drops by half without it and changes by about 1% with it.
 
 ``W_ref`` / ``h_ref`` is the therapist's constraint for a new patient role (or the role's
 weights before this update when it is adapted further). The objective is minimised per body
@@ -63,11 +65,12 @@ class PaperAdaptation(AdaptationStrategy):
     :param latent_weight: weight of the plain latent distance term (0: off).
     :param weight_decay: pull of ``W_P`` towards the reference weights (relative squared norm).
     :param anchor_weight: weight of the anchor on the therapist's training poses (0: off).
-    :param anchor_radius: the anchor is released within this many back-constraint bandwidths
-        of the patient's frames (feature-space distance).
-    :param latent_radius: ... and within this many human-GP lengthscales of the patient's
-        therapist-latent points (latent-space distance).
+    :param anchor_radius: the anchor is released within about this many back-constraint
+        bandwidths of the patient's frames (feature-space distance).
+    :param latent_radius: the same in human-GP lengthscales around the patient's therapist-latent
+        points (``anchor_space: latent`` or ``both``).
     :param anchor_space: ``features``, ``latent`` or ``both`` (anchored where either says far).
+    :param anchor_sharpness: exponent ``p`` of the release ``1 - exp(-(d / r)^p / 2)`` (2: Gaussian).
     :param optimizer: ``lbfgs`` or ``adam``.
     :param max_iter: optimiser iterations per body part.
     :param lr: learning rate (Adam) or initial step (L-BFGS), in the whitened parameters.
@@ -80,10 +83,10 @@ class PaperAdaptation(AdaptationStrategy):
     name = "paper"
 
     def __init__(self, gp_weight: float = 1.0, robot_weight: float = 0.0, latent_weight: float = 0.0,
-                 weight_decay: float = 0.01, anchor_weight: float = 30.0, anchor_radius: float = 0.3,
+                 weight_decay: float = 0.01, anchor_weight: float = 30.0, anchor_radius: float = 0.15,
                  optimizer: str = "lbfgs", max_iter: int = 200, lr: float = 1.0, tol: float = 1e-10,
-                 adapt_bias: bool = True, threads: int | None = 1, anchor_space: str = "both",
-                 latent_radius: float = 1.0, anchor_sharpness: float = 2.0):
+                 adapt_bias: bool = True, threads: int | None = 1, anchor_space: str = "features",
+                 latent_radius: float = 1.0, anchor_sharpness: float = 4.0):
         super().__init__()
         self.anchor_sharpness = float(anchor_sharpness)
         if anchor_space not in ("features", "latent", "both"):
@@ -97,8 +100,9 @@ class PaperAdaptation(AdaptationStrategy):
         if gp_weight == 0 and robot_weight == 0 and latent_weight == 0:
             raise ConfigError("gp_weight, robot_weight and latent_weight are all 0: nothing pulls the patient "
                               "towards X*")
-        if anchor_radius <= 0 or latent_radius <= 0:
-            raise ConfigError(f"anchor_radius and latent_radius must be > 0, got {anchor_radius}, {latent_radius}")
+        if anchor_radius <= 0 or latent_radius <= 0 or anchor_sharpness <= 0:
+            raise ConfigError(f"anchor_radius, latent_radius and anchor_sharpness must be > 0, got {anchor_radius}, "
+                              f"{latent_radius}, {anchor_sharpness}")
         self.gp_weight = float(gp_weight)
         self.robot_weight = float(robot_weight)
         self.latent_weight = float(latent_weight)

@@ -121,13 +121,20 @@ def test_whitened_optimum_is_the_documented_objective(tiny, rtk, targets):
     assert start == pytest.approx(entry["loss_before"], rel=1e-8)
 
 
-def test_adam_and_latent_term(tiny, rtk, targets):
+@pytest.mark.parametrize("settings", [
+    dict(optimizer="adam", lr=0.05, max_iter=30, gp_weight=0.0, latent_weight=1.0, anchor_weight=0.0),
+    dict(max_iter=30, robot_weight=1.0, anchor_space="latent", anchor_sharpness=2.0),
+    dict(max_iter=30, anchor_space="both", adapt_bias=False, weight_decay=0.0),
+])
+def test_other_settings_reduce_their_objective(tiny, rtk, targets, settings):
     trained, _, _ = tiny
-    strategy = PaperAdaptation(optimizer="adam", lr=0.05, max_iter=30, gp_weight=0.0, latent_weight=1.0,
-                               anchor_weight=0.0)
-    strategy.adapt(trained.model, rtk["arms_not_raised"], targets)
+    strategy = PaperAdaptation(**settings)
+    adapted = strategy.adapt(trained.model, rtk["arms_not_raised"], targets)
     for entry in strategy.report["parts"].values():
         assert entry["loss_after"] <= entry["loss_before"]
+    if not settings.get("adapt_bias", True):
+        for part in trained.model.part_names:
+            assert torch.equal(_weights(adapted, part, "patient")[1], _weights(trained.model, part, "therapist")[1])
 
 
 def test_existing_role_is_adapted_further_unless_reset(tiny, rtk, targets):
@@ -158,6 +165,8 @@ def test_bad_inputs(tiny, rtk, targets):
         PaperAdaptation(gp_weight=0.0, robot_weight=0.0, latent_weight=0.0)
     with pytest.raises(ConfigError):
         PaperAdaptation(optimizer="sgd")
+    with pytest.raises(ConfigError):
+        PaperAdaptation(anchor_space="pose")
 
 
 def test_align_ideal(tiny, rtk, ideal):
