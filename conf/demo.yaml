@@ -9,7 +9,7 @@ defaults:
   - kernel: rbf
   - model: shared_gplvm
   - adaptation: paper
-  - override hydra/launcher: joblib
+  - override hydra/launcher: local
   - _self_
 
 seed: 0
@@ -34,9 +34,6 @@ imitation:
 hydra:
   job:
     chdir: false
-  launcher:
-    # parallel sweep jobs (rehabgp-demo -m ...); each job gets cores // n_jobs threads
-    n_jobs: 2
   sweep:
     dir: multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
   callbacks:

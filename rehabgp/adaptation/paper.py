@@ -35,8 +35,8 @@ Two regularisers keep the rest of the therapist's knowledge:
   human-GP lengthscales), ``both`` takes the larger weight. The RBF features are wide
   (bandwidth: the median pairwise distance), so without the anchor an update for one error
   (RTK "arms not raised") also moves the latent images of other poses (RTK "arms not
-  outstretched", about a quarter of a bandwidth away from them): on the embedded default their
-  RMSE drops by half without it and changes by about 1% with it.
+  outstretched", about a quarter of a bandwidth away from them): on default-trained models
+  their RMSE moved by 30 to 55% without it and by under 4% with it.
 
 ``W_ref`` / ``h_ref`` is the therapist's constraint for a new patient role (or the role's
 weights before this update when it is adapted further). The objective is minimised per body
