@@ -15,12 +15,11 @@ retargeting and by tests, so that neither needs PyBullet.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from rehabgp.sim.kinematics import BODY_FROM_WORLD, axis_angle_matrix, rpy_matrix
 from rehabgp.sim.kinematics import forward_kinematics as _fk
+from rehabgp.sim.urdfgen import RevoluteJoint
 
 __all__ = ["Joint", "ROOT_LINK", "JOINTS", "JOINT_BY_NAME", "LINKS", "children", "rpy_matrix", "axis_angle_matrix",
            "forward_kinematics", "BODY_FROM_WORLD"]
@@ -28,20 +27,8 @@ __all__ = ["Joint", "ROOT_LINK", "JOINTS", "JOINT_BY_NAME", "LINKS", "children",
 HALF_PI = 1.5707963267949
 
 
-@dataclass(frozen=True)
-class Joint:
-    """A revolute joint: ``child`` frame = ``parent`` frame * origin * rotation(axis, q)."""
-
-    name: str
-    parent: str
-    child: str
-    xyz: tuple[float, float, float]
-    rpy: tuple[float, float, float]
-    axis: tuple[float, float, float]
-    lower: float
-    upper: float
-    effort: float
-    velocity: float
+#: a revolute joint of the tree: the generic URDF joint record of :mod:`rehabgp.sim.urdfgen`
+Joint = RevoluteJoint
 
 
 ROOT_LINK = "pelvis"

@@ -23,7 +23,7 @@ from torch.distributions import constraints
 from rehabgp.errors import ConfigError, DataError, NumericalError
 from rehabgp.models.backconstraint import RBFBackConstraint, median_bandwidth
 from rehabgp.models.fused import fused_kind, fused_log_marginal
-from rehabgp.models.kernels import kernel_spec, make_kernel, make_prior
+from rehabgp.models.kernels import hyper_log_prior, kernel_spec, make_kernel, make_prior
 from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal, guarded_loss
 from rehabgp.models.sparse import SparseGPView, kmeans
 
@@ -81,12 +81,7 @@ class GPView(Parameterized):
         return gaussian_log_marginal(self.covariance(X), self.Y, self.name)
 
     def log_prior(self) -> torch.Tensor:
-        total = torch.zeros((), dtype=torch.float64)
-        for param, prior in getattr(self.kernel, "priors", {}).items():
-            total = total + prior.log_prob(getattr(self.kernel, param)).sum()
-        if self.noise_prior is not None:
-            total = total + self.noise_prior.log_prob(self.noise).sum()
-        return total
+        return hyper_log_prior(self.kernel, self.noise, self.noise_prior)
 
     def condition(self, X: torch.Tensor) -> None:
         """Cache the factorisation at the training latent points for prediction."""

@@ -10,7 +10,7 @@ from torch.distributions import constraints
 
 from rehabgp.errors import ConfigError
 
-__all__ = ["KERNELS", "make_kernel", "kernel_spec"]
+__all__ = ["KERNELS", "make_kernel", "kernel_spec", "make_prior", "hyper_log_prior"]
 
 KERNELS: dict[str, type[gpk.Kernel]] = {
     "rbf": gpk.RBF,
@@ -102,3 +102,13 @@ def kernel_spec(kernel: Any) -> dict[str, Any]:
         spec.setdefault("name", "rbf")
         return spec
     raise ConfigError(f"kernel must be a name, a mapping or a partial of make_kernel, got {type(kernel).__name__}")
+
+
+def hyper_log_prior(kernel: Any, noise: torch.Tensor, noise_prior: Any = None) -> torch.Tensor:
+    """Sum of the log priors of a kernel's hyperparameters (``kernel.priors``) and of the noise variance."""
+    total = torch.zeros((), dtype=torch.float64)
+    for param, prior in getattr(kernel, "priors", {}).items():
+        total = total + prior.log_prob(getattr(kernel, param)).sum()
+    if noise_prior is not None:
+        total = total + noise_prior.log_prob(noise).sum()
+    return total

@@ -24,7 +24,7 @@ from torch.distributions import constraints
 
 from rehabgp.errors import ConfigError, DataError
 from rehabgp.models.fused import fused_kind
-from rehabgp.models.kernels import make_prior
+from rehabgp.models.kernels import hyper_log_prior, make_prior
 from rehabgp.models.linalg import cholesky_with_jitter
 
 __all__ = ["SparseGPView", "kmeans", "UU_JITTER"]
@@ -157,12 +157,7 @@ class SparseGPView(Parameterized):
         return bound
 
     def log_prior(self) -> torch.Tensor:
-        total = torch.zeros((), dtype=torch.float64)
-        for param, prior in getattr(self.kernel, "priors", {}).items():
-            total = total + prior.log_prob(getattr(self.kernel, param)).sum()
-        if self.noise_prior is not None:
-            total = total + self.noise_prior.log_prob(self.noise).sum()
-        return total
+        return hyper_log_prior(self.kernel, self.noise, self.noise_prior)
 
     def condition(self, X: torch.Tensor) -> None:
         """Cache the variational posterior at the training latent points for prediction."""
