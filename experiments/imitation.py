@@ -16,7 +16,10 @@ Baselines, on the same data and demonstrations:
   frame-wise by the same GP regression;
 - ``linear_latent``: per body part a linear shared latent space of the same dimension
   (PCA of the standardised human and robot features together, least-squares maps
-  human -> latent and latent -> robot), with the same GMM/GMR.
+  human -> latent and latent -> robot), with the same GMM/GMR;
+- ``mean_demo_parts`` (not run by default): ``mean_demo`` with one GP regression per body
+  part, each reading only its part's human features as the latent model does, which
+  separates what the partition costs from what the latent space costs.
 
 Run alone: ``python experiments/imitation.py`` (a Hydra app over ``conf/imitation.yaml``).
 """
@@ -30,6 +33,7 @@ import numpy as np
 from omegaconf import DictConfig
 
 from rehabgp.data.datasets import select, training_arrays
+from rehabgp.errors import ConfigError
 from rehabgp.evaluation import format_table, normalised_rmse, resample_to, rmse
 from rehabgp.models.gpr import GPRegressor
 from rehabgp.motion import fit_ideal_motion, ideal_robot_motion
@@ -39,7 +43,10 @@ __all__ = ["evaluate", "run", "main", "imitation_settings", "LinearSharedLatent"
 
 log = logging.getLogger("rehabgp.imitation")
 
-DEFAULTS = {"n_components": "bic", "candidates": [2, 3, 4, 5, 6, 7, 8, 9, 10], "init": "time",
+#: the baselines ``imitation.baselines`` may name (see the module docstring)
+BASELINES = ("no_latent", "mean_demo", "linear_latent", "mean_demo_parts")
+
+DEFAULTS = {"n_components": "bic", "candidates": list(range(2, 21)), "init": "time",
             "alignment": "resample", "baselines": ["no_latent", "mean_demo", "linear_latent"], "figures": True,
             "replay": True, "seed": 0}
 
@@ -176,6 +183,9 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
 
     baselines: dict[str, dict[str, float]] = {}
     wanted = list(st["baselines"] or [])
+    unknown = sorted(set(wanted) - set(BASELINES))
+    if unknown:
+        raise ConfigError(f"imitation.baselines: unknown baseline(s) {unknown}; choose from {list(BASELINES)}")
     if wanted:
         train_seqs = select(source.sequences(), role=role, split="train")
         stride = int(cfg.data.get("stride", 1) or 1)
@@ -184,6 +194,10 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
         gpr = None
         if {"no_latent", "mean_demo"} & set(wanted):
             gpr = GPRegressor(seed=int(cfg.get("seed", 0))).fit(H, R)
+        part_gprs = {}
+        if "mean_demo_parts" in wanted:
+            part_gprs = {part: GPRegressor(seed=int(cfg.get("seed", 0))).fit(H[:, spec["human"]], R[:, spec["robot"]])
+                         for part, spec in model.part_specs.items()}
         linear = {}
         if "linear_latent" in wanted:
             for part, spec in model.part_specs.items():
@@ -195,9 +209,14 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
                 robot_demos = [gpr.predict(d)[0] for d in demos[ex]]
                 motion = fit_ideal_motion(robot_demos, n_out=n, **gmm_args)
                 per_ex["no_latent"][ex] = _scores(motion.mean, truths[ex])
+            mean_human = np.mean([resample_to(d, n) for d in demos[ex]], axis=0)
             if "mean_demo" in wanted:
-                mean_human = np.mean([resample_to(d, n) for d in demos[ex]], axis=0)
                 per_ex["mean_demo"][ex] = _scores(gpr.predict(mean_human)[0], truths[ex])
+            if "mean_demo_parts" in wanted:
+                pred = np.zeros_like(truths[ex])
+                for part, spec in model.part_specs.items():
+                    pred[:, spec["robot"]] = part_gprs[part].predict(mean_human[:, spec["human"]])[0]
+                per_ex["mean_demo_parts"][ex] = _scores(pred, truths[ex])
             if "linear_latent" in wanted:
                 pred = np.zeros_like(truths[ex])
                 for part, spec in model.part_specs.items():

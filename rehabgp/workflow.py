@@ -34,6 +34,14 @@ def container(node: Any) -> Any:
     return node
 
 
+def available_cores() -> int:
+    """Cores this process may run on (its CPU affinity: a SLURM or cgroup allocation), not the machine's."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
 def configure_threads(cfg: DictConfig) -> int | None:
     """Set torch's and BLAS's thread counts from ``cfg.threads``.
 
@@ -50,7 +58,7 @@ def configure_threads(cfg: DictConfig) -> int | None:
             hc = HydraConfig.get()
             if hc.mode == RunMode.MULTIRUN:
                 n_jobs = int(hc.launcher.get("n_jobs", 1) or 1)
-                threads = max(1, (os.cpu_count() or 1) // max(n_jobs, 1))
+                threads = max(1, available_cores() // max(n_jobs, 1))
         except Exception:  # not running under Hydra
             threads = None
     if threads:

@@ -66,8 +66,10 @@ class RBFBackConstraint(Parameterized):
             self.bias.copy_(mean)
 
     def copy(self) -> "RBFBackConstraint":
+        """An independent constraint with the same centres, buffers and current weights."""
         other = RBFBackConstraint(self.centres, self.latent_dim, self.bandwidth)
         with torch.no_grad():
+            other._c2.copy_(self._c2)  # bit-identical features to this constraint's, whatever set _c2
             other.weights.copy_(self.weights)
             other.bias.copy_(self.bias)
         return other

@@ -104,7 +104,7 @@ def _factor(K: torch.Tensor, name: str) -> torch.Tensor:
 
 
 class _FusedLogMarginal(torch.autograd.Function):
-    """``sum_v log N(Y_v | 0, k_v(X, X) + s_v^2 I)``; inputs ``X`` then ``(variance, lengthscale, noise)`` per view.
+    """``sum_v w_v log N(Y_v | 0, k_v(X, X) + s_v^2 I)``; inputs ``X`` then ``(variance, lengthscale, noise)`` per view.
 
     Per view and evaluation: one ``N x N`` kernel matrix built in place, one Cholesky factor, one inverse
     (which also gives ``alpha = K^-1 Y``), then ``G = dL/dK`` in place of the inverse and four passes over
@@ -113,14 +113,14 @@ class _FusedLogMarginal(torch.autograd.Function):
 
     @staticmethod
     def forward(ctx, X: torch.Tensor, meta: tuple, *hyper: torch.Tensor) -> torch.Tensor:  # type: ignore[override]
-        kinds, Ys, names = meta
+        kinds, Ys, names, weights = meta
         need = any(ctx.needs_input_grad)
         N = X.shape[0]
         r2 = square_distances(X)
         total = torch.zeros((), dtype=X.dtype)
         gX = torch.zeros_like(X) if need else None
         grads: list[torch.Tensor] = []
-        for k, (kind, Y, name) in enumerate(zip(kinds, Ys, names)):
+        for k, (kind, Y, name, w) in enumerate(zip(kinds, Ys, names, weights)):
             v, l, s = hyper[3 * k], hyper[3 * k + 1], hyper[3 * k + 2]
             l2 = l * l
             r = None
@@ -145,11 +145,11 @@ class _FusedLogMarginal(torch.autograd.Function):
                 alpha = G @ Y
             else:
                 alpha = torch.cholesky_solve(Y, L)
-            total = total + (-0.5 * (Y * alpha).sum() - D * L.diagonal().log().sum() - 0.5 * N * D * _LOG_2PI)
+            total = total + w * (-0.5 * (Y * alpha).sum() - D * L.diagonal().log().sum() - 0.5 * N * D * _LOG_2PI)
             del L
             if not need:
                 continue
-            G.mul_(-0.5 * D).addmm_(alpha, alpha.T, alpha=0.5)
+            G.mul_(-0.5 * D * w).addmm_(alpha, alpha.T, alpha=0.5 * w)
             gs = G.diagonal().sum()
             K.diagonal().sub_(s)  # back to the noiseless kernel matrix
             if kind == "rbf":
@@ -186,12 +186,16 @@ class _FusedLogMarginal(torch.autograd.Function):
 
 
 def fused_log_marginal(X: torch.Tensor, kinds: Sequence[str], Ys: Sequence[torch.Tensor], names: Sequence[str],
-                       hypers: Sequence[torch.Tensor]) -> torch.Tensor:
+                       hypers: Sequence[torch.Tensor], weights: Sequence[float] | None = None) -> torch.Tensor:
     """The joint log marginal of every view at latent points ``X`` (differentiable in ``X`` and ``hypers``).
 
     :param kinds: each view's :func:`fused_kind`.
     :param Ys: each view's ``(N, D_v)`` standardised targets.
     :param names: view names (named in a factorisation error).
     :param hypers: ``variance, lengthscale, noise`` of each view in turn (constrained values, 0-dim).
+    :param weights: a factor on each view's log marginal (default: 1 each).
     """
-    return _FusedLogMarginal.apply(X, (tuple(kinds), tuple(Ys), tuple(names)), *hypers)
+    w = tuple(1.0 for _ in kinds) if weights is None else tuple(float(x) for x in weights)
+    if len(w) != len(kinds):
+        raise ValueError(f"{len(w)} weights for {len(kinds)} views")
+    return _FusedLogMarginal.apply(X, (tuple(kinds), tuple(Ys), tuple(names), w), *hypers)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import torch
@@ -38,6 +38,21 @@ SPARSE_BACK_CENTRES = 256
 
 def _as_tensor(a: Any) -> torch.Tensor:
     return torch.as_tensor(np.asarray(a, dtype=np.float64), dtype=torch.float64)
+
+
+def _check_view_weights(view_weights: Mapping[str, float] | None) -> dict[str, float]:
+    """``{view: weight}`` with positive finite weights (``ConfigError`` otherwise)."""
+    if view_weights is None:
+        return {}
+    if not isinstance(view_weights, Mapping):
+        raise ConfigError(f"view_weights must be a mapping {{view name: weight}}, got {view_weights!r}")
+    out: dict[str, float] = {}
+    for name, weight in view_weights.items():
+        bad = isinstance(weight, bool) or not isinstance(weight, (int, float))
+        if bad or not math.isfinite(float(weight)) or float(weight) <= 0.0:
+            raise ConfigError(f"view_weights[{name!r}] must be a positive number, got {weight!r}")
+        out[str(name)] = float(weight)
+    return out
 
 
 class GPView(Parameterized):
@@ -174,7 +189,8 @@ class SharedGPLVM(Parameterized):
                  bandwidth: float | None = None, bandwidth_scale: float = 1.0, optimizer: str = "lbfgs",
                  max_iter: int = 500, lr: float = 1.0, tol: float = 1e-7, init: str = "pca", seed: int = 0,
                  inducing: int | None = None, standardise: str = "view", back_centres: int | None = None,
-                 warm_start: int | float | None = 0.5):
+                 warm_start: int | float | None = 0.5, view_weights: Mapping[str, float] | None = None,
+                 restarts: int = 1, restart_scale: float = 0.5):
         super().__init__()
         if int(latent_dim) < 1:
             raise ConfigError(f"latent_dim must be >= 1, got {latent_dim}")
@@ -211,6 +227,14 @@ class SharedGPLVM(Parameterized):
                 raise ConfigError(f"warm_start must be null, a fraction in (0, 1) or a number of frames >= 2, "
                                   f"got {warm_start!r}")
         self.warm_start = warm_start
+        self.view_weights = _check_view_weights(view_weights)
+        if isinstance(restarts, bool) or not isinstance(restarts, int) or restarts < 1:
+            raise ConfigError(f"restarts must be a positive int, got {restarts!r}")
+        if not float(restart_scale) >= 0.0:
+            raise ConfigError(f"restart_scale must be >= 0, got {restart_scale!r}")
+        self.restarts, self.restart_scale = int(restarts), float(restart_scale)
+        #: the restart whose optimum was kept (0 without restarts)
+        self.restart_chosen = 0
         self.standardise = standardise
         self.views = nn.ModuleDict()
         self.back_constraints = nn.ModuleDict()
@@ -230,7 +254,8 @@ class SharedGPLVM(Parameterized):
                 "bandwidth_scale": self.bandwidth_scale, "optimizer": self.optimizer, "max_iter": self.max_iter,
                 "lr": self.lr, "tol": self.tol, "init": self.init, "seed": self.seed, "inducing": self.inducing,
                 "standardise": self.standardise, "back_centres": self.back_centres,
-                "warm_start": self.warm_start}
+                "warm_start": self.warm_start, "view_weights": dict(self.view_weights), "restarts": self.restarts,
+                "restart_scale": self.restart_scale}
 
     @property
     def is_fitted(self) -> bool:
@@ -264,11 +289,13 @@ class SharedGPLVM(Parameterized):
             raise DataError(f"need at least {max(3, self.latent_dim + 1)} paired frames to fit, got {n}")
         return out
 
-    def _initial_latent(self, data: dict[str, torch.Tensor], back_view: str) -> torch.Tensor:
+    def _initial_latent(self, data: dict[str, torch.Tensor], back_view: str, restart: int = 0) -> torch.Tensor:
         if self.init == "pca_back":
             Ycat = data[back_view]
-        else:  # each view weighted so that it counts equally whatever its dimension
-            Ycat = torch.cat([Y / math.sqrt(Y.shape[1]) for Y in data.values()], dim=1)
+        else:  # each view counts equally whatever its dimension, times its objective weight
+            # (scaling a view by sqrt(w) is what weighting its log likelihood by w does to PCA)
+            Ycat = torch.cat([Y * math.sqrt(self.view_weights.get(name, 1.0) / Y.shape[1])
+                              for name, Y in data.items()], dim=1)
         Yc = Ycat - Ycat.mean(0)
         U, S, _ = torch.linalg.svd(Yc, full_matrices=False)
         Q = self.latent_dim
@@ -279,7 +306,18 @@ class SharedGPLVM(Parameterized):
         # deterministic sign, unit variance per latent dimension
         signs = torch.sign(X[X.abs().argmax(0), torch.arange(Q)])
         X = X * torch.where(signs == 0, torch.ones_like(signs), signs)
-        return X / X.std(0).clamp_min(1e-8)
+        X = X / X.std(0).clamp_min(1e-8)
+        if restart:
+            # another start: the PCA solution plus a seeded random mix of the leading principal
+            # components (a smooth function of the data, which the back constraint can follow)
+            k = min(Q + 3, S.shape[0])
+            P = U[:, :k] * S[:k]
+            P = P / P.std(0).clamp_min(1e-8)
+            gen = torch.Generator().manual_seed(self.seed + 7919 * restart)
+            mix = torch.randn(k, Q, generator=gen, dtype=X.dtype) / math.sqrt(k)
+            X = X + self.restart_scale * (P @ mix)
+            X = X / X.std(0).clamp_min(1e-8)
+        return X
 
     # ------------------------------------------------------------------ objective
     def _train_features(self) -> torch.Tensor:
@@ -309,18 +347,31 @@ class SharedGPLVM(Parameterized):
             kinds.append(kind)
         return kinds
 
-    def _joint_log_marginal(self, X: torch.Tensor) -> torch.Tensor:
+    def _weights(self) -> list[float]:
+        """Each view's factor in the training objective (1 unless ``view_weights`` names it)."""
+        return [self.view_weights.get(name, 1.0) for name in self.views]
+
+    def _joint_log_marginal(self, X: torch.Tensor, Ys: Sequence[torch.Tensor] | None = None,
+                            weighted: bool = False) -> torch.Tensor:
+        """``sum_v w_v log p(Y_v | X)`` (``w_v = 1`` unless ``weighted``); ``Ys`` replaces the views' targets."""
+        views = list(self.views.values())
+        Ys = [v.Y for v in views] if Ys is None else list(Ys)
+        weights = self._weights() if weighted else [1.0] * len(views)
         kinds = self._fused_kinds()
         if kinds is None:
-            return sum((view.log_marginal(X) for view in self.views.values()), torch.zeros((), dtype=torch.float64))
-        views = list(self.views.values())
+            total = torch.zeros((), dtype=torch.float64)
+            for view, Y, w in zip(views, Ys, weights):
+                lm = view.log_marginal(X) if Y is view.Y else gaussian_log_marginal(view.covariance(X), Y, view.name)
+                total = total + w * lm
+            return total
         hypers = [t for v in views for t in (v.kernel.variance, v.kernel.lengthscale, v.noise)]
-        return fused_log_marginal(X, kinds, [v.Y for v in views], [v.name for v in views], hypers)
+        return fused_log_marginal(X, kinds, Ys, [v.name for v in views], hypers, weights)
 
     def objective(self) -> torch.Tensor:
-        """The negative joint log marginal likelihood (minus log priors) at the current parameters."""
+        """The negative training objective: the joint log marginal likelihood, each view weighted by
+        ``view_weights``, plus the hyperparameters' log priors."""
         X = self._latent_train()
-        total = self._joint_log_marginal(X)
+        total = self._joint_log_marginal(X, weighted=True)
         for view in self.views.values():
             total = total + view.log_prior()
         return -total
@@ -333,11 +384,17 @@ class SharedGPLVM(Parameterized):
             return float(self._joint_log_marginal(X))
 
     # ------------------------------------------------------------------ fitting
-    def build(self, views: Mapping[str, Any], back_view: str) -> "SharedGPLVM":
-        """Set up standardisation, views and back constraint for ``views`` without optimising."""
+    def build(self, views: Mapping[str, Any], back_view: str, restart: int = 0) -> "SharedGPLVM":
+        """Set up standardisation, views and back constraint for ``views`` without optimising.
+
+        :param restart: ``0`` starts from PCA; ``r > 0`` from PCA plus the ``r``-th seeded mix of leading components.
+        """
         data = self._validate(views)
         if back_view not in data:
             raise ConfigError(f"back_view {back_view!r} is not one of the views {sorted(data)}")
+        unknown = sorted(set(self.view_weights) - set(data))
+        if unknown:
+            raise ConfigError(f"view_weights names {unknown}, which are not views of this model {sorted(data)}")
         torch.manual_seed(self.seed)
         self.view_names = list(data)
         self.back_view = back_view
@@ -349,7 +406,7 @@ class SharedGPLVM(Parameterized):
                 std = torch.full_like(std, float(torch.sqrt((std ** 2).mean())))
             self._stds[k] = torch.where(std > 1e-8 * (1.0 + v.abs().max()), std, torch.ones_like(std))
         std_data = {k: self._standardise(k, v) for k, v in data.items()}
-        X0 = self._initial_latent(std_data, back_view)
+        X0 = self._initial_latent(std_data, back_view, restart)
         Yb = std_data[back_view]
         self.register_buffer("_Yback", Yb)
         bandwidth = self.bandwidth or self.bandwidth_scale * median_bandwidth(Yb)
@@ -387,12 +444,40 @@ class SharedGPLVM(Parameterized):
         :param max_iter: optimiser iterations (default: the constructor's).
         :param progress: show a progress bar (a string is used as its label).
         """
+        import copy
         import time
 
-        self.build(views, back_view)
         iters = self.max_iter if max_iter is None else int(max_iter)
         start = time.perf_counter()
-        self._fit_start = start
+        best: tuple | None = None
+        for restart in range(self.restarts):
+            self.build(views, back_view, restart=restart)
+            label = progress if isinstance(progress, str) else "fit"
+            if progress and self.restarts > 1:
+                label = f"{label} ({restart + 1}/{self.restarts})"
+            outcome = self._optimise(iters, label if progress else False)
+            with torch.no_grad():
+                value = float(self.objective())
+            if self.restarts == 1:
+                break
+            if best is None or (math.isfinite(value) and not value >= best[0]):
+                best = (value, copy.deepcopy(self.state_dict()), outcome, list(self.history), list(self.trace), restart)
+        if best is not None:
+            self.load_state_dict(best[1])
+            outcome, self.history, self.trace, self.restart_chosen = best[2], best[3], best[4], best[5]
+        n_iter, evaluations, converged, warm_evals = outcome
+        self._condition()
+        ll = self.log_likelihood()
+        if not math.isfinite(ll):
+            raise NumericalError("the fitted log likelihood is not finite; try another initialisation or more noise")
+        self.fit_result = FitResult(ll, n_iter, evaluations, time.perf_counter() - start, converged, warm_evals)
+        return self
+
+    def _optimise(self, iters: int, progress: bool | str) -> tuple[int, int, bool, int]:
+        """One optimisation from the current (built) state: ``(iterations, evaluations, converged, warm evaluations)``."""
+        import time
+
+        self._fit_start = time.perf_counter()
         self.history = []
         #: ``(seconds, evaluations, objective)`` after each L-BFGS-B iteration
         self.trace: list[tuple[float, int, float]] = []
@@ -466,12 +551,7 @@ class SharedGPLVM(Parameterized):
         finally:
             if bar is not None:
                 bar.close()
-        self._condition()
-        ll = self.log_likelihood()
-        if not math.isfinite(ll):
-            raise NumericalError("the fitted log likelihood is not finite; try another initialisation or more noise")
-        self.fit_result = FitResult(ll, n_iter, evaluations, time.perf_counter() - start, converged, warm_evals)
-        return self
+        return n_iter, evaluations, converged, warm_evals
 
     def _warm_frames(self) -> int:
         """Frames of the warm-start stage (0: none)."""
@@ -490,18 +570,10 @@ class SharedGPLVM(Parameterized):
         phi = self._train_features()[idx]
         views = list(self.views.values())
         Ys = [v.Y[idx] for v in views]
-        names = [v.name for v in views]
 
         def objective() -> torch.Tensor:
             X = torch.addmm(bc.bias, phi, bc.weights)
-            kinds = self._fused_kinds()
-            if kinds is None:
-                eye = torch.eye(X.shape[0], dtype=X.dtype)
-                total = sum((gaussian_log_marginal(v._k(X) + v.noise * eye, Y, v.name) for v, Y in zip(views, Ys)),
-                            torch.zeros((), dtype=torch.float64))
-            else:
-                hypers = [t for v in views for t in (v.kernel.variance, v.kernel.lengthscale, v.noise)]
-                total = fused_log_marginal(X, kinds, Ys, names, hypers)
+            total = self._joint_log_marginal(X, Ys, weighted=True)
             for v in views:
                 total = total + v.log_prior()
             return -total

@@ -55,14 +55,16 @@ class GPRegressor(Parameterized):
                                 tolerance_change=1e-9)
         eye = torch.eye(Xt.shape[0], dtype=torch.float64)
 
+        # kernel.forward, not kernel(...): a PyroModule call syncs its parameters with Pyro's global
+        # param store by name, so two regressors in one process would share (and clash on) them
         def closure() -> torch.Tensor:
             opt.zero_grad()
-            return guarded_loss(lambda: -gaussian_log_marginal(self.kernel(Xt) + self.noise * eye, Yt,
+            return guarded_loss(lambda: -gaussian_log_marginal(self.kernel.forward(Xt) + self.noise * eye, Yt,
                                                                "gp_regression"), params)
 
         opt.step(closure)
         with torch.no_grad():
-            L, _ = cholesky_with_jitter(self.kernel(Xt) + self.noise * eye, "gp_regression")
+            L, _ = cholesky_with_jitter(self.kernel.forward(Xt) + self.noise * eye, "gp_regression")
             self._X, self._L, self._alpha = Xt, L, torch.cholesky_solve(Yt, L)
         self._fitted = True
         return self
@@ -73,8 +75,8 @@ class GPRegressor(Parameterized):
             raise ConfigError("GPRegressor is not fitted")
         Xs = torch.as_tensor((np.asarray(X, dtype=np.float64) - self._xm) / self._xs)
         with torch.no_grad():
-            Ks = self.kernel(Xs, self._X)
+            Ks = self.kernel.forward(Xs, self._X)
             mean = (Ks @ self._alpha).numpy()
             v = torch.linalg.solve_triangular(self._L, Ks.T, upper=False)
-            var = (self.kernel(Xs, diag=True) - (v ** 2).sum(0)).clamp_min(0).numpy()
+            var = (self.kernel.forward(Xs, diag=True) - (v ** 2).sum(0)).clamp_min(0).numpy()
         return mean * self._ys + self._ym, var[:, None] * self._ys ** 2

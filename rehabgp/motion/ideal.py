@@ -45,7 +45,7 @@ class IdealRobotMotion:
 
 def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: int | None = None,
                        exercise: str = "", n_components: int | str = "bic", init: str = "time",
-                       alignment: str = "resample", candidates: Sequence[int] = range(2, 11), role: str | None = None,
+                       alignment: str = "resample", candidates: Sequence[int] = range(2, 21), role: str | None = None,
                        variance_samples: int = 32, seed: int = 0, reg_covar: float = 1e-4) -> IdealRobotMotion:
     """GMM/GMR over the latent projections of ``demonstrations`` and its projection to the robot.
 

@@ -64,3 +64,20 @@ def test_ideal_motion_variance_carries_latent_uncertainty(trained):
     np.testing.assert_allclose(with_latent.robot_mean, gp_only.robot_mean)
     assert np.all(with_latent.robot_var > 0)
     assert with_latent.robot_var.mean() > gp_only.robot_var.mean()
+
+
+def test_per_part_baseline_and_unknown_baselines(trained):
+    from omegaconf import OmegaConf
+
+    from rehabgp.errors import ConfigError
+    from rehabgp_experiments.imitation import evaluate
+
+    cfg, model, source, _ = trained
+    cfg = OmegaConf.merge(cfg, {"imitation": {"baselines": ["mean_demo_parts"], "figures": False}})
+    results, table = evaluate(cfg, model, source)
+    entry = results["baselines"]["mean_demo_parts"]
+    assert set(entry["per_exercise"]) == {"CTK", "RTK"} and 0 < entry["imitation_nrmse"] < 1.5
+    assert "mean_demo_parts: normalised RMSE" in table
+    bad = OmegaConf.merge(cfg, {"imitation": {"baselines": ["mean_demo", "nearest_neighbour"]}})
+    with pytest.raises(ConfigError, match="nearest_neighbour"):
+        evaluate(bad, model, source)

@@ -17,12 +17,10 @@ def value_and_grads(model, fused):
     return float(loss.detach()), {n: p.grad.detach().clone() for n, p in model.named_parameters() if p.requires_grad}
 
 
-@pytest.mark.parametrize("kernel", ["rbf", "matern32", "matern52"])
-def test_fused_objective_equals_the_autograd_one(kernel):
-    model = SharedGPLVM(latent_dim=2, kernel=kernel, max_iter=4).fit(paired_views(30), back_view="human")
-    assert model._fused_kinds() == [kernel, kernel]
-    gen = torch.Generator().manual_seed(1)
-    with torch.no_grad():  # away from the optimum, so that every gradient is sizeable
+def assert_fused_matches_autograd(model, seed: int) -> float:
+    """Perturb ``model`` away from its optimum (so every gradient is sizeable); both paths must agree there."""
+    gen = torch.Generator().manual_seed(seed)
+    with torch.no_grad():
         for p in model.parameters():
             p.add_(0.1 * torch.randn(p.shape, generator=gen, dtype=p.dtype))
     fused, gf = value_and_grads(model, True)
@@ -30,6 +28,14 @@ def test_fused_objective_equals_the_autograd_one(kernel):
     assert fused == pytest.approx(plain, rel=1e-10)
     for name in gp:
         torch.testing.assert_close(gf[name], gp[name], rtol=1e-7, atol=1e-8, msg=name)
+    return plain
+
+
+@pytest.mark.parametrize("kernel", ["rbf", "matern32", "matern52"])
+def test_fused_objective_equals_the_autograd_one(kernel):
+    model = SharedGPLVM(latent_dim=2, kernel=kernel, max_iter=4).fit(paired_views(30), back_view="human")
+    assert model._fused_kinds() == [kernel, kernel]
+    plain = assert_fused_matches_autograd(model, seed=1)
     with torch.no_grad():
         model.fused = True
         assert model.log_likelihood() == pytest.approx(-plain, rel=1e-10)
@@ -42,3 +48,18 @@ def test_ard_and_rational_quadratic_kernels_take_the_autograd_path():
     assert fused_kind(make_kernel("rq")) is None
     model = SharedGPLVM(latent_dim=2, kernel={"name": "rbf", "ard": True}, max_iter=2).fit(paired_views(12))
     assert model._fused_kinds() is None and model.fit_result.evaluations >= 1
+
+
+@pytest.mark.parametrize("kernel", ["rbf", "matern52"])
+def test_weighted_fused_objective_equals_the_weighted_autograd_one(kernel):
+    model = SharedGPLVM(latent_dim=2, kernel=kernel, max_iter=3, view_weights={"robot": 3.5})
+    model.fit(paired_views(25), back_view="human")
+    objective = assert_fused_matches_autograd(model, seed=2)
+    with torch.no_grad():  # the weights shape the objective only, never the reported likelihood
+        X = model._latent_train()
+        views = list(model.views.values())
+        unweighted = float(sum(v.log_marginal(X) for v in views))
+        robot = float(model.views["robot"].log_marginal(X))
+        priors = float(sum(v.log_prior() for v in views))
+    assert model.log_likelihood() == pytest.approx(unweighted, rel=1e-10)
+    assert -objective == pytest.approx(unweighted + 2.5 * robot + priors, rel=1e-10)

@@ -230,13 +230,56 @@ def test_fit_rejects_bad_views(views, error):
         SharedGPLVM(max_iter=2).fit(views, back_view="human")
 
 
+def test_view_weights_naming_no_view_are_refused():
+    with pytest.raises(ConfigError, match="view_weights names \\['robt'\\]"):
+        SharedGPLVM(max_iter=2, view_weights={"robt": 8}).fit(paired_views(15), back_view="human")
+
+
+def _nuisance_views(n: int, seed: int) -> dict[str, np.ndarray]:
+    """Five human columns driven by a nuisance phase ``u``, one by the phase ``t`` that drives the robot."""
+    rng = np.random.default_rng(seed)
+    u, t = rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)
+    human = np.c_[np.stack([np.sin(2 * u + k) for k in range(5)], 1), t] + 0.01 * rng.standard_normal((n, 6))
+    robot = np.c_[30 * t, 10 * t ** 2] + 0.3 * rng.standard_normal((n, 2))
+    return {"human": human, "robot": robot}
+
+
+def test_weighting_the_robot_view_makes_the_latent_space_keep_what_the_robot_needs():
+    """With one latent dimension, an unweighted model spends it on the five nuisance columns; a heavier
+    robot view makes it encode ``t``, so held-out robot angles are predicted from the human pose."""
+    train, test = _nuisance_views(40, 0), _nuisance_views(100, 1)
+    errors = {}
+    for weight in (1.0, 10.0):
+        model = SharedGPLVM(latent_dim=1, max_iter=200, view_weights={"robot": weight}).fit(train, back_view="human")
+        mean, _ = model.predict("robot", model.latent({"human": test["human"]}))
+        errors[weight] = float(np.sqrt(np.mean((mean - test["robot"]) ** 2)))
+        assert model.config()["view_weights"] == {"robot": weight}
+    assert errors[10.0] < 0.2 * errors[1.0]
+
+
+def test_restarts_keep_the_best_optimum_and_start_with_the_plain_fit():
+    views = paired_views(25, seed=4)
+    single = SharedGPLVM(latent_dim=2, max_iter=30).fit(views, back_view="human")
+    several = SharedGPLVM(latent_dim=2, max_iter=30, restarts=3).fit(views, back_view="human")
+    with torch.no_grad():
+        assert float(several.objective()) <= float(single.objective()) + 1e-9
+    assert several.restart_chosen in (0, 1, 2) and several.config()["restarts"] == 3
+    # the starts differ: a perturbed start is not the PCA one
+    first = SharedGPLVM(latent_dim=2).build(views, "human")._latent_train()
+    second = SharedGPLVM(latent_dim=2).build(views, "human", restart=1)._latent_train()
+    assert not torch.allclose(first, second)
+
+
 def test_mismatched_rows_message_names_the_view():
     with pytest.raises(DataError, match="robot.*14 rows"):
         SharedGPLVM(max_iter=2).fit({"human": np.ones((15, 3)), "robot": np.ones((14, 2))})
 
 
 @pytest.mark.parametrize("kwargs", [{"latent_dim": 0}, {"optimizer": "sgd"}, {"init": "random"},
-                                    {"kernel": "nope"}, {"kernel": 3}])
+                                    {"kernel": "nope"}, {"kernel": 3}, {"view_weights": {"robot": 0}},
+                                    {"view_weights": {"robot": -1.0}}, {"view_weights": {"robot": "x"}},
+                                    {"view_weights": [8]}, {"restarts": 0}, {"restarts": 1.5},
+                                    {"restart_scale": -1.0}])
 def test_constructor_rejects_bad_config(kwargs):
     with pytest.raises(ConfigError):
         SharedGPLVM(**kwargs)

@@ -1,0 +1,28 @@
+"""rehabgp.workflow helpers that do not need a trained model."""
+from __future__ import annotations
+
+import os
+
+import pytest
+import torch
+from omegaconf import OmegaConf
+
+from rehabgp.workflow import available_cores, configure_threads
+
+
+def test_available_cores_follows_the_process_affinity():
+    if not hasattr(os, "sched_getaffinity"):
+        pytest.skip("no CPU affinity on this platform")
+    assert available_cores() == len(os.sched_getaffinity(0))
+    assert 1 <= available_cores() <= (os.cpu_count() or 1)
+
+
+def test_configure_threads_sets_torch_and_leaves_defaults_outside_a_sweep():
+    before = torch.get_num_threads()
+    try:
+        assert configure_threads(OmegaConf.create({"threads": 1})) == 1
+        assert torch.get_num_threads() == 1
+        assert configure_threads(OmegaConf.create({"threads": None})) is None
+        assert torch.get_num_threads() == 1  # left as it was
+    finally:
+        torch.set_num_threads(before)
