@@ -123,11 +123,24 @@ def dtw_align(reference: object, trajectory: object, window: int | None = None) 
     """
     ref = _as_frames(reference, "reference")
     traj = _as_frames(trajectory, "trajectory")
-    _, path = dtw(ref, traj, window=window)
-    counts = np.bincount(path[:, 0], minlength=ref.shape[0]).astype(np.float64)
-    out = np.zeros_like(ref)
-    np.add.at(out, path[:, 0], traj[path[:, 1]])
-    return out / counts[:, None]
+    return _dtw_matches(ref, traj, window)[0]
+
+
+def _dtw_matches(reference: np.ndarray, trajectory: np.ndarray, window: int | None) -> tuple[np.ndarray, np.ndarray]:
+    """Per reference frame: the mean of the trajectory frames DTW matches it with, and their mean index."""
+    _, path = dtw(reference, trajectory, window=window)
+    counts = np.bincount(path[:, 0], minlength=reference.shape[0]).astype(np.float64)
+    frames = np.zeros_like(reference)
+    np.add.at(frames, path[:, 0], trajectory[path[:, 1]])
+    index = np.bincount(path[:, 0], weights=path[:, 1].astype(np.float64), minlength=reference.shape[0])
+    return frames / counts[:, None], index / counts
+
+
+def _retime(frames: np.ndarray, times: np.ndarray, n: int) -> np.ndarray:
+    """Frames shown at the non-decreasing ``times`` in [0, 1], resampled at ``n`` evenly spaced times."""
+    keep = np.r_[True, np.diff(times) > 1e-12]  # repeated times: keep the first frame of each
+    grid = np.linspace(0.0, 1.0, n)
+    return np.column_stack([np.interp(grid, times[keep], frames[keep, q]) for q in range(frames.shape[1])])
 
 
 def align_demonstrations(
@@ -141,15 +154,19 @@ def align_demonstrations(
 
     :param trajs: the demonstrations, each (T_i, Q) (or (T_i,), returned as (n, 1)).
     :param method: ``"resample"``: linear time normalisation to ``n`` frames; ``"dtw"``:
-        that, then every demonstration is warped onto a reference with :func:`dtw_align`.
+        that, then every demonstration is warped onto a reference with :func:`dtw_align`
+        (all then follow the reference's timing); ``"dtw_mean"``: warped onto the reference
+        likewise, then all re-timed to the demonstrations' mean timing (at each reference
+        frame, the mean over demonstrations of the normalised time DTW matched it with), so
+        that the movement stages line up without taking one demonstration's speed profile.
     :param n: the common length (default: the median length, rounded).
     :param window: Sakoe-Chiba half-width for ``"dtw"``.
     :param reference: for ``"dtw"``: ``"medoid"`` (the demonstration of least total DTW
         cost to the others; quadratic in their number), ``"first"`` or an index.
     :return: a list of (n, Q) arrays, in input order.
     """
-    if method not in ("resample", "dtw"):
-        raise ConfigError(f"method must be 'resample' or 'dtw', got {method!r}")
+    if method not in ("resample", "dtw", "dtw_mean"):
+        raise ConfigError(f"method must be 'resample', 'dtw' or 'dtw_mean', got {method!r}")
     arrays = _as_trajectories(trajs)
     if n is None:
         n = int(round(float(np.median([t.shape[0] for t in arrays]))))
@@ -170,4 +187,9 @@ def align_demonstrations(
         ref = int(reference) % len(out)
     else:
         raise ConfigError(f"reference must be 'medoid', 'first' or an index below {len(out)}, got {reference!r}")
-    return [t if k == ref else dtw_align(out[ref], t, window=window) for k, t in enumerate(out)]
+    if method == "dtw":
+        return [t if k == ref else dtw_align(out[ref], t, window=window) for k, t in enumerate(out)]
+    matched = [(t, np.arange(n, dtype=np.float64)) if k == ref else _dtw_matches(out[ref], t, window)
+               for k, t in enumerate(out)]
+    mean_time = np.mean([index for _, index in matched], axis=0) / max(n - 1, 1)
+    return [_retime(frames, mean_time, n) for frames, _ in matched]

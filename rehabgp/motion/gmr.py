@@ -171,23 +171,24 @@ def fit_ideal_motion(
     """Learn the ideal motion from demonstrations projected on the latent space.
 
     Each demonstration is aligned (``"resample"``: linear time normalisation to the median
-    length; ``"dtw"``: that, then DTW onto a medoid reference; ``"none"``: kept as is), its
+    length; ``"dtw"``: that, then DTW onto a medoid reference; ``"dtw_mean"``: that, re-timed
+    to the demonstrations' mean timing; ``"none"``: kept as is), its
     frames get normalised times ``linspace(0, 1, T_i)``, a mixture is fitted on the stacked
     ``(t, x)`` rows and GMR gives the motion at ``n_out`` evenly spaced times.
 
     :param trajectories: the demonstrations, each (T_i, Q) with T_i >= 2.
     :param n_components: an int, or ``"bic"`` to choose among ``candidates``.
     :param init: ``"time"`` or ``"kmeans"``; see :class:`GaussianMixture`.
-    :param alignment: ``"resample"``, ``"dtw"`` or ``"none"``.
+    :param alignment: ``"resample"``, ``"dtw"``, ``"dtw_mean"`` or ``"none"``.
     :param n_out: how many output times (default: the median demonstration length).
     :param seed: seed of the mixture initialisation.
     :param candidates: component counts tried by ``"bic"``.
     :param max_iter: the most EM iterations.
     :param reg_covar: relative covariance regularisation; see :class:`GaussianMixture`.
-    :param window: Sakoe-Chiba half-width for ``alignment="dtw"``.
+    :param window: Sakoe-Chiba half-width for the DTW alignments.
     """
-    if alignment not in ("resample", "dtw", "none"):
-        raise ConfigError(f"alignment must be 'resample', 'dtw' or 'none', got {alignment!r}")
+    if alignment not in ("resample", "dtw", "dtw_mean", "none"):
+        raise ConfigError(f"alignment must be 'resample', 'dtw', 'dtw_mean' or 'none', got {alignment!r}")
     trajs = _as_trajectories(trajectories)
     lengths = [t.shape[0] for t in trajs]
     if min(lengths) < 2:

@@ -54,7 +54,8 @@ def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: 
     :param n_out: frames of the output (default: the median demonstration length).
     :param n_components: GMM components, or ``"bic"``.
     :param init: ``"time"`` or ``"kmeans"`` EM initialisation.
-    :param alignment: ``"resample"`` (time normalisation) or ``"dtw"``.
+    :param alignment: ``"resample"`` (time normalisation), ``"dtw"`` or ``"dtw_mean"`` (see
+        :func:`~rehabgp.motion.alignment.align_demonstrations`).
     :param role: back constraint that reads the demonstrations (default: the model's human view).
     :param variance_samples: latent samples used to carry the GMR covariance into the robot variance.
     """

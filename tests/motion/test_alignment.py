@@ -131,6 +131,24 @@ def test_align_demonstrations_dtw_undoes_time_warps():
         assert gap < 0.5 * max(np.abs(o - resampled[0]).max() for o in resampled)
 
 
+def test_dtw_mean_lines_up_the_stages_at_the_mean_timing():
+    """Warps that cancel on average: the re-timed demonstrations coincide and follow the unwarped shape,
+    where plain DTW takes the reference's (warped) timing and resampling blurs the fast stage."""
+    u = np.linspace(0.0, 1.0, 300)
+    shape = lambda s: np.column_stack([np.tanh(12 * (s - 0.5)), s])  # noqa: E731  (a fast transition)
+    warp = 0.12 * np.sin(np.pi * u) / np.pi
+    trajs = [shape(u + warp), shape(u - warp), shape(u)]
+    truth = shape(np.linspace(0.0, 1.0, 100))[:, :1]
+    errors = {}
+    for method in ("resample", "dtw", "dtw_mean"):
+        out = align_demonstrations(trajs, method=method, n=100, reference=0)
+        assert [o.shape for o in out] == [(100, 2)] * 3
+        errors[method] = np.abs(np.mean(out, axis=0)[:, :1] - truth).max()
+    out = align_demonstrations(trajs, method="dtw_mean", n=100, reference=0)
+    assert max(np.abs(o[:, 0] - out[0][:, 0]).max() for o in out) < 0.1  # the stages line up
+    assert errors["dtw_mean"] < 0.1 * errors["resample"] and errors["dtw"] > 0.2
+
+
 def test_bad_input_raises():
     with pytest.raises(DataError):
         align_demonstrations([])

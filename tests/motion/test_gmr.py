@@ -183,13 +183,13 @@ def test_ideal_motion_options():
 def test_dtw_alignment_helps_on_time_warped_demonstrations():
     demos = demonstrations([80, 80, 80, 80, 80], noise=0.01, seed=8, warp=True)
     errors = {}
-    for alignment in ("resample", "dtw"):
+    for alignment in ("resample", "dtw", "dtw_mean"):
         ideal = fit_ideal_motion(demos, n_components=8, alignment=alignment)
         # compare shapes, not timing: distance from each ideal frame to the true curve
         dense = curve(np.linspace(0, 1, 2000))
         dist = np.linalg.norm(ideal.mean[:, None, :] - dense[None], axis=2).min(axis=1)
         errors[alignment] = np.sqrt(np.mean(dist**2))
-    assert errors["dtw"] < errors["resample"]
+    assert errors["dtw"] < errors["resample"] and errors["dtw_mean"] < errors["resample"]
 
 
 def test_ideal_motion_bad_input_raises():
