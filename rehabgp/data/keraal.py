@@ -201,9 +201,9 @@ class KeraalSource:
         self.robot_fps = float(robot_fps)
         self.program_overrides = None if programs is None else dict(programs)
         self.max_recordings = None if max_recordings is None else int(max_recordings)
-        self._options = dict(alignment=alignment, robot=robot, features=dtw_features, mirror=mirror, window=window,
-                             sensor=sensor)
-        self._aligner: PairAligner | None = None
+        # built now, so a bad alignment option fails at construction (the robot spec is resolved on first use)
+        self.aligner = PairAligner(alignment=alignment, robot=robot, features=dtw_features, mirror=mirror,
+                                   window=window, sensor=sensor)
         self._entries: list[KeraalEntry] | None = None
         self._programs: dict[str, Path] | None = None
         self._program_cache: dict[str, Recording] = {}
@@ -248,12 +248,6 @@ class KeraalSource:
         if self._programs is None:
             self._programs = _programs(self.path, self.program_overrides)
         return self._programs
-
-    @property
-    def aligner(self) -> PairAligner:
-        if self._aligner is None:
-            self._aligner = PairAligner(**self._options)
-        return self._aligner
 
     @property
     def exercises(self) -> list[str]:

@@ -192,9 +192,9 @@ class ManifestSource:
         self.robot_fps = robot_fps
         self.exercise_filter = None if exercises is None else [str(e) for e in exercises]
         self.max_gap = None if max_gap is None else int(max_gap)
-        self._options = dict(alignment=alignment, robot=robot, features=dtw_features, mirror=mirror, window=window,
-                             sensor=sensor)
-        self._aligner: PairAligner | None = None
+        # built now, so a bad alignment option fails at construction (the robot spec is resolved on first use)
+        self.aligner = PairAligner(alignment=alignment, robot=robot, features=dtw_features, mirror=mirror,
+                                   window=window, sensor=sensor)
         self._sensor_cfg = sensor
         self._rows: list[ManifestRow] | None = None
         self._sequences: list[PairedSequence] | None = None
@@ -218,12 +218,6 @@ class ManifestSource:
                     raise DataError(f"no rows of the exercises {self.exercise_filter}", self.path)
             self._rows = rows
         return self._rows
-
-    @property
-    def aligner(self) -> PairAligner:
-        if self._aligner is None:
-            self._aligner = PairAligner(**self._options)
-        return self._aligner
 
     @property
     def exercises(self) -> list[str]:

@@ -158,9 +158,9 @@ def test_move_parses_with_pypot(predicted):
 
 def test_move_plays_on_a_dummy_poppy_humanoid(predicted):
     move_mod = pytest.importorskip("pypot.primitive.move", reason="pypot is not installed")
+    # from poppy_humanoid, not pypot.creatures: that attribute is missing once poppy_humanoid was imported first
+    PoppyHumanoid = pytest.importorskip("poppy_humanoid", reason="poppy-humanoid not installed").PoppyHumanoid
     try:
-        from pypot.creatures import PoppyHumanoid
-
         robot = PoppyHumanoid(simulator="dummy")
     except Exception as exc:  # pragma: no cover - depends on the poppy-humanoid package
         pytest.skip(f"no dummy PoppyHumanoid offline: {type(exc).__name__}: {exc}")

@@ -176,7 +176,12 @@ def test_mp4_where_an_encoder_exists(poppy, tmp_path):
     res = replay(np.zeros((4, 1)), ["abs_y"], poppy, fps=10, render_fps=10, mp4_path=tmp_path / "a.mp4",
                  check_collisions=False)
     if mp4_available():
+        import imageio.v2 as imageio
+
         assert res.mp4 is not None and (tmp_path / "a.mp4").stat().st_size > 0
+        with imageio.get_reader(str(tmp_path / "a.mp4")) as reader:  # it decodes back to RGB frames
+            frames = [frame for frame in reader]
+        assert len(frames) >= 4 and frames[0].ndim == 3 and frames[0].shape[2] == 3
     else:
         assert res.mp4 is None and "imageio-ffmpeg" in res.report["mp4_skipped"]
 
