@@ -8,6 +8,7 @@ defaults:
   - body_parts: paper
   - kernel: rbf
   - model: shared_gplvm
+  - imitation: gmr
   - adaptation: paper
   - override hydra/launcher: local
   - _self_
@@ -19,17 +20,6 @@ overwrite: false
 progress: true
 threads: null
 experiments: [mapping, imitation, transfer]
-
-# GMM/GMR ideal motion (experiments/imitation.py)
-imitation:
-  n_components: bic        # or an int
-  candidates: [2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20]
-  init: time               # or kmeans
-  alignment: resample      # time normalisation; or dtw (onto a medoid demonstration), dtw_mean (then at the mean timing)
-  baselines: [no_latent, mean_demo, linear_latent]
-  figures: true
-  replay: true
-  seed: ${seed}
 
 hydra:
   job:

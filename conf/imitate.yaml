@@ -8,6 +8,7 @@ defaults:
   - body_parts: paper
   - kernel: rbf
   - model: shared_gplvm
+  - imitation: gmr
   - _self_
 
 seed: 0
@@ -20,17 +21,6 @@ exercise: null
 model_path: null
 rate: 30.0
 output: null
-
-# GMM/GMR ideal motion (experiments/imitation.py)
-imitation:
-  n_components: bic        # or an int
-  candidates: [2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20]
-  init: time               # or kmeans
-  alignment: resample      # time normalisation; or dtw (onto a medoid demonstration), dtw_mean (then at the mean timing)
-  baselines: [no_latent, mean_demo, linear_latent]
-  figures: true
-  replay: true
-  seed: ${seed}
 
 hydra:
   job:
