@@ -10,7 +10,7 @@ import numpy as np
 import pyro
 import pytest
 import torch
-from gp_helpers import fitted_body_parts, fitted_gplvm
+from gp_helpers import fitted_body_parts, fitted_gplvm, paired_views
 
 from rehabgp.errors import ModelFileError, OutputExistsError
 from rehabgp.models import BodyPartModel, SharedGPLVM, load_model
@@ -252,3 +252,13 @@ def test_read_model_file_returns_verified_content(saved):
     assert content["meta"]["structure"]["back_view"] == "human"
     torch.testing.assert_close(content["tensors"]["param.back_constraints.human.weights"],
                                model.back_constraints["human"].weights.detach())
+
+
+def test_objective_options_survive_the_round_trip(tmp_path):
+    model = SharedGPLVM(latent_dim=2, max_iter=5, view_weights={"robot": 4}, restarts=2)
+    model.fit(paired_views(15), back_view="human")
+    model.save(tmp_path / "weighted.pt")
+    loaded = SharedGPLVM.load(tmp_path / "weighted.pt")
+    assert loaded.config()["view_weights"] == {"robot": 4.0} and loaded.config()["restarts"] == 2
+    with torch.no_grad():
+        assert float(loaded.objective()) == float(model.objective())
