@@ -180,6 +180,12 @@ class SharedGPLVM(Parameterized):
     :param standardise: ``"view"``: centre each column and divide a whole view by one scale (its
         columns keep their relative sizes, so low-motion, noise-dominated columns are not blown up);
         ``"column"``: divide each column by its own standard deviation.
+    :param view_weights: ``{view: w}``, a factor on that view's log marginal in the training objective
+        (others 1), e.g. ``{"robot": 8}`` so that a few robot motors shape the latent space as much as
+        many human features; :meth:`log_likelihood` stays the plain, unweighted sum.
+    :param restarts: optimisations from different starts (the PCA one, then PCA plus a seeded random
+        mix of the leading principal components); the lowest objective is kept (``restart_chosen``).
+    :param restart_scale: size of that mix, relative to the unit-variance PCA start.
     """
 
     #: use the fused objective (:mod:`rehabgp.models.fused`) where every view's kernel allows it
