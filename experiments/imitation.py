@@ -47,7 +47,7 @@ log = logging.getLogger("rehabgp.imitation")
 BASELINES = ("no_latent", "mean_demo", "linear_latent", "mean_demo_parts")
 
 DEFAULTS = {"n_components": "bic", "candidates": list(range(2, 21)), "init": "time",
-            "alignment": "resample", "baselines": ["no_latent", "mean_demo", "linear_latent"], "figures": True,
+            "alignment": "resample", "latent_uncertainty": "standard_error", "baselines": ["no_latent", "mean_demo", "linear_latent"], "figures": True,
             "replay": True, "seed": 0}
 
 
@@ -177,7 +177,8 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
                     candidates=st["candidates"], seed=int(st["seed"]))
     ideals, results = {}, {}
     for ex in exercises:
-        ideals[ex] = ideal_robot_motion(model, demos[ex], n_out=truths[ex].shape[0], exercise=ex, **gmm_args)
+        ideals[ex] = ideal_robot_motion(model, demos[ex], n_out=truths[ex].shape[0], exercise=ex,
+                                        latent_uncertainty=st["latent_uncertainty"], **gmm_args)
         results[ex] = _scores(ideals[ex].robot_mean, truths[ex])
     results["mean"] = {k: float(np.mean([results[ex][k] for ex in exercises])) for k in ("rmse_deg", "nrmse")}
 

@@ -52,7 +52,8 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         st = imitation_settings(cfg)
         ideal = ideal_robot_motion(trained.model, demos, n_out=int(round(seconds * rate)) + 1, exercise=exercise,
                                    n_components=st["n_components"], init=st["init"], alignment=st["alignment"],
-                                   candidates=st["candidates"], seed=int(st["seed"]))
+                                   candidates=st["candidates"], seed=int(st["seed"]),
+                                   latent_uncertainty=st["latent_uncertainty"])
         spec = trained.robot_space.spec
         angles = spec.clip(ideal.robot_mean, trained.robot_space.motors)
         save_move(angles, trained.robot_space.motors, out, fps=rate, overwrite=overwrite)

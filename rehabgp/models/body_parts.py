@@ -140,6 +140,14 @@ class BodyPartModel(nn.Module):
             var[:, spec["robot"]] = v
         return mean, var
 
+    def expected_robot(self, latents: Mapping[str, np.ndarray], covs: Mapping[str, np.ndarray]) -> np.ndarray:
+        """Full robot poses ``(T, D_r)``: each part's expected mean at ``x_t ~ N(latents_t, covs_t)``."""
+        T = next(iter(latents.values())).shape[0]
+        mean = np.zeros((T, self.robot_dim))
+        for name, spec in self.part_specs.items():
+            mean[:, spec["robot"]] = self.parts[name].predict_expected(self.robot_view, latents[name], covs[name])
+        return mean
+
     def map_to_robot(self, human: Any, role: str | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Human features -> latent points -> robot mean and variance."""
         return self.predict_robot(self.latent(human, role))

@@ -26,6 +26,7 @@ from rehabgp.models.fused import fused_kind, fused_log_marginal
 from rehabgp.models.kernels import hyper_log_prior, kernel_spec, make_kernel, make_prior
 from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal, guarded_loss
 from rehabgp.models.sparse import SparseGPView, kmeans
+from rehabgp.models.uncertain import expected_rbf_mean, is_squared_exponential
 
 __all__ = ["GPView", "SparseGPView", "SharedGPLVM", "FitResult"]
 
@@ -104,6 +105,12 @@ class GPView(Parameterized):
             L, _ = cholesky_with_jitter(self.covariance(X), self.name)
             alpha = torch.cholesky_solve(self.Y, L)
         self._cache = (X.detach(), L, alpha)
+
+    def mean_support(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """``(X, alpha)``: the posterior mean is ``k(x, X) alpha`` (standardised units)."""
+        if self._cache is None:
+            raise ConfigError(f"view {self.name!r} is not conditioned: fit the model first")
+        return self._cache[0], self._cache[2]
 
     def predict(self, Xs: torch.Tensor, full_cov: bool = False, include_noise: bool = False
                 ) -> tuple[torch.Tensor, torch.Tensor]:
@@ -716,6 +723,40 @@ class SharedGPLVM(Parameterized):
         if full_cov:
             return mean.numpy(), var.numpy()
         return mean.numpy(), (var[:, None] * self._stds[view] ** 2).numpy()
+
+    def predict_expected(self, view: str, mean: Any, cov: Any, n_samples: int = 64, seed: int | None = None
+                         ) -> np.ndarray:
+        """The expected posterior mean of ``view`` at uncertain latent points ``x_t ~ N(mean_t, cov_t)``.
+
+        Exact for an RBF kernel (:func:`~rehabgp.models.uncertain.expected_rbf_mean`), else the
+        average of the mean over ``n_samples`` seeded draws.
+
+        :param mean: ``(T, Q)`` latent means.
+        :param cov: ``(T, Q, Q)`` latent covariances.
+        :return: ``(T, D)`` in data units.
+        """
+        self._check_fitted()
+        if view not in self.views:
+            raise ConfigError(f"no view {view!r}; have {self.view_names}")
+        mu, S = _as_tensor(mean), _as_tensor(cov)
+        Q = self.latent_dim
+        if mu.ndim != 2 or mu.shape[1] != Q or S.shape != (mu.shape[0], Q, Q):
+            raise DataError(f"uncertain latent points must be (T, {Q}) means and (T, {Q}, {Q}) covariances, "
+                            f"got {tuple(mu.shape)} and {tuple(S.shape)}")
+        gp = self.views[view]
+        with torch.no_grad():
+            if is_squared_exponential(gp.kernel):
+                support, alpha = gp.mean_support()
+                out = expected_rbf_mean(support, alpha, gp.kernel.variance, gp.kernel.lengthscale, mu, S)
+            else:
+                chol = torch.linalg.cholesky(0.5 * (S + S.transpose(-1, -2)) + 1e-10 * torch.eye(Q, dtype=S.dtype))
+                gen = torch.Generator().manual_seed(self.seed if seed is None else int(seed))
+                out = torch.zeros(mu.shape[0], gp.dim, dtype=mu.dtype)
+                for _ in range(int(n_samples)):
+                    eps = torch.randn(mu.shape, generator=gen, dtype=mu.dtype)
+                    out += gp.predict(mu + torch.einsum("tij,tj->ti", chol, eps))[0]
+                out /= int(n_samples)
+        return (out * self._stds[view] + self._means[view]).numpy()
 
     def sample(self, view: str, X: Any, n_samples: int = 10, seed: int | None = None,
                include_noise: bool = False) -> np.ndarray:

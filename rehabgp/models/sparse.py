@@ -175,6 +175,12 @@ class SparseGPView(Parameterized):
             raise ConfigError(f"view {self.name!r} is not conditioned: fit the model first")
         return self._cache["alpha"]
 
+    def mean_support(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """``(Z, alpha)``: the posterior mean is ``k(x, Z) alpha`` (standardised units)."""
+        if self._cache is None:
+            raise ConfigError(f"view {self.name!r} is not conditioned: fit the model first")
+        return self._cache["Z"], self._cache["alpha"]
+
     def predict(self, Xs: torch.Tensor, full_cov: bool = False, include_noise: bool = False
                 ) -> tuple[torch.Tensor, torch.Tensor]:
         """Posterior mean ``(M, D)`` and variance ``(M,)`` (or covariance ``(M, M)``), standardised units."""

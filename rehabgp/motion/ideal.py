@@ -3,9 +3,12 @@
 The therapist's demonstrations are projected into each body part's latent space
 through the back constraint; a GMM over (normalised time, latent point) and GMR
 conditioned on time give the ideal latent trajectory with its covariance; the
-latent-to-robot GP projects it into the robot space. The robot variance carries the
-latent uncertainty through: it is the law-of-total-variance combination of the GP's
-predictive variance and the spread of the GP mean over latent samples.
+latent-to-robot GP projects it into the robot space: by default as the expected GP mean
+with the ideal latent point as uncertain as the mean of the demonstrations (see
+``latent_uncertainty``), or, as in the paper, the GP mean at the GMR mean. The robot
+variance carries the latent uncertainty through: it is the law-of-total-variance
+combination of the GP's predictive variance and the spread of the GP mean over latent
+samples from the GMR covariance.
 """
 from __future__ import annotations
 
@@ -14,10 +17,13 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from rehabgp.errors import DataError
+from rehabgp.errors import ConfigError, DataError
 from rehabgp.motion.gmr import IdealMotion, fit_ideal_motion
 
-__all__ = ["IdealRobotMotion", "ideal_robot_motion"]
+__all__ = ["IdealRobotMotion", "ideal_robot_motion", "LATENT_UNCERTAINTY"]
+
+#: the ``latent_uncertainty`` choices of :func:`ideal_robot_motion`
+LATENT_UNCERTAINTY = ("none", "standard_error", "spread")
 
 
 @dataclass
@@ -46,7 +52,8 @@ class IdealRobotMotion:
 def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: int | None = None,
                        exercise: str = "", n_components: int | str = "bic", init: str = "time",
                        alignment: str = "resample", candidates: Sequence[int] = range(2, 21), role: str | None = None,
-                       variance_samples: int = 32, seed: int = 0, reg_covar: float = 1e-4) -> IdealRobotMotion:
+                       variance_samples: int = 32, seed: int = 0, reg_covar: float = 1e-4,
+                       latent_uncertainty: str = "standard_error") -> IdealRobotMotion:
     """GMM/GMR over the latent projections of ``demonstrations`` and its projection to the robot.
 
     :param model: a fitted :class:`~rehabgp.models.body_parts.BodyPartModel`.
@@ -58,9 +65,17 @@ def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: 
         :func:`~rehabgp.motion.alignment.align_demonstrations`).
     :param role: back constraint that reads the demonstrations (default: the model's human view).
     :param variance_samples: latent samples used to carry the GMR covariance into the robot variance.
+    :param latent_uncertainty: what the robot mean is taken over: ``"none"``, the GP mean at the GMR
+        mean (the paper's projection); ``"standard_error"`` (default), the expected GP mean with the
+        ideal latent point uncertain by the GMR covariance over the number of demonstrations (the
+        standard error of their mean: in the fast stages, where demonstrations spread, this averages
+        the robot GP over the spread instead of reading it at one point between the demonstrations);
+        ``"spread"``, the same with the full GMR covariance.
     """
     if not demonstrations:
         raise DataError(f"exercise {exercise!r}: no demonstrations to learn an ideal motion from")
+    if latent_uncertainty not in LATENT_UNCERTAINTY:
+        raise ConfigError(f"latent_uncertainty must be one of {list(LATENT_UNCERTAINTY)}, got {latent_uncertainty!r}")
     projected: dict[str, list[np.ndarray]] = {p: [] for p in model.part_names}
     for demo in demonstrations:
         for part, X in model.latent(demo, role).items():
@@ -74,6 +89,9 @@ def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: 
         motions[part], latents[part], covs[part] = motion, motion.mean, motion.cov
     times = np.linspace(0.0, 1.0, n_out)
     mean, var = model.predict_robot(latents)
+    if latent_uncertainty != "none":
+        factor = 1.0 / len(demonstrations) if latent_uncertainty == "standard_error" else 1.0
+        mean = model.expected_robot(latents, {p: factor * covs[p] for p in latents})
     if variance_samples > 0:
         # law of total variance over latent draws: E[var] + Var[mean]
         rng = np.random.default_rng(seed)

@@ -81,3 +81,26 @@ def test_per_part_baseline_and_unknown_baselines(trained):
     bad = OmegaConf.merge(cfg, {"imitation": {"baselines": ["mean_demo", "nearest_neighbour"]}})
     with pytest.raises(ConfigError, match="nearest_neighbour"):
         evaluate(bad, model, source)
+
+
+def test_robot_mean_over_the_ideal_latent_uncertainty(trained):
+    from rehabgp.data.datasets import select
+    from rehabgp.errors import ConfigError
+    from rehabgp.motion import ideal_robot_motion
+
+    cfg, model, source, _ = trained
+    demos = [model.human_space.encode(s.human) for s in
+             select(source.sequences(), role="therapist", exercise="RTK", label="correct", split="train")]
+    kw = dict(n_out=40, candidates=[2, 3], variance_samples=0)
+    plain = ideal_robot_motion(model.model, demos, latent_uncertainty="none", **kw)
+    np.testing.assert_array_equal(plain.robot_mean, model.model.predict_robot(plain.latents)[0])
+    se = ideal_robot_motion(model.model, demos, latent_uncertainty="standard_error", **kw)
+    spread = ideal_robot_motion(model.model, demos, latent_uncertainty="spread", **kw)
+    np.testing.assert_array_equal(se.latents["left_arm"], plain.latents["left_arm"])  # same GMR
+    expected = model.model.expected_robot(se.latents, {p: c / len(demos) for p, c in se.latent_covs.items()})
+    np.testing.assert_allclose(se.robot_mean, expected)
+    # the wider the latent uncertainty, the further from the point projection
+    gap_se = np.abs(se.robot_mean - plain.robot_mean).mean()
+    assert 0 < gap_se < np.abs(spread.robot_mean - plain.robot_mean).mean()
+    with pytest.raises(ConfigError, match="latent_uncertainty"):
+        ideal_robot_motion(model.model, demos, latent_uncertainty="full", **kw)
