@@ -69,8 +69,8 @@ def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: 
         mean (the paper's projection); ``"standard_error"`` (default), the expected GP mean with the
         ideal latent point uncertain by the GMR covariance over the number of demonstrations (the
         standard error of their mean: in the fast stages, where demonstrations spread, this averages
-        the robot GP over the spread instead of reading it at one point between the demonstrations);
-        ``"spread"``, the same with the full GMR covariance.
+        the robot GP over the spread instead of reading it at one point between the demonstrations;
+        from a single demonstration, as ``"none"``); ``"spread"``, the same with the full GMR covariance.
     """
     if not demonstrations:
         raise DataError(f"exercise {exercise!r}: no demonstrations to learn an ideal motion from")
@@ -89,7 +89,9 @@ def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: 
         motions[part], latents[part], covs[part] = motion, motion.mean, motion.cov
     times = np.linspace(0.0, 1.0, n_out)
     mean, var = model.predict_robot(latents)
-    if latent_uncertainty != "none":
+    # a standard error needs two demonstrations at least: from one, the GMR covariance is the
+    # mixture's own residual, not an uncertainty about the ideal
+    if latent_uncertainty == "spread" or (latent_uncertainty == "standard_error" and len(demonstrations) > 1):
         factor = 1.0 / len(demonstrations) if latent_uncertainty == "standard_error" else 1.0
         mean = model.expected_robot(latents, {p: factor * covs[p] for p in latents})
     if variance_samples > 0:

@@ -104,3 +104,6 @@ def test_robot_mean_over_the_ideal_latent_uncertainty(trained):
     assert 0 < gap_se < np.abs(spread.robot_mean - plain.robot_mean).mean()
     with pytest.raises(ConfigError, match="latent_uncertainty"):
         ideal_robot_motion(model.model, demos, latent_uncertainty="full", **kw)
+    # one demonstration has no standard error: the point projection
+    one = ideal_robot_motion(model.model, demos[:1], latent_uncertainty="standard_error", **kw)
+    np.testing.assert_array_equal(one.robot_mean, model.model.predict_robot(one.latents)[0])
