@@ -8,6 +8,7 @@ metrics:
   - imitation.mean.nrmse
   - imitation.mean.rmse_deg
   - baselines.no_latent.imitation_nrmse
+  - baselines.mean_demo.imitation_nrmse
   - seconds
 sort: imitation.mean.nrmse
 descending: false
