@@ -41,19 +41,6 @@ def run(name: str, *args: str, cwd: Path) -> subprocess.CompletedProcess:
     return subprocess.run(_command(name) + list(args), cwd=cwd, capture_output=True, text=True, timeout=300, env=env)
 
 
-def run_here(main, prog: str, *args: str, capfd, monkeypatch) -> subprocess.CompletedProcess:
-    """``main()`` of a command in this process, as a CompletedProcess."""
-    capfd.readouterr()
-    monkeypatch.setattr(sys, "argv", [prog, *args])
-    code = 0
-    try:
-        main()
-    except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else 1
-    out, err = capfd.readouterr()
-    return subprocess.CompletedProcess([prog, *args], code, out, err)
-
-
 def _error_line(proc: subprocess.CompletedProcess) -> str:
     """The one line on stderr of a failed command."""
     assert proc.returncode != 0, proc.stdout + proc.stderr
@@ -123,7 +110,7 @@ def _bad_files() -> dict[str, tuple[str, str]]:
 
 
 @pytest.mark.parametrize("case", ["columns", "token", "truncated", "empty"])
-def test_predict_on_a_bad_kinect_file(case, model, work, capfd, monkeypatch):
+def test_predict_on_a_bad_kinect_file(case, model, work, run_main):
     from rehabgp.cli.predict import main
 
     text, where = _bad_files()[case]
@@ -136,7 +123,7 @@ def test_predict_on_a_bad_kinect_file(case, model, work, capfd, monkeypatch):
     if case == "columns":   # the canonical case: the installed command in its own process
         proc = run("rehabgp-predict", *args, cwd=folder)
     else:
-        proc = run_here(main, "rehabgp-predict", *args, capfd=capfd, monkeypatch=monkeypatch)
+        proc = run_main(main, "rehabgp-predict", *args)
     line = _error_line(proc)
     assert line.startswith("rehabgp-predict: error: ")
     assert str(bad) in line and where in line, line
@@ -144,7 +131,7 @@ def test_predict_on_a_bad_kinect_file(case, model, work, capfd, monkeypatch):
     _no_leftovers(folder)
 
 
-def test_predict_on_json_of_another_schema(model, work, capfd, monkeypatch):
+def test_predict_on_json_of_another_schema(model, work, run_main):
     from rehabgp.cli.predict import main
 
     folder = work / "schema"
@@ -152,24 +139,23 @@ def test_predict_on_json_of_another_schema(model, work, capfd, monkeypatch):
     bad = folder / "frame_000000_keypoints.json"   # OpenPose's own per-frame output, not KERAAL's
     bad.write_text(json.dumps({"version": 1.3, "people": [{"pose_keypoints_2d": [0.0] * 54}]}), encoding="utf-8")
     out = folder / "move.json"
-    proc = run_here(main, "rehabgp-predict", f"model_path={model}", f"input={bad}", f"output={out}",
-                    f"hydra.run.dir={folder / 'run'}", *QUIET, capfd=capfd, monkeypatch=monkeypatch)
+    proc = run_main(main, "rehabgp-predict", f"model_path={model}", f"input={bad}", f"output={out}",
+                    f"hydra.run.dir={folder / 'run'}", *QUIET)
     line = _error_line(proc)
     assert str(bad) in line and "'version'" in line and "expected" in line, line
     assert not out.exists()
     _no_leftovers(folder)
 
 
-def test_debug_shows_the_traceback(model, work, capfd, monkeypatch):
+def test_debug_shows_the_traceback(model, work, run_main):
     from rehabgp.cli.predict import main
 
     folder = work / "debug"
     folder.mkdir()
     bad = folder / "empty-kinect.txt"
     bad.write_text("", encoding="utf-8")
-    proc = run_here(main, "rehabgp-predict", "--debug", f"model_path={model}", f"input={bad}",
-                    f"output={folder / 'o.json'}", f"hydra.run.dir={folder / 'run'}", *QUIET, capfd=capfd,
-                    monkeypatch=monkeypatch)
+    proc = run_main(main, "rehabgp-predict", "--debug", f"model_path={model}", f"input={bad}",
+                    f"output={folder / 'o.json'}", f"hydra.run.dir={folder / 'run'}", *QUIET)
     assert proc.returncode != 0
     assert "Traceback" in proc.stderr and "DataError" in proc.stderr and str(bad) in proc.stderr
 
@@ -191,7 +177,7 @@ def test_manifest_naming_a_missing_file(work, good_kinect):
     _no_leftovers(folder)
 
 
-def test_existing_output_is_kept_unless_overwrite(model, work, good_kinect, capfd, monkeypatch):
+def test_existing_output_is_kept_unless_overwrite(model, work, good_kinect, run_main):
     from rehabgp.cli.predict import main
 
     folder = work / "overwrite"
@@ -199,18 +185,18 @@ def test_existing_output_is_kept_unless_overwrite(model, work, good_kinect, capf
     out = folder / "move.json"
     out.write_text("keep me", encoding="utf-8")
     args = [f"model_path={model}", f"input={good_kinect}", f"output={out}", f"hydra.run.dir={folder / 'run'}", *QUIET]
-    proc = run_here(main, "rehabgp-predict", *args, capfd=capfd, monkeypatch=monkeypatch)
+    proc = run_main(main, "rehabgp-predict", *args)
     line = _error_line(proc)
     assert str(out) in line and "overwrite=true" in line
     assert out.read_text(encoding="utf-8") == "keep me"
-    proc = run_here(main, "rehabgp-predict", *args, "overwrite=true", capfd=capfd, monkeypatch=monkeypatch)
+    proc = run_main(main, "rehabgp-predict", *args, "overwrite=true")
     assert proc.returncode == 0, proc.stderr
     move = load_move(out)
     assert move.n_frames == 40 and len(move.names) == 13
     _no_leftovers(folder)
 
 
-def test_train_on_a_real_manifest_then_predict(tmp_path, capfd, monkeypatch):
+def test_train_on_a_real_manifest_then_predict(tmp_path, monkeypatch, run_main):
     from rehabgp.cli.predict import main as predict
     from rehabgp.cli.train import main as train
 
@@ -229,16 +215,16 @@ def test_train_on_a_real_manifest_then_predict(tmp_path, capfd, monkeypatch):
     manifest.write_text("\n".join(lines) + "\n", encoding="utf-8")
     run_dir = tmp_path / "train"
     monkeypatch.chdir(tmp_path)   # the manifest's relative path is read from the launch directory
-    proc = run_here(train, "rehabgp-train", "data=manifest", "data.manifest=keraal.csv", "data.alignment=dtw",
+    proc = run_main(train, "rehabgp-train", "data=manifest", "data.manifest=keraal.csv", "data.alignment=dtw",
                     "data.mirror=auto", "data.stride=8", "model.max_iter=10", "progress=false",
-                    f"hydra.run.dir={run_dir}", *QUIET, capfd=capfd, monkeypatch=monkeypatch)
+                    f"hydra.run.dir={run_dir}", *QUIET)
     assert proc.returncode == 0, proc.stderr[-3000:]
     model = run_dir / "model.pt"
     assert model.is_file()
     out = tmp_path / "ctk-move.json"
-    proc = run_here(predict, "rehabgp-predict", f"model_path={model}",
+    proc = run_main(predict, "rehabgp-predict", f"model_path={model}",
                     f"input={kinect / 'G3-Kinect-CTK-P1T1-Unknown-C-0.txt'}", f"output={out.name}",
-                    f"hydra.run.dir={tmp_path / 'predict'}", *QUIET, capfd=capfd, monkeypatch=monkeypatch)
+                    f"hydra.run.dir={tmp_path / 'predict'}", *QUIET)
     assert proc.returncode == 0, proc.stderr[-3000:]
     move = load_move(out)
     assert move.n_frames == 197 and move.fps == 30.0

@@ -2,11 +2,11 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+
+from rehabgp_experiments.keraal import main
 
 ROOT = Path(__file__).resolve().parents[2]
 KERAAL = ROOT / ".." / "shared" / "data" / "keraal"
@@ -14,25 +14,11 @@ SHRUNK = ["data.stride=8", "model.max_iter=5", "gpr.max_iter=5", "gmr.n_componen
           "progress=false", "tracking.enabled=false", "threads=1"]
 
 
-def _main(args: list[str], capfd, monkeypatch) -> subprocess.CompletedProcess:
-    from rehabgp_experiments.keraal import main
-
-    capfd.readouterr()
-    monkeypatch.setattr(sys, "argv", ["keraal.py", *args])
-    code = 0
-    try:
-        main()
-    except SystemExit as exc:
-        code = exc.code if isinstance(exc.code, int) else 1
-    out, err = capfd.readouterr()
-    return subprocess.CompletedProcess(args, code, out, err)
-
-
-def test_prints_the_table_and_writes_results(tmp_path, capfd, monkeypatch):
+def test_prints_the_table_and_writes_results(tmp_path, run_main):
     if not KERAAL.is_dir():
         pytest.skip(f"KERAAL samples not found at {KERAAL.resolve()} (shared, read-only data)")
     run_dir = tmp_path / "run"
-    proc = _main([f"data.root={KERAAL}", f"hydra.run.dir={run_dir}", *SHRUNK], capfd, monkeypatch)
+    proc = run_main(main, "keraal.py", f"data.root={KERAAL}", f"hydra.run.dir={run_dir}", *SHRUNK)
     assert proc.returncode == 0, proc.stderr[-3000:]
     out = proc.stdout
     for label in ("shared GP-LVM + GMR", "retargeting baseline", "direct GP regression"):
@@ -51,12 +37,12 @@ def test_prints_the_table_and_writes_results(tmp_path, capfd, monkeypatch):
         pytest.approx(results["keraal"]["retargeting"]["mean"]["rmse_deg"])
     assert results["keraal_details"]["ELK"]["alignment"][0]["mirrored"]
     # a second run into the same folder refuses to overwrite the results
-    proc = _main([f"data.root={KERAAL}", f"hydra.run.dir={run_dir}", *SHRUNK], capfd, monkeypatch)
+    proc = run_main(main, "keraal.py", f"data.root={KERAAL}", f"hydra.run.dir={run_dir}", *SHRUNK)
     assert proc.returncode == 2 and "overwrite=true" in proc.stderr and "Traceback" not in proc.stderr
 
 
-def test_without_a_root_says_so(tmp_path, capfd, monkeypatch):
-    proc = _main([f"hydra.run.dir={tmp_path}", *SHRUNK], capfd, monkeypatch)
+def test_without_a_root_says_so(tmp_path, run_main):
+    proc = run_main(main, "keraal.py", f"hydra.run.dir={tmp_path}", *SHRUNK)
     lines = [line for line in proc.stderr.splitlines() if line.strip()]
     assert proc.returncode == 2 and len(lines) == 1, proc.stderr
     assert "data.root=PATH is required" in lines[0]
