@@ -3,6 +3,7 @@ the test folders are not packages, so this module's name is unique across them).
 from __future__ import annotations
 
 import numpy as np
+import torch
 
 from rehabgp.models import BodyPartModel, SharedGPLVM
 
@@ -43,3 +44,19 @@ def fitted_body_parts(max_iter: int = 6) -> tuple[BodyPartModel, np.ndarray, np.
                           robot_view="robot", human_dim=6, robot_names=["a", "b", "c", "d"],
                           human_names=[f"h{i}" for i in range(6)])
     return model.fit(human, robot), human, robot
+
+
+def objective_differences(model, param, indices, h: float) -> np.ndarray:
+    """Central differences of ``model.objective()`` in the flat entries ``indices`` of ``param`` (restored after)."""
+    flat = param.data.view(-1)
+    numeric = []
+    for i in indices:
+        old = float(flat[i])
+        with torch.no_grad():
+            flat[i] = old + h
+            up = float(model.objective())
+            flat[i] = old - h
+            down = float(model.objective())
+            flat[i] = old
+        numeric.append((up - down) / (2 * h))
+    return np.array(numeric)

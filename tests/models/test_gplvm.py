@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 import torch
-from gp_helpers import fitted_gplvm, paired_views
+from gp_helpers import fitted_gplvm, objective_differences, paired_views
 
 from rehabgp.errors import ConfigError, DataError
 from rehabgp.models import SharedGPLVM
@@ -112,17 +112,7 @@ def test_gradients_match_central_finite_differences():
     h = 1e-5
     for name, p in named:
         analytic = p.grad.detach().clone().reshape(-1).numpy()
-        flat = p.data.view(-1)
-        numeric = np.empty_like(analytic)
-        for i in range(flat.numel()):
-            old = float(flat[i])
-            with torch.no_grad():
-                flat[i] = old + h
-                up = float(model.objective())
-                flat[i] = old - h
-                down = float(model.objective())
-                flat[i] = old
-            numeric[i] = (up - down) / (2 * h)
+        numeric = objective_differences(model, p, range(p.numel()), h)
         np.testing.assert_allclose(analytic, numeric, rtol=1e-4, atol=1e-5, err_msg=name)
 
 

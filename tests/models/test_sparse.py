@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 import torch
-from gp_helpers import paired_views
+from gp_helpers import objective_differences, paired_views
 
 from rehabgp.errors import ConfigError
 from rehabgp.models import SharedGPLVM
@@ -76,17 +76,9 @@ def test_gradients_match_central_finite_differences(sparse_fit):
     h = 1e-6
     for name, p in named:
         analytic = p.grad.detach().reshape(-1).numpy().copy()
-        flat = p.data.view(-1)
-        picks = range(min(flat.numel(), 4))
-        for i in picks:
-            old = float(flat[i])
-            with torch.no_grad():
-                flat[i] = old + h
-                up = float(model.objective())
-                flat[i] = old - h
-                down = float(model.objective())
-                flat[i] = old
-            assert analytic[i] == pytest.approx((up - down) / (2 * h), rel=1e-4, abs=1e-4), name
+        picks = range(min(p.numel(), 4))
+        for i, numeric in zip(picks, objective_differences(model, p, picks, h)):
+            assert analytic[i] == pytest.approx(numeric, rel=1e-4, abs=1e-4), name
 
 
 def test_back_constraint_centres_and_inducing_inputs(sparse_fit):
