@@ -46,9 +46,9 @@ log = logging.getLogger("rehabgp.imitation")
 #: the baselines ``imitation.baselines`` may name (see the module docstring)
 BASELINES = ("no_latent", "mean_demo", "linear_latent", "mean_demo_parts")
 
-DEFAULTS = {"n_components": "bic", "candidates": list(range(2, 21)), "init": "time",
-            "alignment": "resample", "latent_uncertainty": "standard_error", "baselines": ["no_latent", "mean_demo", "linear_latent"], "figures": True,
-            "replay": True, "seed": 0}
+DEFAULTS = {"n_components": "bic", "candidates": list(range(2, 21)), "init": "time", "alignment": "resample",
+            "latent_uncertainty": "standard_error", "baselines": ["no_latent", "mean_demo", "linear_latent"],
+            "figures": True, "replay": True, "seed": 0}
 
 
 def imitation_settings(cfg: DictConfig) -> dict[str, Any]:
@@ -210,7 +210,8 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
                 robot_demos = [gpr.predict(d)[0] for d in demos[ex]]
                 motion = fit_ideal_motion(robot_demos, n_out=n, **gmm_args)
                 per_ex["no_latent"][ex] = _scores(motion.mean, truths[ex])
-            mean_human = np.mean([resample_to(d, n) for d in demos[ex]], axis=0)
+            if {"mean_demo", "mean_demo_parts"} & set(wanted):
+                mean_human = np.mean([resample_to(d, n) for d in demos[ex]], axis=0)
             if "mean_demo" in wanted:
                 per_ex["mean_demo"][ex] = _scores(gpr.predict(mean_human)[0], truths[ex])
             if "mean_demo_parts" in wanted:
