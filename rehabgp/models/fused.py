@@ -20,6 +20,7 @@ from typing import Any, Sequence
 import torch
 from pyro.contrib.gp import kernels as gpk
 
+from rehabgp.models.kernels import reads_all_inputs
 from rehabgp.models.linalg import cholesky_with_jitter
 
 __all__ = ["fused_kind", "kernel_from_r2", "square_distances", "fused_log_marginal"]
@@ -32,12 +33,8 @@ _EPS = 1e-12  # pyro's _torch_sqrt epsilon, so the Matern values match pyro's to
 
 def fused_kind(kernel: Any) -> str | None:
     """``"rbf"``, ``"matern32"`` or ``"matern52"`` for an isotropic Pyro kernel the fused path covers, else ``None``."""
-    if getattr(kernel, "active_dims", None) is not None and kernel.active_dims is not None:
-        try:
-            if list(kernel.active_dims) != list(range(kernel.input_dim)):
-                return None
-        except TypeError:
-            return None
+    if not reads_all_inputs(kernel):
+        return None
     if kernel.lengthscale.dim() != 0 and kernel.lengthscale.numel() != 1:
         return None
     kind = type(kernel)

@@ -10,7 +10,7 @@ from torch.distributions import constraints
 
 from rehabgp.errors import ConfigError
 
-__all__ = ["KERNELS", "make_kernel", "kernel_spec", "make_prior", "hyper_log_prior"]
+__all__ = ["KERNELS", "make_kernel", "kernel_spec", "make_prior", "hyper_log_prior", "reads_all_inputs"]
 
 KERNELS: dict[str, type[gpk.Kernel]] = {
     "rbf": gpk.RBF,
@@ -19,6 +19,17 @@ KERNELS: dict[str, type[gpk.Kernel]] = {
     "rq": gpk.RationalQuadratic,
     "rational_quadratic": gpk.RationalQuadratic,
 }
+
+
+def reads_all_inputs(kernel: Any) -> bool:
+    """Whether a Pyro kernel reads every input column, in order (no ``active_dims`` subset)."""
+    dims = getattr(kernel, "active_dims", None)
+    if dims is None:
+        return True
+    try:
+        return list(dims) == list(range(kernel.input_dim))
+    except TypeError:
+        return False
 
 
 def make_kernel(name: str = "rbf", input_dim: int = 2, variance: float = 1.0, lengthscale: float = 1.0,

@@ -9,19 +9,17 @@ and the expected mean is ``sum_i E[k(x, x_i)] alpha_i``. Other kernels are serve
 """
 from __future__ import annotations
 
-import numpy as np
 import torch
 from pyro.contrib.gp import kernels as gpk
+
+from rehabgp.models.kernels import reads_all_inputs
 
 __all__ = ["expected_rbf_mean", "is_squared_exponential"]
 
 
 def is_squared_exponential(kernel: object) -> bool:
     """Whether ``kernel`` is Pyro's RBF (isotropic or ARD) over all its input dimensions."""
-    dims = getattr(kernel, "active_dims", None)
-    if dims is not None and list(dims) != list(range(kernel.input_dim)):
-        return False
-    return type(kernel) is gpk.RBF
+    return type(kernel) is gpk.RBF and reads_all_inputs(kernel)
 
 
 def expected_rbf_mean(support: torch.Tensor, alpha: torch.Tensor, variance: torch.Tensor, lengthscale: torch.Tensor,
