@@ -131,22 +131,23 @@ class BodyPartModel(nn.Module):
     def predict_robot(self, latents: Mapping[str, np.ndarray], include_noise: bool = False
                       ) -> tuple[np.ndarray, np.ndarray]:
         """Full robot poses: mean and variance ``(T, D_r)`` reassembled from the parts."""
-        T = next(iter(latents.values())).shape[0]
-        mean = np.zeros((T, self.robot_dim))
-        var = np.zeros((T, self.robot_dim))
+        parts = {name: self.parts[name].predict(self.robot_view, latents[name], include_noise=include_noise)
+                 for name in self.part_specs}
+        return (self._robot_columns({name: mv[0] for name, mv in parts.items()}),
+                self._robot_columns({name: mv[1] for name, mv in parts.items()}))
+
+    def _robot_columns(self, per_part: Mapping[str, np.ndarray]) -> np.ndarray:
+        """``(..., T, D_r)`` full robot arrays from each part's ``(..., T, d_part)`` columns."""
+        first = next(iter(per_part.values()))
+        out = np.zeros((*first.shape[:-1], self.robot_dim))
         for name, spec in self.part_specs.items():
-            mu, v = self.parts[name].predict(self.robot_view, latents[name], include_noise=include_noise)
-            mean[:, spec["robot"]] = mu
-            var[:, spec["robot"]] = v
-        return mean, var
+            out[..., spec["robot"]] = per_part[name]
+        return out
 
     def expected_robot(self, latents: Mapping[str, np.ndarray], covs: Mapping[str, np.ndarray]) -> np.ndarray:
         """Full robot poses ``(T, D_r)``: each part's expected mean at ``x_t ~ N(latents_t, covs_t)``."""
-        T = next(iter(latents.values())).shape[0]
-        mean = np.zeros((T, self.robot_dim))
-        for name, spec in self.part_specs.items():
-            mean[:, spec["robot"]] = self.parts[name].predict_expected(self.robot_view, latents[name], covs[name])
-        return mean
+        return self._robot_columns({name: self.parts[name].predict_expected(self.robot_view, latents[name], covs[name])
+                                    for name in self.part_specs})
 
     def map_to_robot(self, human: Any, role: str | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Human features -> latent points -> robot mean and variance."""
@@ -154,12 +155,9 @@ class BodyPartModel(nn.Module):
 
     def sample_robot(self, latents: Mapping[str, np.ndarray], n_samples: int = 10, seed: int = 0) -> np.ndarray:
         """Joint posterior samples of whole robot sequences, ``(n_samples, T, D_r)``."""
-        T = next(iter(latents.values())).shape[0]
-        out = np.zeros((n_samples, T, self.robot_dim))
-        for k, (name, spec) in enumerate(self.part_specs.items()):
-            out[:, :, spec["robot"]] = self.parts[name].sample(self.robot_view, latents[name], n_samples,
-                                                                seed=seed + 7919 * k)
-        return out
+        return self._robot_columns({name: self.parts[name].sample(self.robot_view, latents[name], n_samples,
+                                                                  seed=seed + 7919 * k)
+                                    for k, name in enumerate(self.part_specs)})
 
     def predict_human(self, latents: Mapping[str, np.ndarray]) -> np.ndarray:
         """Human features reconstructed from latent points (columns shared by parts are averaged)."""
