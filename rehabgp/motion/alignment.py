@@ -8,7 +8,10 @@ from scipy.spatial.distance import cdist
 
 from rehabgp.errors import ConfigError, DataError
 
-__all__ = ["resample", "dtw", "dtw_align", "align_demonstrations"]
+__all__ = ["resample", "dtw", "dtw_align", "align_demonstrations", "ALIGNMENT_METHODS"]
+
+#: the ``method`` choices of :func:`align_demonstrations`
+ALIGNMENT_METHODS = ("resample", "dtw", "dtw_mean")
 
 
 def _as_frames(traj: object, name: str = "trajectory") -> np.ndarray:
@@ -165,8 +168,8 @@ def align_demonstrations(
         cost to the others; quadratic in their number), ``"first"`` or an index.
     :return: a list of (n, Q) arrays, in input order.
     """
-    if method not in ("resample", "dtw", "dtw_mean"):
-        raise ConfigError(f"method must be 'resample', 'dtw' or 'dtw_mean', got {method!r}")
+    if method not in ALIGNMENT_METHODS:
+        raise ConfigError(f"method must be one of {list(ALIGNMENT_METHODS)}, got {method!r}")
     arrays = _as_trajectories(trajs)
     if n is None:
         n = int(round(float(np.median([t.shape[0] for t in arrays]))))

@@ -13,7 +13,7 @@ import numpy as np
 from scipy.special import logsumexp
 
 from rehabgp.errors import ConfigError, DataError
-from rehabgp.motion.alignment import _as_trajectories, align_demonstrations
+from rehabgp.motion.alignment import ALIGNMENT_METHODS, _as_trajectories, align_demonstrations
 from rehabgp.motion.gmm import GaussianMixture, _inverse_factor
 
 __all__ = ["GaussianMixtureRegression", "gmr", "IdealMotion", "fit_ideal_motion"]
@@ -187,8 +187,8 @@ def fit_ideal_motion(
     :param reg_covar: relative covariance regularisation; see :class:`GaussianMixture`.
     :param window: Sakoe-Chiba half-width for the DTW alignments.
     """
-    if alignment not in ("resample", "dtw", "dtw_mean", "none"):
-        raise ConfigError(f"alignment must be 'resample', 'dtw', 'dtw_mean' or 'none', got {alignment!r}")
+    if alignment not in (*ALIGNMENT_METHODS, "none"):
+        raise ConfigError(f"alignment must be one of {[*ALIGNMENT_METHODS, 'none']}, got {alignment!r}")
     trajs = _as_trajectories(trajectories)
     lengths = [t.shape[0] for t in trajs]
     if min(lengths) < 2:
