@@ -215,16 +215,15 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
             if "mean_demo" in wanted:
                 per_ex["mean_demo"][ex] = _scores(gpr.predict(mean_human)[0], truths[ex])
             if "mean_demo_parts" in wanted:
-                pred = np.zeros_like(truths[ex])
-                for part, spec in model.part_specs.items():
-                    pred[:, spec["robot"]] = part_gprs[part].predict(mean_human[:, spec["human"]])[0]
+                pred = model.robot_columns({part: part_gprs[part].predict(mean_human[:, spec["human"]])[0]
+                                            for part, spec in model.part_specs.items()})
                 per_ex["mean_demo_parts"][ex] = _scores(pred, truths[ex])
             if "linear_latent" in wanted:
-                pred = np.zeros_like(truths[ex])
+                robot = {}
                 for part, spec in model.part_specs.items():
                     lat = [linear[part].latent(d[:, spec["human"]]) for d in demos[ex]]
-                    motion = fit_ideal_motion(lat, n_out=n, **gmm_args)
-                    pred[:, spec["robot"]] = linear[part].robot(motion.mean)
+                    robot[part] = linear[part].robot(fit_ideal_motion(lat, n_out=n, **gmm_args).mean)
+                pred = model.robot_columns(robot)
                 per_ex["linear_latent"][ex] = _scores(pred, truths[ex])
         for name, scores in per_ex.items():
             baselines[name] = {"imitation_rmse_deg": float(np.mean([s["rmse_deg"] for s in scores.values()])),

@@ -133,11 +133,11 @@ class BodyPartModel(nn.Module):
         """Full robot poses: mean and variance ``(T, D_r)`` reassembled from the parts."""
         parts = {name: self.parts[name].predict(self.robot_view, latents[name], include_noise=include_noise)
                  for name in self.part_specs}
-        return (self._robot_columns({name: mv[0] for name, mv in parts.items()}),
-                self._robot_columns({name: mv[1] for name, mv in parts.items()}))
+        return (self.robot_columns({name: mv[0] for name, mv in parts.items()}),
+                self.robot_columns({name: mv[1] for name, mv in parts.items()}))
 
-    def _robot_columns(self, per_part: Mapping[str, np.ndarray]) -> np.ndarray:
-        """``(..., T, D_r)`` full robot arrays from each part's ``(..., T, d_part)`` columns."""
+    def robot_columns(self, per_part: Mapping[str, np.ndarray]) -> np.ndarray:
+        """``(..., T, D_r)`` full robot arrays from each part's ``(..., T, d_part)`` columns (``{part: array}``)."""
         first = next(iter(per_part.values()))
         out = np.zeros((*first.shape[:-1], self.robot_dim))
         for name, spec in self.part_specs.items():
@@ -146,7 +146,7 @@ class BodyPartModel(nn.Module):
 
     def expected_robot(self, latents: Mapping[str, np.ndarray], covs: Mapping[str, np.ndarray]) -> np.ndarray:
         """Full robot poses ``(T, D_r)``: each part's expected mean at ``x_t ~ N(latents_t, covs_t)``."""
-        return self._robot_columns({name: self.parts[name].predict_expected(self.robot_view, latents[name], covs[name])
+        return self.robot_columns({name: self.parts[name].predict_expected(self.robot_view, latents[name], covs[name])
                                     for name in self.part_specs})
 
     def map_to_robot(self, human: Any, role: str | None = None) -> tuple[np.ndarray, np.ndarray]:
@@ -155,7 +155,7 @@ class BodyPartModel(nn.Module):
 
     def sample_robot(self, latents: Mapping[str, np.ndarray], n_samples: int = 10, seed: int = 0) -> np.ndarray:
         """Joint posterior samples of whole robot sequences, ``(n_samples, T, D_r)``."""
-        return self._robot_columns({name: self.parts[name].sample(self.robot_view, latents[name], n_samples,
+        return self.robot_columns({name: self.parts[name].sample(self.robot_view, latents[name], n_samples,
                                                                   seed=seed + 7919 * k)
                                     for k, name in enumerate(self.part_specs)})
 

@@ -178,8 +178,8 @@ class SharedGPLVM(Parameterized):
     :param back_centres: number of back-constraint centres: ``None`` for every training point (exact model)
         or ``max(inducing, 256)`` (sparse model: its cost is ``N x centres``, linear in ``N``); an int picks
         that many k-means centres of the back-view data.
-    :param warm_start: exact model with L-BFGS-B only: first fit on a subsample of evenly spaced frames for up to half the
-        iterations (the back constraint keeps all its centres, so the parameters carry over; an exact
+    :param warm_start: exact model with L-BFGS-B only: first fit on a subsample of evenly spaced frames for up
+        to half the iterations (the back constraint keeps all its centres, so the parameters carry over; an exact
         evaluation on ``n`` of ``N`` frames costs ``(n / N)^3`` of a full one), then on all frames from
         there. A float in ``(0, 1)`` is the fraction of the frames (default ``0.5``; only where that is at
         least :data:`WARM_START_MIN` frames), an int a number of frames (at most ``N / 2``), ``None`` none.
@@ -487,7 +487,10 @@ class SharedGPLVM(Parameterized):
         return self
 
     def _optimise(self, iters: int, progress: bool | str) -> tuple[int, int, bool, int]:
-        """One optimisation from the current (built) state: ``(iterations, evaluations, converged, warm evaluations)``."""
+        """One optimisation from the current (built) state.
+
+        :return: ``(iterations, evaluations, converged, warm-start evaluations)``.
+        """
         import time
 
         self._fit_start = time.perf_counter()
