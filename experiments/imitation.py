@@ -21,6 +21,13 @@ Baselines, on the same data and demonstrations:
   part, each reading only its part's human features as the latent model does, which
   separates what the partition costs from what the latent space costs.
 
+A reference row, not a method: ``demo_robot_mean``, the time-normalised mean of the robot
+angles recorded with the demonstrations themselves (where the data pair them), which no
+mapping from the human demonstrations can use: what time normalisation and averaging alone
+cost against the ideal demonstration. Per exercise, ``robot_<exercise>.png`` draws the
+generated motion (with its 2-sigma band) over the ground truth, motor by motor, with the
+baselines dashed.
+
 Run alone: ``python experiments/imitation.py`` (a Hydra app over ``conf/imitation.yaml``).
 """
 from __future__ import annotations
@@ -98,6 +105,13 @@ def _scores(pred: np.ndarray, truth: np.ndarray) -> dict[str, float]:
     return {"rmse_deg": rmse(pred, truth), "nrmse": normalised_rmse(pred, truth)}
 
 
+def _summary(per_exercise: dict[str, dict[str, float]]) -> dict[str, Any]:
+    """The means over exercises beside the per-exercise scores (a baseline's or a reference's entry)."""
+    return {"imitation_rmse_deg": float(np.mean([s["rmse_deg"] for s in per_exercise.values()])),
+            "imitation_nrmse": float(np.mean([s["nrmse"] for s in per_exercise.values()])),
+            "per_exercise": per_exercise}
+
+
 def _robot_renderer(trained: TrainedModel) -> Any:
     """A function angles -> RGB image from the simulator, or ``None`` when it is unavailable."""
     try:
@@ -168,11 +182,13 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
     role = model.human_view
     out_dir = Path(out_dir) if out_dir is not None else None
     exercises = list(source.exercises)
-    demos, truths = {}, {}
+    demos, truths, demo_robots = {}, {}, {}
     for ex in exercises:
         seqs = select(source.sequences(), role=role, exercise=ex, label="correct", split="train")
         demos[ex] = [trained.human_space.encode(s.human) for s in seqs]
         truths[ex] = trained.robot_space.encode(source.ideal_robot(ex))
+        if seqs and all(s.robot is not None for s in seqs):
+            demo_robots[ex] = [trained.robot_space.encode(s.robot) for s in seqs]
     gmm_args = dict(n_components=st["n_components"], init=st["init"], alignment=st["alignment"],
                     candidates=st["candidates"], seed=int(st["seed"]))
     ideals, results = {}, {}
@@ -182,7 +198,14 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
         results[ex] = _scores(ideals[ex].robot_mean, truths[ex])
     results["mean"] = {k: float(np.mean([results[ex][k] for ex in exercises])) for k in ("rmse_deg", "nrmse")}
 
-    baselines: dict[str, dict[str, float]] = {}
+    references: dict[str, dict[str, Any]] = {}
+    if demo_robots and set(demo_robots) == set(exercises):
+        scores = {ex: _scores(np.mean([resample_to(r, truths[ex].shape[0]) for r in demo_robots[ex]], axis=0),
+                              truths[ex]) for ex in exercises}
+        references["demo_robot_mean"] = _summary(scores)
+
+    baselines: dict[str, dict[str, Any]] = {}
+    predictions: dict[str, dict[str, np.ndarray]] = {}
     wanted = list(st["baselines"] or [])
     unknown = sorted(set(wanted) - set(BASELINES))
     if unknown:
@@ -191,7 +214,7 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
         train_seqs = select(source.sequences(), role=role, split="train")
         stride = int(cfg.data.get("stride", 1) or 1)
         H, R = training_arrays(train_seqs, trained.human_space, trained.robot_space, stride=stride)
-        per_ex: dict[str, dict[str, dict[str, float]]] = {b: {} for b in wanted}
+        predictions = {b: {} for b in wanted}
         gpr = None
         if {"no_latent", "mean_demo"} & set(wanted):
             gpr = GPRegressor(seed=int(cfg.get("seed", 0))).fit(H, R)
@@ -208,32 +231,28 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
             n = truths[ex].shape[0]
             if "no_latent" in wanted:
                 robot_demos = [gpr.predict(d)[0] for d in demos[ex]]
-                motion = fit_ideal_motion(robot_demos, n_out=n, **gmm_args)
-                per_ex["no_latent"][ex] = _scores(motion.mean, truths[ex])
+                predictions["no_latent"][ex] = fit_ideal_motion(robot_demos, n_out=n, **gmm_args).mean
             if {"mean_demo", "mean_demo_parts"} & set(wanted):
                 mean_human = np.mean([resample_to(d, n) for d in demos[ex]], axis=0)
             if "mean_demo" in wanted:
-                per_ex["mean_demo"][ex] = _scores(gpr.predict(mean_human)[0], truths[ex])
+                predictions["mean_demo"][ex] = gpr.predict(mean_human)[0]
             if "mean_demo_parts" in wanted:
-                pred = model.robot_columns({part: part_gprs[part].predict(mean_human[:, spec["human"]])[0]
-                                            for part, spec in model.part_specs.items()})
-                per_ex["mean_demo_parts"][ex] = _scores(pred, truths[ex])
+                predictions["mean_demo_parts"][ex] = model.robot_columns(
+                    {part: part_gprs[part].predict(mean_human[:, spec["human"]])[0]
+                     for part, spec in model.part_specs.items()})
             if "linear_latent" in wanted:
                 robot = {}
                 for part, spec in model.part_specs.items():
                     lat = [linear[part].latent(d[:, spec["human"]]) for d in demos[ex]]
                     robot[part] = linear[part].robot(fit_ideal_motion(lat, n_out=n, **gmm_args).mean)
-                pred = model.robot_columns(robot)
-                per_ex["linear_latent"][ex] = _scores(pred, truths[ex])
-        for name, scores in per_ex.items():
-            baselines[name] = {"imitation_rmse_deg": float(np.mean([s["rmse_deg"] for s in scores.values()])),
-                               "imitation_nrmse": float(np.mean([s["nrmse"] for s in scores.values()])),
-                               "per_exercise": scores}
+                predictions["linear_latent"][ex] = model.robot_columns(robot)
+        for name, per_exercise in predictions.items():
+            baselines[name] = _summary({ex: _scores(per_exercise[ex], truths[ex]) for ex in exercises})
 
     header = [""] + [f"Exercise {i + 1} ({ex})" for i, ex in enumerate(exercises)] + ["Mean"]
     rows = [["RMSE (deg)"] + [results[ex]["rmse_deg"] for ex in exercises] + [results["mean"]["rmse_deg"]],
             ["Normalised RMSE"] + [results[ex]["nrmse"] for ex in exercises] + [results["mean"]["nrmse"]]]
-    for name, b in baselines.items():
+    for name, b in [*baselines.items(), *((f"reference {k}", v) for k, v in references.items())]:
         rows.append([f"{name}: RMSE (deg)"] + [b["per_exercise"][ex]["rmse_deg"] for ex in exercises]
                     + [b["imitation_rmse_deg"]])
         rows.append([f"{name}: normalised RMSE"] + [b["per_exercise"][ex]["nrmse"] for ex in exercises]
@@ -242,6 +261,7 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
 
     if out_dir is not None and st["figures"]:
         _figures(trained, ideals, out_dir, logger)
+        _motion_figures(trained, ideals, truths, predictions, out_dir, logger)
         for ex in exercises:
             from rehabgp.data.move import save_move
 
@@ -251,7 +271,32 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
             logger and logger.artifact(path, "ideal_motions")
             if st["replay"]:
                 _replay_gif(trained, ideals[ex].robot_mean, out_dir / f"ideal_{ex}.gif", logger)
-    return {"imitation": results, "baselines": baselines, "_ideals": ideals}, table
+    output: dict[str, Any] = {"imitation": results, "baselines": baselines, "_ideals": ideals}
+    if references:
+        output["references"] = references
+    return output, table
+
+
+def _motion_figures(trained: TrainedModel, ideals: dict[str, Any], truths: dict[str, np.ndarray],
+                    predictions: dict[str, dict[str, np.ndarray]], out_dir: Path, logger: Any) -> list[str]:
+    """``robot_<exercise>.png``: the ideal robot motion over its ground truth, with the baselines dashed."""
+    from rehabgp.plots import plot_robot_motion
+
+    import matplotlib.pyplot as plt
+
+    written = []
+    for ex, ideal in ideals.items():
+        others = {name: per_exercise[ex] for name, per_exercise in predictions.items()
+                  if name != "linear_latent" and ex in per_exercise}  # linear_latent is off the scale
+        fig = plot_robot_motion(trained.robot_space.motors, truths[ex], ideal.robot_mean, ideal.robot_var,
+                                others=others, label="shared GP-LVM + GMR",
+                                title=f"{ex}: ideal robot motion against the ideal demonstration")
+        path = out_dir / f"robot_{ex}.png"
+        fig.savefig(path, dpi=90)
+        logger and logger.artifact(path, "figures")
+        plt.close(fig)
+        written.append(str(path))
+    return written
 
 
 def _replay_gif(trained: TrainedModel, angles: np.ndarray, path: Path, logger: Any) -> None:

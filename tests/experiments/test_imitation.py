@@ -40,12 +40,24 @@ def test_table_and_baselines(trained):
     for b in results["baselines"].values():
         assert np.isfinite(b["imitation_rmse_deg"]) and np.isfinite(b["imitation_nrmse"])
     assert "Normalised RMSE" in table and "Exercise 1 (CTK)" in table and "linear_latent" in table
+    # the reference: the demonstrations' own robot angles, time-normalised and averaged
+    from rehabgp.data.datasets import select
+    from rehabgp.evaluation import normalised_rmse, resample_to
+
+    ref = results["references"]["demo_robot_mean"]
+    seqs = select(source.sequences(), role="therapist", exercise="RTK", label="correct", split="train")
+    truth = model.robot_space.encode(source.ideal_robot("RTK"))
+    mean_robot = np.mean([resample_to(model.robot_space.encode(s.robot), len(truth)) for s in seqs], axis=0)
+    assert ref["per_exercise"]["RTK"]["nrmse"] == pytest.approx(normalised_rmse(mean_robot, truth))
+    assert "reference demo_robot_mean" in table
     json.dumps({k: v for k, v in results.items() if not k.startswith("_")})  # JSON-serialisable
 
     # figures: one latent space per part and the pose sheet
     for part in ("left_arm", "right_arm", "spine"):
         assert (out / f"latent_{part}.png").stat().st_size > 10_000
     assert (out / "poses.png").stat().st_size > 10_000
+    for ex in ("CTK", "RTK"):  # the ideal robot motion over its ground truth, motor by motor
+        assert (out / f"robot_{ex}.png").stat().st_size > 10_000
     # the ideal motion as a Move JSON that reads back with the ground truth's length
     move = load_move(out / "ideal_CTK.json")
     assert move.n_frames == source.ideal_robot("CTK").n_frames
