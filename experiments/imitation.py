@@ -105,6 +105,11 @@ def _scores(pred: np.ndarray, truth: np.ndarray) -> dict[str, float]:
     return {"rmse_deg": rmse(pred, truth), "nrmse": normalised_rmse(pred, truth)}
 
 
+def _time_normalised_mean(sequences: list[np.ndarray], n: int) -> np.ndarray:
+    """The frame-wise mean of ``(T_i, D)`` sequences, each linearly time-normalised to ``n`` frames."""
+    return np.mean([resample_to(seq, n) for seq in sequences], axis=0)
+
+
 def _summary(per_exercise: dict[str, dict[str, float]]) -> dict[str, Any]:
     """The means over exercises beside the per-exercise scores (a baseline's or a reference's entry)."""
     return {"imitation_rmse_deg": float(np.mean([s["rmse_deg"] for s in per_exercise.values()])),
@@ -200,8 +205,8 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
 
     references: dict[str, dict[str, Any]] = {}
     if demo_robots and set(demo_robots) == set(exercises):
-        scores = {ex: _scores(np.mean([resample_to(r, truths[ex].shape[0]) for r in demo_robots[ex]], axis=0),
-                              truths[ex]) for ex in exercises}
+        scores = {ex: _scores(_time_normalised_mean(demo_robots[ex], truths[ex].shape[0]), truths[ex])
+                  for ex in exercises}
         references["demo_robot_mean"] = _summary(scores)
 
     baselines: dict[str, dict[str, Any]] = {}
@@ -233,7 +238,7 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
                 robot_demos = [gpr.predict(d)[0] for d in demos[ex]]
                 predictions["no_latent"][ex] = fit_ideal_motion(robot_demos, n_out=n, **gmm_args).mean
             if {"mean_demo", "mean_demo_parts"} & set(wanted):
-                mean_human = np.mean([resample_to(d, n) for d in demos[ex]], axis=0)
+                mean_human = _time_normalised_mean(demos[ex], n)
             if "mean_demo" in wanted:
                 predictions["mean_demo"][ex] = gpr.predict(mean_human)[0]
             if "mean_demo_parts" in wanted:

@@ -29,11 +29,13 @@ def plot_robot_motion(motor_names: Sequence[str], truth: np.ndarray, prediction:
     :param columns: panels per row.
     """
     truth, prediction = np.asarray(truth, dtype=float), np.asarray(prediction, dtype=float)
+    variance = None if variance is None else np.asarray(variance, dtype=float)
+    others = {name: np.asarray(other, dtype=float) for name, other in (others or {}).items()}
     m = len(motor_names)
-    arrays = {"truth": truth, label: prediction, **{k: np.asarray(v, dtype=float) for k, v in (others or {}).items()}}
+    checked = [("truth", truth), (label, prediction), *others.items()]
     if variance is not None:
-        arrays["variance"] = np.asarray(variance, dtype=float)
-    for name, array in arrays.items():
+        checked.append(("variance", variance))
+    for name, array in checked:
         if array.shape != (truth.shape[0], m):
             raise DataError(f"plot_robot_motion: {name} must be ({truth.shape[0]}, {m}) like the truth, "
                             f"got {array.shape}")
@@ -47,12 +49,13 @@ def plot_robot_motion(motor_names: Sequence[str], truth: np.ndarray, prediction:
             continue
         ax.plot(t, truth[:, j], color="black", linewidth=1.0, label="truth")
         if variance is not None:
-            sd = 2.0 * np.sqrt(np.clip(arrays["variance"][:, j], 0.0, None))
+            sd = 2.0 * np.sqrt(np.clip(variance[:, j], 0.0, None))
             ax.fill_between(t, prediction[:, j] - sd, prediction[:, j] + sd, color="tab:red", alpha=0.2,
                             linewidth=0)
         ax.plot(t, prediction[:, j], color="tab:red", linewidth=1.4, label=label)
-        for k, (name, other) in enumerate((others or {}).items()):
-            ax.plot(t, other[:, j], linestyle="--", linewidth=1.0, color=f"C{k}", label=name)
+        for k, (name, other) in enumerate(others.items()):
+            # matplotlib's C3 is the prediction's red: skip it
+            ax.plot(t, other[:, j], linestyle="--", linewidth=1.0, color=f"C{k if k < 3 else k + 1}", label=name)
         ax.set_title(motor_names[j], fontsize=8)
         ax.tick_params(labelsize=6)
     axes.flat[0].legend(fontsize=6, loc="best")
