@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from rehabgp.errors import DataError
+from rehabgp.motion.alignment import resample
 
 __all__ = ["rmse", "normalised_rmse", "motion_spread", "resample_to", "sample_rmse_stats"]
 
@@ -35,11 +36,8 @@ def normalised_rmse(pred: np.ndarray, truth: np.ndarray) -> float:
 
 
 def resample_to(array: np.ndarray, n: int) -> np.ndarray:
-    """Linear time normalisation of ``(T, D)`` to ``(n, D)`` frames."""
-    array = np.asarray(array, dtype=np.float64)
-    t_old = np.linspace(0.0, 1.0, array.shape[0])
-    t_new = np.linspace(0.0, 1.0, int(n))
-    return np.stack([np.interp(t_new, t_old, array[:, d]) for d in range(array.shape[1])], axis=1)
+    """Linear time normalisation of ``(T, D)`` to ``(n, D)`` frames (:func:`rehabgp.motion.resample`)."""
+    return resample(np.asarray(array, dtype=np.float64).reshape(len(array), -1), n)
 
 
 def sample_rmse_stats(samples: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
