@@ -1,6 +1,6 @@
 """Where Table 1's error comes from: the latent model's imitation against ``mean_demo``, decomposed.
 
-    python benchmarks/imitation_gap.py                  # seed 0, trains the demo config (about 2 minutes)
+    python benchmarks/imitation_gap.py                  # seed 0, trains the demo config (about 4 minutes)
     python benchmarks/imitation_gap.py --seed 1 --json gap1.json
     python benchmarks/imitation_gap.py --model outputs/.../model.pt   # a model trained on the embedded default
     python benchmarks/imitation_gap.py model.latent_dim=3               # Hydra overrides of the demo config
@@ -19,9 +19,13 @@ costs. Normalised RMSE against the ideal robot demonstration, per exercise and m
 * ``demo_robot_mean`` / ``robot_gmr``: the robot angles recorded with the demonstrations,
   averaged after time normalisation or through GMR (what averaging and GMR cost with a perfect map).
 
-``reconstruction_deg``: RMSE (degrees) of each part's robot motors on the training frames, through
-the latent model (human -> latent -> robot) and through the per-part GP regression on own features.
-Prints one JSON document.
+``reconstruction_deg``: RMSE (degrees) of each part's robot motors, through the latent model
+(human -> latent -> robot), a GP regression refitted from the model's latent points of the training
+frames to the part's motors (``latent_gpr``: what the latent points themselves hold), the per-part
+GP regression on its own features and the joint GP regression of ``mean_demo``, on the frames the models were fitted on (``training_frames``: every
+``data.stride``-th frame of the training repetitions) and on every frame of those repetitions
+(``all_frames``). The GMM/GMR settings are the config's ``imitation`` group; with ``--model`` the
+``model.*`` overrides do not apply (the model is loaded, not trained). Prints one JSON document.
 """
 from __future__ import annotations
 
@@ -33,41 +37,71 @@ from typing import Any
 
 import numpy as np
 
+__all__ = ["retime_by_phase", "measure", "main"]
 
-def _retime(frames: np.ndarray, phase: np.ndarray, n: int) -> np.ndarray:
-    """``frames`` recorded at ``phase`` (monotone in [0, 1]) resampled at ``n`` evenly spaced phases."""
+
+def retime_by_phase(frames: np.ndarray, phase: np.ndarray, n: int) -> np.ndarray:
+    """Frames recorded at known phases, resampled at ``n`` evenly spaced phases (a perfect alignment).
+
+    :param frames: ``(T, D)`` frames.
+    :param phase: ``(T,)`` the phase in ``[0, 1]`` of each frame, increasing.
+    :param n: the number of output frames.
+    :return: ``(n, D)``.
+    """
+    from rehabgp.errors import DataError
+
+    frames, phase = np.asarray(frames, dtype=np.float64), np.asarray(phase, dtype=np.float64)
+    if frames.ndim != 2 or phase.shape != (frames.shape[0],):
+        raise DataError(f"phase {phase.shape} does not match frames {frames.shape}")
+    if np.any(np.diff(phase) <= 0):
+        raise DataError("the phase must increase from frame to frame")
     grid = np.linspace(0.0, 1.0, n)
     return np.stack([np.interp(grid, phase, frames[:, j]) for j in range(frames.shape[1])], axis=1)
 
 
 def measure(seed: int, overrides: list[str], model_path: str | None) -> dict[str, Any]:
+    """Train (or load) the demo config's model and score every row of the decomposition.
+
+    :param seed: the config's seed (data, model, GMM).
+    :param overrides: Hydra overrides of the ``demo`` config.
+    :param model_path: a saved model to use instead of training one.
+    :return: the JSON document as a dict.
+    """
     from hydra import compose, initialize_config_module
 
     from rehabgp.data.datasets import SyntheticSource, select, training_arrays
+    from rehabgp.errors import ConfigError
     from rehabgp.evaluation import normalised_rmse, resample_to
     from rehabgp.models.gpr import GPRegressor
     from rehabgp.motion import fit_ideal_motion, ideal_robot_motion
     from rehabgp.workflow import build_source, load_trained, train
+    from rehabgp_experiments.imitation import imitation_settings
 
     with initialize_config_module("rehabgp_conf", version_base=None):
         cfg = compose("demo", overrides=["tracking.enabled=false", f"seed={seed}", "progress=false", *overrides])
     source = build_source(cfg.data)
     if not isinstance(source, SyntheticSource):
-        raise SystemExit("imitation_gap: needs the embedded synthetic data (data=synthetic): it reads the "
-                         "demonstrations' generated phases")
+        raise ConfigError("imitation_gap needs the embedded synthetic data (data=synthetic): it reads the "
+                          "demonstrations' generated phases")
+    st = imitation_settings(cfg)
+    gmm_args = dict(n_components=st["n_components"], init=st["init"], candidates=st["candidates"],
+                    seed=int(st["seed"]))
     start = time.perf_counter()
     trained = load_trained(model_path) if model_path else train(cfg, source, progress=False)[0]
-    train_s = time.perf_counter() - start
+    seconds = time.perf_counter() - start
     model, human_space, robot_space = trained.model, trained.human_space, trained.robot_space
     phases = {s.human.metadata["source"]: s.phase for s in source.dataset.sequences}
 
     stride = int(cfg.data.get("stride", 1) or 1)
     train_seqs = select(source.sequences(), role=model.human_view, split="train")
     H, R = training_arrays(train_seqs, human_space, robot_space, stride=stride)
+    H_all, R_all = training_arrays(train_seqs, human_space, robot_space)
     joint_gpr = GPRegressor(seed=seed).fit(H, R)
     specs = model.part_specs
     own_gprs = {p: GPRegressor(seed=seed).fit(H[:, s["human"]], R[:, s["robot"]]) for p, s in specs.items()}
     all_gprs = {p: GPRegressor(seed=seed).fit(H, R[:, s["robot"]]) for p, s in specs.items()}
+    training_latents = model.latent(H)
+    latent_gprs = {p: GPRegressor(seed=seed).fit(training_latents[p], R[:, s["robot"]]) for p, s in specs.items()}
 
     scores: dict[str, dict[str, float]] = {}
 
@@ -80,45 +114,61 @@ def measure(seed: int, overrides: list[str], model_path: str | None) -> dict[str
         robots = [robot_space.encode(s.robot) for s in seqs]
         truth = robot_space.encode(source.ideal_robot(ex))
         n = truth.shape[0]
-        aligned = [_retime(d, phases[s.name], n) for d, s in zip(demos, seqs)]
+        aligned = [retime_by_phase(d, phases[s.name], n) for d, s in zip(demos, seqs)]
         mean_human = np.mean([resample_to(d, n) for d in demos], axis=0)
         aligned_mean = np.mean(aligned, axis=0)
 
-        score("latent_gmr", ex, ideal_robot_motion(model, demos, n_out=n, variance_samples=0).robot_mean, truth)
+        latent_args = dict(n_out=n, variance_samples=0, latent_uncertainty=st["latent_uncertainty"], **gmm_args)
+        score("latent_gmr", ex, ideal_robot_motion(model, demos, alignment=st["alignment"], **latent_args).robot_mean,
+              truth)
         score("latent_gmr_known_phase", ex,
-              ideal_robot_motion(model, aligned, n_out=n, variance_samples=0, alignment="none").robot_mean, truth)
+              ideal_robot_motion(model, aligned, alignment="none", **latent_args).robot_mean, truth)
         score("mean_demo", ex, joint_gpr.predict(mean_human)[0], truth)
         score("mean_demo_known_phase", ex, joint_gpr.predict(aligned_mean)[0], truth)
-        for name, gprs, cols in (("part_gpr_own", own_gprs, None), ("part_gpr_all", all_gprs, slice(None))):
-            parts = {p: gprs[p].predict(mean_human[:, s["human"] if cols is None else cols])[0]
-                     for p, s in specs.items()}
-            score(name, ex, model.robot_columns(parts), truth)
+        score("part_gpr_own", ex, model.robot_columns(
+            {p: own_gprs[p].predict(mean_human[:, s["human"]])[0] for p, s in specs.items()}), truth)
+        score("part_gpr_all", ex, model.robot_columns({p: all_gprs[p].predict(mean_human)[0] for p in specs}), truth)
         score("demo_robot_mean", ex, np.mean([resample_to(r, n) for r in robots], axis=0), truth)
-        score("robot_gmr", ex, fit_ideal_motion(robots, n_out=n, candidates=range(2, 21)).mean, truth)
+        score("robot_gmr", ex, fit_ideal_motion(robots, n_out=n, alignment=st["alignment"], **gmm_args).mean, truth)
 
     for per_exercise in scores.values():
         per_exercise["mean"] = round(float(np.mean(list(per_exercise.values()))), 4)
 
-    latent_robot = model.predict_robot(model.latent(H))[0]
-    reconstruction = {}
-    for p, s in specs.items():
-        cols = s["robot"]
-        reconstruction[p] = {
-            "latent_model": round(float(np.sqrt(np.mean((latent_robot[:, cols] - R[:, cols]) ** 2))), 2),
-            "part_gpr_own": round(float(np.sqrt(np.mean((own_gprs[p].predict(H[:, s["human"]])[0] - R[:, cols]) ** 2))), 2),
-        }
-    return {"seed": seed, "overrides": overrides, "model": model_path, "train_s": round(train_s, 1),
-            "training_frames": int(H.shape[0]), "nrmse": scores, "reconstruction_deg": reconstruction}
+    def reconstruction(Hs: np.ndarray, Rs: np.ndarray) -> dict[str, dict[str, float]]:
+        latents = model.latent(Hs)
+        latent_robot = model.predict_robot(latents)[0]
+        joint = joint_gpr.predict(Hs)[0]
+        out = {}
+        for p, s in specs.items():
+            cols = s["robot"]
+            per_part = {"latent_model": latent_robot[:, cols], "joint_gpr": joint[:, cols],
+                        "part_gpr_own": own_gprs[p].predict(Hs[:, s["human"]])[0],
+                        "latent_gpr": latent_gprs[p].predict(latents[p])[0]}
+            out[p] = {name: round(float(np.sqrt(np.mean((pred - Rs[:, cols]) ** 2))), 2)
+                      for name, pred in per_part.items()}
+        return out
+
+    return {"seed": seed, "overrides": overrides, "model": model_path,
+            ("load_s" if model_path else "train_s"): round(seconds, 1), "training_frames": int(H.shape[0]),
+            "nrmse": scores,
+            "reconstruction_deg": {"training_frames": reconstruction(H, R), "all_frames": reconstruction(H_all, R_all)}}
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Command line: print (and with ``--json`` write) the document; a bad config exits 2 with one line."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--model", default=None, help="a model.pt trained on the embedded default at this seed")
     parser.add_argument("--json", default=None, help="also write the JSON document here")
     parser.add_argument("overrides", nargs="*", help="Hydra overrides of the demo config")
     args = parser.parse_args(argv)
-    result = measure(args.seed, list(args.overrides), args.model)
+    from rehabgp.errors import RehabgpError
+
+    try:
+        result = measure(args.seed, list(args.overrides), args.model)
+    except RehabgpError as exc:
+        print(f"imitation_gap: {exc}", file=sys.stderr)
+        return 2
     text = json.dumps(result, indent=2)
     print(text)
     if args.json:

@@ -37,7 +37,10 @@ def normalised_rmse(pred: np.ndarray, truth: np.ndarray) -> float:
 
 def resample_to(array: np.ndarray, n: int) -> np.ndarray:
     """Linear time normalisation of ``(T, D)`` to ``(n, D)`` frames (:func:`rehabgp.motion.resample`)."""
-    return resample(np.asarray(array, dtype=np.float64).reshape(len(array), -1), n)
+    array = np.asarray(array, dtype=np.float64)
+    if array.ndim != 2:
+        raise DataError(f"resample_to expects (T, D) frames, got shape {array.shape}")
+    return resample(array, n)
 
 
 def sample_rmse_stats(samples: np.ndarray, truth: np.ndarray) -> tuple[float, float]:

@@ -34,6 +34,9 @@ def test_resample_to_is_the_motion_time_normalisation(n):
     frames = np.cumsum(rng.standard_normal((33, 3)), axis=0)
     out = resample_to(frames, n)
     assert out.shape == (n, 3)
+    grid = np.linspace(0.0, 32.0, n)  # positions in frame units
+    expected = np.stack([np.interp(grid, np.arange(33.0), frames[:, d]) for d in range(3)], axis=1)
+    np.testing.assert_allclose(out, expected, atol=1e-12)
     np.testing.assert_allclose(out, resample(frames, n))
     np.testing.assert_allclose(out[0], frames[0])
     if n > 1:
@@ -41,6 +44,13 @@ def test_resample_to_is_the_motion_time_normalisation(n):
     # a linear ramp stays linear whatever the length
     ramp = np.linspace(0.0, 1.0, 33)[:, None]
     np.testing.assert_allclose(resample_to(ramp, n), np.linspace(0.0, 1.0, n)[:, None], atol=1e-12)
+
+
+def test_resample_to_wants_frames():
+    with pytest.raises(DataError, match=r"\(T, D\)"):
+        resample_to(np.zeros((5, 4, 3)), 3)
+    with pytest.raises(DataError, match=r"\(T, D\)"):
+        resample_to(np.zeros(5), 3)
 
 
 def test_sample_rmse_stats_over_samples():
