@@ -71,7 +71,7 @@ def measure(seed: int, overrides: list[str], model_path: str | None) -> dict[str
 
     from rehabgp.data.datasets import SyntheticSource, select, training_arrays
     from rehabgp.errors import ConfigError
-    from rehabgp.evaluation import normalised_rmse, resample_to
+    from rehabgp.evaluation import normalised_rmse, time_normalised_mean
     from rehabgp.models.gpr import GPRegressor
     from rehabgp.motion import fit_ideal_motion, ideal_robot_motion
     from rehabgp.workflow import build_source, load_trained, train
@@ -115,7 +115,7 @@ def measure(seed: int, overrides: list[str], model_path: str | None) -> dict[str
         truth = robot_space.encode(source.ideal_robot(ex))
         n = truth.shape[0]
         aligned = [retime_by_phase(d, phases[s.name], n) for d, s in zip(demos, seqs)]
-        mean_human = np.mean([resample_to(d, n) for d in demos], axis=0)
+        mean_human = time_normalised_mean(demos, n)
         aligned_mean = np.mean(aligned, axis=0)
 
         latent_args = dict(n_out=n, variance_samples=0, latent_uncertainty=st["latent_uncertainty"], **gmm_args)
@@ -128,7 +128,7 @@ def measure(seed: int, overrides: list[str], model_path: str | None) -> dict[str
         score("part_gpr_own", ex, model.robot_columns(
             {p: own_gprs[p].predict(mean_human[:, s["human"]])[0] for p, s in specs.items()}), truth)
         score("part_gpr_all", ex, model.robot_columns({p: all_gprs[p].predict(mean_human)[0] for p in specs}), truth)
-        score("demo_robot_mean", ex, np.mean([resample_to(r, n) for r in robots], axis=0), truth)
+        score("demo_robot_mean", ex, time_normalised_mean(robots, n), truth)
         score("robot_gmr", ex, fit_ideal_motion(robots, n_out=n, alignment=st["alignment"], **gmm_args).mean, truth)
 
     for per_exercise in scores.values():

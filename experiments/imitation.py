@@ -41,7 +41,7 @@ from omegaconf import DictConfig
 
 from rehabgp.data.datasets import select, training_arrays
 from rehabgp.errors import ConfigError
-from rehabgp.evaluation import format_table, normalised_rmse, resample_to, rmse
+from rehabgp.evaluation import format_table, normalised_rmse, rmse, time_normalised_mean
 from rehabgp.models.gpr import GPRegressor
 from rehabgp.motion import fit_ideal_motion, ideal_robot_motion
 from rehabgp.workflow import TrainedModel
@@ -103,11 +103,6 @@ class LinearSharedLatent:
 
 def _scores(pred: np.ndarray, truth: np.ndarray) -> dict[str, float]:
     return {"rmse_deg": rmse(pred, truth), "nrmse": normalised_rmse(pred, truth)}
-
-
-def _time_normalised_mean(sequences: list[np.ndarray], n: int) -> np.ndarray:
-    """The frame-wise mean of ``(T_i, D)`` sequences, each linearly time-normalised to ``n`` frames."""
-    return np.mean([resample_to(seq, n) for seq in sequences], axis=0)
 
 
 def _summary(per_exercise: dict[str, dict[str, float]]) -> dict[str, Any]:
@@ -205,7 +200,7 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
 
     references: dict[str, dict[str, Any]] = {}
     if demo_robots and set(demo_robots) == set(exercises):
-        scores = {ex: _scores(_time_normalised_mean(demo_robots[ex], truths[ex].shape[0]), truths[ex])
+        scores = {ex: _scores(time_normalised_mean(demo_robots[ex], truths[ex].shape[0]), truths[ex])
                   for ex in exercises}
         references["demo_robot_mean"] = _summary(scores)
 
@@ -238,7 +233,7 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
                 robot_demos = [gpr.predict(d)[0] for d in demos[ex]]
                 predictions["no_latent"][ex] = fit_ideal_motion(robot_demos, n_out=n, **gmm_args).mean
             if {"mean_demo", "mean_demo_parts"} & set(wanted):
-                mean_human = _time_normalised_mean(demos[ex], n)
+                mean_human = time_normalised_mean(demos[ex], n)
             if "mean_demo" in wanted:
                 predictions["mean_demo"][ex] = gpr.predict(mean_human)[0]
             if "mean_demo_parts" in wanted:

@@ -6,7 +6,7 @@ import numpy as np
 from rehabgp.errors import DataError
 from rehabgp.motion.alignment import resample
 
-__all__ = ["rmse", "normalised_rmse", "motion_spread", "resample_to", "sample_rmse_stats"]
+__all__ = ["rmse", "normalised_rmse", "motion_spread", "resample_to", "time_normalised_mean", "sample_rmse_stats"]
 
 
 def _pair(pred: np.ndarray, truth: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -41,6 +41,11 @@ def resample_to(array: np.ndarray, n: int) -> np.ndarray:
     if array.ndim != 2:
         raise DataError(f"resample_to expects (T, D) frames, got shape {array.shape}")
     return resample(array, n)
+
+
+def time_normalised_mean(sequences: list[np.ndarray], n: int) -> np.ndarray:
+    """The frame-wise mean of ``(T_i, D)`` sequences, each linearly time-normalised to ``n`` frames."""
+    return np.mean([resample_to(seq, n) for seq in sequences], axis=0)
 
 
 def sample_rmse_stats(samples: np.ndarray, truth: np.ndarray) -> tuple[float, float]:

@@ -43,7 +43,6 @@ def test_imitation_gap_writes_every_row(imitation_gap, tmp_path, capsys):
     assert doc["nrmse"]["robot_gmr"]["mean"] > doc["nrmse"]["demo_robot_mean"]["mean"]
 
 
-
 def test_imitation_gap_refuses_data_without_known_phases(imitation_gap, tmp_path, capsys):
     manifest = tmp_path / "pairs.csv"
     manifest.write_text("sequence,exercise,role,label,human,robot\n")

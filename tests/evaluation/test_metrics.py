@@ -2,7 +2,8 @@ import numpy as np
 import pytest
 
 from rehabgp.errors import DataError
-from rehabgp.evaluation import motion_spread, normalised_rmse, resample_to, rmse, sample_rmse_stats
+from rehabgp.evaluation import (motion_spread, normalised_rmse, resample_to, rmse, sample_rmse_stats,
+                                time_normalised_mean)
 from rehabgp.motion import resample
 
 
@@ -44,6 +45,12 @@ def test_resample_to_is_the_motion_time_normalisation(n):
     # a linear ramp stays linear whatever the length
     ramp = np.linspace(0.0, 1.0, 33)[:, None]
     np.testing.assert_allclose(resample_to(ramp, n), np.linspace(0.0, 1.0, n)[:, None], atol=1e-12)
+
+
+def test_time_normalised_mean_averages_sequences_of_unequal_length():
+    # two ramps over the same span, recorded with 11 and 31 frames: their normalised mean is the ramp
+    slow, fast = np.linspace(0.0, 2.0, 31)[:, None], np.linspace(0.0, 4.0, 11)[:, None]
+    np.testing.assert_allclose(time_normalised_mean([slow, fast], 5), np.linspace(0.0, 3.0, 5)[:, None], atol=1e-12)
 
 
 def test_resample_to_wants_frames():
