@@ -13,7 +13,9 @@ lr: 1.0
 tol: 1.0e-7
 init: pca
 seed: ${seed}
-inducing: null
+inducing: null      # an int M: the sparse model with M inducing points per view
+back_centres: null  # back-constraint centres: null (every training point; sparse: max(M, 256)) or a k-means number
+warm_start: 0.5     # exact model: first fit on this fraction (or number) of the frames; null: none
 standardise: view    # one scale per view (view) or per column (column)
 view_weights: null   # {view: factor} on a view's log marginal in the training objective, e.g. {robot: 8}
 restarts: 1          # optimisations from different starts (PCA, then perturbed); the best objective is kept

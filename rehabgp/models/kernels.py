@@ -6,6 +6,7 @@ from typing import Any
 
 import torch
 from pyro.contrib.gp import kernels as gpk
+from pyro.nn.module import PyroParam
 from torch.distributions import constraints
 
 from rehabgp.errors import ConfigError
@@ -58,15 +59,26 @@ def make_kernel(name: str = "rbf", input_dim: int = 2, variance: float = 1.0, le
     if KERNELS[key] is gpk.RationalQuadratic:
         kwargs["scale_mixture"] = torch.tensor(float(scale_mixture), dtype=torch.float64)
     kernel = KERNELS[key](**kwargs)
-    if variance_constraint is not None:
-        kernel.variance_constraint = _constraint(variance_constraint)
-    if lengthscale_constraint is not None:
-        kernel.lengthscale_constraint = _constraint(lengthscale_constraint)
+    for param, value in (("variance", variance_constraint), ("lengthscale", lengthscale_constraint)):
+        if value is not None:
+            _constrain(kernel, param, _constraint(value))
     kernel.priors = {}
     for param, prior in (("variance", variance_prior), ("lengthscale", lengthscale_prior)):
         if prior is not None:
             kernel.priors[param] = make_prior(prior)
     return kernel.double()
+
+
+def _constrain(kernel: gpk.Kernel, param: str, constraint: constraints.Constraint) -> None:
+    """Re-register ``kernel.<param>`` as a ``PyroParam`` under ``constraint``.
+
+    Pyro keeps a parameter's constraint in its ``PyroParam``; an attribute named ``<param>_constraint``
+    would be ignored. The initial value must lie inside the constraint's support.
+    """
+    value = getattr(kernel, param).detach().clone()
+    if not bool(constraint.check(value).all()):
+        raise ConfigError(f"{param}_constraint {constraint}: the initial {param} {value.tolist()} lies outside it")
+    setattr(kernel, param, PyroParam(value, constraint))
 
 
 def _constraint(value: Any) -> constraints.Constraint:

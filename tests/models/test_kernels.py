@@ -83,6 +83,18 @@ def test_constraints_and_priors():
                          lengthscale_prior={"name": "LogNormal", "args": [0.0, 1.0]})
     assert float(kernel.lengthscale.detach()) == pytest.approx(2.0)
     assert "lengthscale" in kernel.priors
+    # the constraints hold wherever an optimiser takes the unconstrained parameters
+    with torch.no_grad():
+        for _, unconstrained in kernel.named_parameters():
+            unconstrained.fill_(-50.0)
+    assert 0.1 <= float(kernel.lengthscale.detach()) < 0.11
+    assert float(kernel.variance.detach()) >= 0.01
+    with torch.no_grad():
+        for _, unconstrained in kernel.named_parameters():
+            unconstrained.fill_(50.0)
+    assert float(kernel.lengthscale.detach()) <= 5.0
+    with pytest.raises(ConfigError, match="lengthscale_constraint"):
+        make_kernel("rbf", lengthscale=1.0, lengthscale_constraint={"greater_than": 2.0})
     with pytest.raises(ConfigError):
         make_kernel("rbf", variance_constraint="negative")
     with pytest.raises(ConfigError):
@@ -104,3 +116,20 @@ def test_priors_enter_the_objective():
             expected -= float(torch.distributions.LogNormal(f64(0.0), f64(1.0)).log_prob(view.kernel.variance))
             expected -= float(torch.distributions.Gamma(f64(2.0), f64(10.0)).log_prob(view.noise))
     assert diff == pytest.approx(expected, rel=1e-9)
+
+
+def test_a_lengthscale_constraint_holds_through_a_fit_and_a_model_file(tmp_path):
+    views = paired_views()
+    floor = 5.0  # far above what these data would choose
+    model = SharedGPLVM(max_iter=30, kernel={"name": "rbf", "lengthscale": 6.0,
+                                             "lengthscale_constraint": {"greater_than": floor}})
+    model.fit(views, "human")
+    free = SharedGPLVM(max_iter=30, kernel={"name": "rbf", "lengthscale": 6.0}).fit(views, "human")
+    for name in views:
+        assert float(model.views[name].kernel.lengthscale.detach()) >= floor
+    assert min(float(free.views[n].kernel.lengthscale.detach()) for n in views) < floor
+    path = tmp_path / "constrained.pt"
+    model.save(path)
+    loaded = SharedGPLVM.load(path)
+    X = model.latent({"human": views["human"][:5]})
+    np.testing.assert_allclose(loaded.predict("robot", X)[0], model.predict("robot", X)[0], atol=1e-10)
