@@ -75,7 +75,7 @@ def measure(seed: int, overrides: list[str], model_path: str | None) -> dict[str
     from rehabgp.models.gpr import GPRegressor
     from rehabgp.motion import fit_ideal_motion, ideal_robot_motion
     from rehabgp.workflow import build_source, load_trained, train
-    from rehabgp_experiments.imitation import imitation_settings
+    from rehabgp_experiments.imitation import demonstrations, fit_regressions, imitation_settings
 
     with initialize_config_module("rehabgp_conf", version_base=None):
         cfg = compose("demo", overrides=["tracking.enabled=false", f"seed={seed}", "progress=false", *overrides])
@@ -92,13 +92,10 @@ def measure(seed: int, overrides: list[str], model_path: str | None) -> dict[str
     model, human_space, robot_space = trained.model, trained.human_space, trained.robot_space
     phases = {s.human.metadata["source"]: s.phase for s in source.dataset.sequences}
 
-    stride = int(cfg.data.get("stride", 1) or 1)
-    train_seqs = select(source.sequences(), role=model.human_view, split="train")
-    H, R = training_arrays(train_seqs, human_space, robot_space, stride=stride)
-    H_all, R_all = training_arrays(train_seqs, human_space, robot_space)
-    joint_gpr = GPRegressor(seed=seed).fit(H, R)
+    H, R, joint_gpr, own_gprs = fit_regressions(cfg, trained, source, joint=True, parts=True)
+    H_all, R_all = training_arrays(select(source.sequences(), role=model.human_view, split="train"), human_space,
+                                   robot_space)
     specs = model.part_specs
-    own_gprs = {p: GPRegressor(seed=seed).fit(H[:, s["human"]], R[:, s["robot"]]) for p, s in specs.items()}
     all_gprs = {p: GPRegressor(seed=seed).fit(H, R[:, s["robot"]]) for p, s in specs.items()}
     training_latents = model.latent(H)
     latent_gprs = {p: GPRegressor(seed=seed).fit(training_latents[p], R[:, s["robot"]]) for p, s in specs.items()}
@@ -109,10 +106,8 @@ def measure(seed: int, overrides: list[str], model_path: str | None) -> dict[str
         scores.setdefault(name, {})[exercise] = round(float(normalised_rmse(prediction, truth)), 4)
 
     for ex in source.exercises:
-        seqs = select(source.sequences(), role=model.human_view, exercise=ex, label="correct", split="train")
-        demos = [human_space.encode(s.human) for s in seqs]
-        robots = [robot_space.encode(s.robot) for s in seqs]
-        truth = robot_space.encode(source.ideal_robot(ex))
+        data = demonstrations(trained, source, ex)
+        seqs, demos, robots, truth = data.sequences, data.human, data.robot, data.truth
         n = truth.shape[0]
         aligned = [retime_by_phase(d, phases[s.name], n) for d, s in zip(demos, seqs)]
         mean_human = time_normalised_mean(demos, n)

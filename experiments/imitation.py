@@ -33,6 +33,7 @@ Run alone: ``python experiments/imitation.py`` (a Hydra app over ``conf/imitatio
 from __future__ import annotations
 
 import logging
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -46,7 +47,8 @@ from rehabgp.models.gpr import GPRegressor
 from rehabgp.motion import fit_ideal_motion, ideal_robot_motion
 from rehabgp.workflow import TrainedModel
 
-__all__ = ["evaluate", "run", "main", "imitation_settings", "LinearSharedLatent"]
+__all__ = ["evaluate", "run", "main", "imitation_settings", "LinearSharedLatent", "Demonstrations", "demonstrations",
+           "fit_regressions"]
 
 log = logging.getLogger("rehabgp.imitation")
 
@@ -65,6 +67,52 @@ def imitation_settings(cfg: DictConfig) -> dict[str, Any]:
     settings = dict(DEFAULTS)
     settings.update({k: v for k, v in (container(cfg.get("imitation")) or {}).items() if v is not None})
     return settings
+
+
+@dataclass
+class Demonstrations:
+    """One exercise's correct training demonstrations and its ground truth, encoded.
+
+    :param sequences: the selected sequences (role of the model's human view, label ``correct``, split ``train``).
+    :param human: their human features ``[(T_i, D_h)]``.
+    :param robot: the robot angles recorded with them (``None`` where the data do not pair them).
+    :param truth: ``(T, M)`` the ideal robot demonstration of the exercise, in degrees.
+    """
+
+    sequences: list[Any]
+    human: list[np.ndarray]
+    robot: list[np.ndarray] | None
+    truth: np.ndarray
+
+
+def demonstrations(trained: TrainedModel, source: Any, exercise: str) -> Demonstrations:
+    """The demonstrations Table 1 learns an exercise's ideal motion from, and its ground truth."""
+    seqs = select(source.sequences(), role=trained.model.human_view, exercise=exercise, label="correct",
+                  split="train")
+    robots = ([trained.robot_space.encode(s.robot) for s in seqs]
+              if seqs and all(s.robot is not None for s in seqs) else None)
+    return Demonstrations(seqs, [trained.human_space.encode(s.human) for s in seqs], robots,
+                          trained.robot_space.encode(source.ideal_robot(exercise)))
+
+
+def fit_regressions(cfg: DictConfig, trained: TrainedModel, source: Any, joint: bool = True, parts: bool = False
+                    ) -> tuple[np.ndarray, np.ndarray, GPRegressor | None, dict[str, GPRegressor]]:
+    """The baselines' frame-wise GP regressions human -> robot, on the model's training frames.
+
+    :param joint: fit one regression from every human feature to every motor (``no_latent``, ``mean_demo``).
+    :param parts: fit one per body part, from the part's human features to its motors (``mean_demo_parts``).
+    :return: ``(H, R, joint regression or None, {part: regression})``, ``H`` and ``R`` the training rows
+        (every ``data.stride``-th frame of the training sequences).
+    """
+    model = trained.model
+    train_seqs = select(source.sequences(), role=model.human_view, split="train")
+    stride = int(cfg.data.get("stride", 1) or 1)
+    H, R = training_arrays(train_seqs, trained.human_space, trained.robot_space, stride=stride)
+    seed = int(cfg.get("seed", 0))
+    gpr = GPRegressor(seed=seed).fit(H, R) if joint else None
+    part_gprs = ({part: GPRegressor(seed=seed).fit(H[:, spec["human"]], R[:, spec["robot"]])
+                  for part, spec in model.part_specs.items()} if parts else {})
+    return H, R, gpr, part_gprs
 
 
 class LinearSharedLatent:
@@ -179,16 +227,12 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
     """Table 1 and its baselines: ``({"imitation": ..., "baselines": ...}, table text)``."""
     st = imitation_settings(cfg)
     model = trained.model
-    role = model.human_view
     out_dir = Path(out_dir) if out_dir is not None else None
     exercises = list(source.exercises)
-    demos, truths, demo_robots = {}, {}, {}
-    for ex in exercises:
-        seqs = select(source.sequences(), role=role, exercise=ex, label="correct", split="train")
-        demos[ex] = [trained.human_space.encode(s.human) for s in seqs]
-        truths[ex] = trained.robot_space.encode(source.ideal_robot(ex))
-        if seqs and all(s.robot is not None for s in seqs):
-            demo_robots[ex] = [trained.robot_space.encode(s.robot) for s in seqs]
+    data = {ex: demonstrations(trained, source, ex) for ex in exercises}
+    demos = {ex: d.human for ex, d in data.items()}
+    truths = {ex: d.truth for ex, d in data.items()}
+    demo_robots = {ex: d.robot for ex, d in data.items() if d.robot is not None}
     gmm_args = dict(n_components=st["n_components"], init=st["init"], alignment=st["alignment"],
                     candidates=st["candidates"], seed=int(st["seed"]))
     ideals, results = {}, {}
@@ -211,17 +255,9 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
     if unknown:
         raise ConfigError(f"imitation.baselines: unknown baseline(s) {unknown}; choose from {list(BASELINES)}")
     if wanted:
-        train_seqs = select(source.sequences(), role=role, split="train")
-        stride = int(cfg.data.get("stride", 1) or 1)
-        H, R = training_arrays(train_seqs, trained.human_space, trained.robot_space, stride=stride)
+        H, R, gpr, part_gprs = fit_regressions(cfg, trained, source, joint=bool({"no_latent", "mean_demo"} & set(wanted)),
+                                               parts="mean_demo_parts" in wanted)
         predictions = {b: {} for b in wanted}
-        gpr = None
-        if {"no_latent", "mean_demo"} & set(wanted):
-            gpr = GPRegressor(seed=int(cfg.get("seed", 0))).fit(H, R)
-        part_gprs = {}
-        if "mean_demo_parts" in wanted:
-            part_gprs = {part: GPRegressor(seed=int(cfg.get("seed", 0))).fit(H[:, spec["human"]], R[:, spec["robot"]])
-                         for part, spec in model.part_specs.items()}
         linear = {}
         if "linear_latent" in wanted:
             for part, spec in model.part_specs.items():

@@ -119,3 +119,26 @@ def test_robot_mean_over_the_ideal_latent_uncertainty(trained):
     # one demonstration has no standard error: the point projection
     one = ideal_robot_motion(model.model, demos[:1], latent_uncertainty="standard_error", **kw)
     np.testing.assert_array_equal(one.robot_mean, model.model.predict_robot(one.latents)[0])
+
+
+def test_demonstrations_and_the_baselines_regressions(trained):
+    from rehabgp_experiments.imitation import demonstrations, fit_regressions
+
+    cfg, model, source, _ = trained
+    data = demonstrations(model, source, "RTK")
+    assert len(data.sequences) == 2  # data.n_train_reps
+    assert all(s.label == "correct" and s.exercise == "RTK" and s.role == "therapist" for s in data.sequences)
+    assert [d.shape[1] for d in data.human] == [model.human_space.dim] * 2
+    assert [r.shape for r in data.robot] == [(d.shape[0], model.robot_space.dim) for d in data.human]
+    np.testing.assert_array_equal(data.truth, model.robot_space.encode(source.ideal_robot("RTK")))
+
+    H, R, joint, parts = fit_regressions(cfg, model, source, joint=True, parts=True)
+    assert H.shape[0] == R.shape[0] and R.shape[1] == model.robot_space.dim
+    assert set(parts) == set(model.model.part_names)
+    # the regressions fit their training rows far better than the motors' own spread
+    assert np.sqrt(np.mean((joint.predict(H)[0] - R) ** 2)) < 0.3 * R.std(0).mean()
+    left = model.model.part_specs["left_arm"]
+    own = parts["left_arm"].predict(H[:, left["human"]])[0]
+    assert own.shape == (H.shape[0], len(left["robot"]))
+    H2, _, none, no_parts = fit_regressions(cfg, model, source, joint=False)
+    assert none is None and no_parts == {} and np.array_equal(H, H2)
