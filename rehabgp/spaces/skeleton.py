@@ -88,14 +88,24 @@ class SkeletonSpace(ObservationSpace):
     :param limb_frame: ``{"left": str, "right": str, "bottom": str, "top": str, "roots": {joint: root joint}}``:
         joints listed in ``roots`` are encoded relative to their root in the chest frame whose lateral
         axis runs from ``right`` to ``left`` and whose up axis from ``bottom`` to ``top``.
+    :param smoothing: temporal Gaussian smoothing of the joint positions, its standard deviation in
+        seconds (converted to frames at each recording's rate), applied after untracked gaps are
+        filled; ``None`` or ``0``: none. Against sensor noise (Kinect: about 1 cm per joint).
     """
 
     def __init__(self, name: str, joints: Sequence[str], root: str, left_hip: str, right_hip: str,
                  trunk_chain: Sequence[str], up: Sequence[float] = (0.0, 1.0, 0.0),
                  feature_joints: Sequence[str] | None = None, nominal_scale: float = 0.5,
                  joint_parts: dict[str, list[str]] | None = None, max_gap: int = 15,
-                 limb_frame: dict[str, Any] | None = None):
+                 limb_frame: dict[str, Any] | None = None, smoothing: float | None = None):
         self.name = name
+        bad = isinstance(smoothing, bool) or (smoothing is not None and not isinstance(smoothing, (int, float)))
+        if bad or (smoothing is not None and not float(smoothing) >= 0.0):
+            from rehabgp.errors import ConfigError
+
+            raise ConfigError(f"space {name!r}: smoothing must be null or a standard deviation in seconds >= 0, "
+                              f"got {smoothing!r}")
+        self.smoothing = None if not smoothing else float(smoothing)
         self.joints = list(joints)
         for j in [root, left_hip, right_hip, *trunk_chain]:
             if j not in self.joints:
@@ -153,6 +163,10 @@ class SkeletonSpace(ObservationSpace):
         if not recording.metadata.get("decoded") and missing_mask(frames).any():
             frames, _, _ = repair_gaps(frames, max_gap=self.max_gap, min_frames=1,
                                        source=recording.metadata.get("source"))
+        if self.smoothing and not recording.metadata.get("decoded") and frames.shape[0] > 1:
+            from scipy.ndimage import gaussian_filter1d
+
+            frames = gaussian_filter1d(frames, self.smoothing * float(recording.fps), axis=0, mode="nearest")
         if scale is None:
             scale = recording.metadata.get("body_scale")
         if scale is None:

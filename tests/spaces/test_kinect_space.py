@@ -68,6 +68,45 @@ class TestKinectV2ContractCustomJoints(ObservationSpaceContract):
 
 
 
+class TestKinectV2ContractSmoothed(ObservationSpaceContract):
+    def make_space(self):
+        return KinectV2Space(smoothing=0.07)
+
+    def make_recording(self):
+        return skeleton("RTK", n=90, noise=0.009, seed=5)
+
+
+# ---------------------------------------------------------------------- temporal smoothing
+def test_smoothing_brings_noisy_features_closer_to_the_clean_ones():
+    clean = skeleton("RTK", n=240)
+    noisy = skeleton("RTK", n=240, noise=0.009, seed=1)
+    truth = KinectV2Space().encode(clean)
+    raw = KinectV2Space().encode(noisy)
+    smoothed = KinectV2Space(smoothing=2 / 30).encode(noisy)
+    err = lambda f: float(np.sqrt(np.mean((f - truth) ** 2)))  # noqa: E731
+    assert smoothed.shape == raw.shape
+    assert err(smoothed) < 0.6 * err(raw)
+    np.testing.assert_array_equal(KinectV2Space(smoothing=None).encode(noisy), raw)
+    np.testing.assert_array_equal(KinectV2Space(smoothing=0).encode(noisy), raw)
+
+
+def test_smoothing_is_in_seconds_whatever_the_frame_rate():
+    slow = skeleton("ELK", n=120, noise=0.009, seed=2)
+    # the same movement at twice the rate: smoothing over the same time span leaves it as smooth
+    fast = skeleton("ELK", n=239, noise=0.009, seed=2)
+    fast = replace(fast, fps=60.0)
+    space = KinectV2Space(smoothing=0.1)
+    roughness = lambda f: float(np.abs(np.diff(f, n=2, axis=0)).mean())  # noqa: E731
+    # per second of movement: second differences scale with the squared step
+    assert roughness(space.encode(fast)) * 4 == pytest.approx(roughness(space.encode(slow)), rel=0.35)
+
+
+@pytest.mark.parametrize("bad", [-0.1, "0.1", True, float("nan")])
+def test_smoothing_must_be_a_non_negative_duration(bad):
+    with pytest.raises(ConfigError, match="smoothing"):
+        KinectV2Space(smoothing=bad)
+
+
 # ---------------------------------------------------------------------- invariances
 @pytest.fixture(scope="module")
 def space():
