@@ -101,7 +101,7 @@ def table(title: str, rows: list[dict[str, Any]], columns: list[tuple[str, str, 
 
 # ---------------------------------------------------------------------- sections
 def section_gpy(args: argparse.Namespace) -> dict[str, Any]:
-    from data import single_view
+    from bench_data import single_view
     from gpy_compare import fit_gpy, fit_rehabgp, gpy_available, rehabgp_init
 
     version = gpy_available()
@@ -157,7 +157,7 @@ def section_gpy(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def fit_parts(n: int, inducing: int | None, max_iter: int) -> tuple[Any, dict[str, Any]]:
-    from data import body_part_data, trained_model
+    from bench_data import body_part_data, trained_model
 
     H, R = body_part_data(n)
     with PeakRSS() as mem:
@@ -173,7 +173,7 @@ def fit_parts(n: int, inducing: int | None, max_iter: int) -> tuple[Any, dict[st
 
 def rmse_deg(trained: Any) -> float:
     import numpy as np
-    from data import test_data
+    from bench_data import test_data
 
     Ht, Rt = test_data()
     mean, _ = trained.model.map_to_robot(Ht)
@@ -244,7 +244,7 @@ def section_latency(args: argparse.Namespace, keep: dict[str, Any]) -> dict[str,
     import numpy as np
     from threadpoolctl import threadpool_limits
 
-    from data import test_frames
+    from bench_data import test_frames
     from rehabgp.data.kinect import parse_kinect_frame
     from rehabgp.data.recording import Recording
     from rehabgp.models.fastpredict import StreamingPredictor

@@ -8,5 +8,7 @@ n_patient_reps: 1
 fps: 30.0
 robot_noise_deg: 1.0
 exercises: null
+amplitude_variability: 0.1    # each human repetition's amplitude: 1 +- this (the robot's is fixed)
+duration_variability: 0.15    # and its duration
 # training uses every stride-th frame (exact GPs cost O(N^3))
 stride: 3

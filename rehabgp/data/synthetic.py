@@ -12,7 +12,7 @@ and rotation; per arm shoulder flexion, abduction, humeral rotation and elbow fl
 all in degrees) joined by minimum-jerk interpolation. Human skeletons come from a
 kinematic model whose bone lengths depend on the subject, in Kinect v2 joint order and
 units (metres, camera frame, 30 Hz), with per-repetition amplitude (+-10%) and timing
-(+-15% and a non-uniform warp) variability, Kinect-like noise (about 1.5 cm per joint),
+(+-15% and a non-uniform warp) variability (both configurable), Kinect-like noise (about 1.5 cm per joint),
 occasional jitter and occasional untracked joints reported as zeros. The robot side is
 one demonstration per exercise and label in Poppy motor angles (degrees, pypot
 conventions as in the KERAAL programs) with about 1 degree of recording noise. Each
@@ -31,6 +31,7 @@ from typing import Iterable
 import numpy as np
 
 from rehabgp.data.recording import Recording
+from rehabgp.errors import ConfigError
 from rehabgp.spaces.kinect import KINECT_V2_JOINTS
 
 __all__ = ["ANGLES", "EXERCISES", "ERRORS", "Subject", "THERAPIST", "PATIENT", "SyntheticSequence",
@@ -334,12 +335,14 @@ def _robot_demo(exercise: str, label: str, fps: float, rng: np.random.Generator,
 
 
 def _human_sequence(exercise: str, label: str, subject: Subject, role: str, repetition: int, fps: float,
-                    rng: np.random.Generator, demo: Recording, split: str, noise: bool = True
+                    rng: np.random.Generator, demo: Recording, split: str, noise: bool = True,
+                    amplitude_variability: float = 0.1, duration_variability: float = 0.15
                     ) -> SyntheticSequence:
-    duration = DURATIONS[exercise] * float(rng.uniform(0.85, 1.15))
+    # one draw each whatever the variability, so that changing one leaves the other draws as they were
+    duration = DURATIONS[exercise] * float(rng.uniform(1.0 - duration_variability, 1.0 + duration_variability))
     n = int(round(duration * fps)) + 1
     phase = _warp(n, rng)
-    amplitude = subject.amplitude * float(rng.uniform(0.9, 1.1))
+    amplitude = subject.amplitude * float(rng.uniform(1.0 - amplitude_variability, 1.0 + amplitude_variability))
     angles = exercise_angles(exercise, phase, label, amplitude)
     frames = human_skeleton(angles, subject)
     if noise:
@@ -357,7 +360,8 @@ def _human_sequence(exercise: str, label: str, subject: Subject, role: str, repe
 def generate_dataset(seed: int = 0, n_train_reps: int = 3, n_test_reps: int = 1, n_error_reps: int = 1,
                      n_patient_reps: int = 1, fps: float = 30.0, robot_noise_deg: float = 1.0,
                      exercises: Iterable[str] | None = None, therapist: Subject = THERAPIST,
-                     patient: Subject = PATIENT) -> SyntheticDataset:
+                     patient: Subject = PATIENT, amplitude_variability: float = 0.1,
+                     duration_variability: float = 0.15) -> SyntheticDataset:
     """Generate the synthetic KERAAL-like dataset.
 
     Therapist: ``n_train_reps`` correct repetitions per exercise and ``n_error_reps`` of each
@@ -365,7 +369,15 @@ def generate_dataset(seed: int = 0, n_train_reps: int = 3, n_test_reps: int = 1,
     and placement): ``n_patient_reps`` correct and incorrect repetitions of every exercise.
 
     :param seed: the seed of everything random.
+    :param amplitude_variability: each human repetition's amplitude is its subject's times a factor
+        drawn uniformly in ``1 +- amplitude_variability`` (the robot demonstration has one amplitude).
+    :param duration_variability: likewise for each repetition's duration around the exercise's nominal one.
     """
+    for name, value in (("amplitude_variability", amplitude_variability),
+                        ("duration_variability", duration_variability)):
+        if not 0.0 <= float(value) < 1.0:
+            raise ConfigError(f"{name} must be in [0, 1), got {value!r}")
+    var = dict(amplitude_variability=float(amplitude_variability), duration_variability=float(duration_variability))
     rng = np.random.default_rng(seed)
     chosen = list(exercises or EXERCISES)
     demos: dict[tuple[str, str], Recording] = {}
@@ -376,14 +388,16 @@ def generate_dataset(seed: int = 0, n_train_reps: int = 3, n_test_reps: int = 1,
     for ex in chosen:
         for r in range(n_train_reps):
             seqs.append(_human_sequence(ex, "correct", therapist, "therapist", r, fps, rng, demos[(ex, "correct")],
-                                        "train"))
+                                        "train", **var))
         for err in ERRORS[ex]:
             for r in range(n_error_reps):
-                seqs.append(_human_sequence(ex, err, therapist, "therapist", r, fps, rng, demos[(ex, err)], "train"))
+                seqs.append(_human_sequence(ex, err, therapist, "therapist", r, fps, rng, demos[(ex, err)], "train",
+                                            **var))
         for r in range(n_test_reps):
             seqs.append(_human_sequence(ex, "correct", therapist, "therapist", n_train_reps + r, fps, rng,
-                                        demos[(ex, "correct")], "test"))
+                                        demos[(ex, "correct")], "test", **var))
         for label in ["correct", *ERRORS[ex]]:
             for r in range(n_patient_reps):
-                seqs.append(_human_sequence(ex, label, patient, "patient", r, fps, rng, demos[(ex, label)], "test"))
+                seqs.append(_human_sequence(ex, label, patient, "patient", r, fps, rng, demos[(ex, label)], "test",
+                                            **var))
     return SyntheticDataset(seqs, demos, fps)

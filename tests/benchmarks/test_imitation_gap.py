@@ -1,25 +1,18 @@
 """The imitation-gap benchmark runs end to end on a shrunk model and writes its JSON document."""
-import importlib.util
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
+from benchmark_scripts import load_script
 
-SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "imitation_gap.py"
 ROWS = ["latent_gmr", "latent_gmr_known_phase", "mean_demo", "mean_demo_known_phase", "part_gpr_own",
         "part_gpr_all", "demo_robot_mean", "robot_gmr"]
 
 
 @pytest.fixture(scope="module")
 def imitation_gap():
-    if not SCRIPT.exists():
-        pytest.skip(f"{SCRIPT} is not in this checkout")
-    spec = importlib.util.spec_from_file_location("imitation_gap", SCRIPT)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return load_script("imitation_gap")
 
 
 def test_imitation_gap_writes_every_row(imitation_gap, tmp_path, capsys):

@@ -55,6 +55,28 @@ def test_different_seeds_differ():
     assert not np.allclose(a.robot_demos[("CTK", "correct")].frames, b.robot_demos[("CTK", "correct")].frames)
 
 
+
+def test_variability_of_the_repetitions_is_configurable(full):
+    fixed = generate_dataset(seed=0, amplitude_variability=0.0)
+    amplitudes = {s.subject: set() for s in fixed.sequences}
+    for s in fixed.sequences:
+        amplitudes[s.subject].add(round(s.human.metadata["amplitude"], 12))
+    assert amplitudes == {"therapist": {THERAPIST.amplitude}, "patient": {PATIENT.amplitude}}
+    # the other draws are untouched: same durations, same phases
+    assert [s.human.n_frames for s in fixed.sequences] == [s.human.n_frames for s in full.sequences]
+    np.testing.assert_array_equal(fixed.sequences[4].phase, full.sequences[4].phase)
+    spread = [s.human.metadata["amplitude"] for s in full.sequences if s.subject == "therapist"]
+    assert 0.9 <= min(spread) < max(spread) <= 1.1 and max(spread) - min(spread) > 0.05
+    nominal = generate_dataset(seed=0, duration_variability=0.0, exercises=["CTK"])
+    assert {s.human.n_frames for s in nominal.sequences} == {181}  # 6 s at 30 Hz, both ends included
+    source = SyntheticSource(seed=0, amplitude_variability=0.0, exercises=["CTK"])
+    assert {round(s.human.metadata["amplitude"], 12) for s in source.sequences() if s.role == "therapist"} == {1.0}
+    from rehabgp.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="amplitude_variability"):
+        generate_dataset(seed=0, amplitude_variability=1.5)
+
+
 # ---------------------------------------------------------------------- what a recording is
 def test_kinect_v2_skeletons_in_metres_at_30_hz(full):
     for seq in full.sequences:

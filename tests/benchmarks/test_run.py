@@ -1,0 +1,38 @@
+"""The benchmark suite runs end to end in its quick mode and writes its JSON document (no timing is judged)."""
+import json
+import math
+import sys
+from pathlib import Path
+
+import pytest
+from benchmark_scripts import load_script
+
+@pytest.fixture(scope="module")
+def suite():
+    module = load_script("run")
+    yield module
+    sys.path.remove(str(Path(module.__file__).parent))  # the suite imports its data helpers from beside it
+
+
+def test_quick_scaling_and_latency(suite, tmp_path, capsys):
+    out = tmp_path / "bench.json"
+    result = suite.main(["--quick", "--sections", "scaling,latency", "--threads", "2", "--json", str(out)])
+    doc = json.loads(out.read_text())
+    assert doc["quick"] is True and list(doc["sections"]) == ["scaling", "latency"]
+    assert doc["sections"] == json.loads(json.dumps(result["sections"], default=str))
+    scaling = doc["sections"]["scaling"]["rows"]
+    assert scaling and all(math.isfinite(r["seconds"]) and r["seconds"] > 0 for r in scaling)
+    latency = doc["sections"]["latency"]["rows"]
+    assert [r["model"] for r in latency][0] == "exact"
+    for row in latency:
+        assert 0 < row["frame_p50_ms"] <= row["frame_p99_ms"] <= row["frame_max_ms"]
+        # the numpy fast path gives the model's own angles
+        assert row["max_abs_diff_deg"] < 1e-6
+    printed = capsys.readouterr().out
+    assert "(3) inference latency" in printed
+
+
+def test_unknown_section_is_a_usage_error(suite):
+    with pytest.raises(SystemExit) as exc:
+        suite.main(["--quick", "--sections", "nonsense"])
+    assert exc.value.code == 2
