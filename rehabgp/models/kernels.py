@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import functools
+from collections.abc import Mapping
 from typing import Any
 
 import torch
@@ -11,7 +12,8 @@ from torch.distributions import constraints
 
 from rehabgp.errors import ConfigError
 
-__all__ = ["KERNELS", "make_kernel", "kernel_spec", "make_prior", "hyper_log_prior", "reads_all_inputs"]
+__all__ = ["KERNELS", "make_kernel", "kernel_spec", "constraint_spec", "make_prior", "hyper_log_prior",
+           "reads_all_inputs"]
 
 KERNELS: dict[str, type[gpk.Kernel]] = {
     "rbf": gpk.RBF,
@@ -76,22 +78,54 @@ def _constrain(kernel: gpk.Kernel, param: str, constraint: constraints.Constrain
     would be ignored. The initial value must lie inside the constraint's support.
     """
     value = getattr(kernel, param).detach().clone()
-    if not bool(constraint.check(value).all()):
-        raise ConfigError(f"{param}_constraint {constraint}: the initial {param} {value.tolist()} lies outside it")
+    inside = bool(constraint.check(value).all())
+    if isinstance(constraint, constraints.interval):  # on a bound the unconstrained value is -inf: stuck there
+        inside = inside and bool(((value > constraint.lower_bound) & (value < constraint.upper_bound)).all())
+    if not inside:
+        raise ConfigError(f"{param}_constraint {constraint_spec(constraint)}: the initial {param} {value.tolist()} "
+                          "lies outside it or on its bound")
     setattr(kernel, param, PyroParam(value, constraint))
+
+
+_CONSTRAINT_FORMS = "use 'positive', {greater_than: x} or {interval: [a, b]}"
+
+
+def constraint_spec(value: Any) -> Any:
+    """A constraint in its plain form (``"positive"``, ``{"greater_than": x}``, ``{"interval": [a, b]}``),
+    as configs and model files hold it; ``None`` stays ``None``."""
+    if value is None or value == "positive":
+        return value
+    if isinstance(value, constraints.Constraint):
+        if isinstance(value, constraints.greater_than):
+            return {"greater_than": float(value.lower_bound)}
+        if isinstance(value, constraints.interval):
+            return {"interval": [float(value.lower_bound), float(value.upper_bound)]}
+        raise ConfigError(f"constraint {value} cannot be stored in a config or model file; {_CONSTRAINT_FORMS}")
+    if isinstance(value, Mapping) and len(value) == 1:
+        if "greater_than" in value:
+            return {"greater_than": float(value["greater_than"])}
+        if "interval" in value:
+            try:
+                low, high = value["interval"]
+                return {"interval": [float(low), float(high)]}
+            except (TypeError, ValueError) as exc:
+                raise ConfigError(f"an interval constraint needs two bounds, got {value!r}") from exc
+    raise ConfigError(f"unknown constraint {value!r}; {_CONSTRAINT_FORMS}")
 
 
 def _constraint(value: Any) -> constraints.Constraint:
     if isinstance(value, constraints.Constraint):
+        constraint_spec(value)  # only the storable kinds
         return value
-    if isinstance(value, dict) and "greater_than" in value:
-        return constraints.greater_than(float(value["greater_than"]))
-    if isinstance(value, dict) and "interval" in value:
-        low, high = value["interval"]
-        return constraints.interval(float(low), float(high))
-    if value == "positive":
+    spec = constraint_spec(value)
+    if spec == "positive":
         return constraints.positive
-    raise ConfigError(f"unknown constraint {value!r}; use 'positive', {{greater_than: x}} or {{interval: [a, b]}}")
+    if "greater_than" in spec:
+        return constraints.greater_than(spec["greater_than"])
+    low, high = spec["interval"]
+    if not low < high:
+        raise ConfigError(f"an interval constraint needs its lower bound under its upper one, got {value!r}")
+    return constraints.interval(low, high)
 
 
 def make_prior(value: Any) -> torch.distributions.Distribution:
@@ -111,20 +145,36 @@ def make_prior(value: Any) -> torch.distributions.Distribution:
 
 
 def kernel_spec(kernel: Any) -> dict[str, Any]:
-    """A plain dict describing a kernel choice: from a name, a dict or a ``functools.partial(make_kernel, ...)``."""
+    """A plain dict describing a kernel choice: from a name, a dict or a ``functools.partial(make_kernel, ...)``.
+
+    Nested config nodes become plain containers and constraints their plain form, so that the spec is
+    JSON as a model file stores it and builds the same kernel when read back.
+    """
     if kernel is None:
         return {"name": "rbf"}
     if isinstance(kernel, str):
         return {"name": kernel}
     if isinstance(kernel, functools.partial):
         spec = dict(kernel.keywords)
-        spec.setdefault("name", "rbf")
-        return spec
-    if hasattr(kernel, "items"):
-        spec = {k: v for k, v in dict(kernel).items() if not str(k).startswith("_")}
-        spec.setdefault("name", "rbf")
-        return spec
-    raise ConfigError(f"kernel must be a name, a mapping or a partial of make_kernel, got {type(kernel).__name__}")
+    elif hasattr(kernel, "items"):
+        spec = {str(k): v for k, v in dict(kernel).items() if not str(k).startswith("_")}
+    else:
+        raise ConfigError(f"kernel must be a name, a mapping or a partial of make_kernel, got {type(kernel).__name__}")
+    spec = {k: _plain(v) for k, v in spec.items()}
+    for key in ("variance_constraint", "lengthscale_constraint"):
+        if key in spec:
+            spec[key] = constraint_spec(spec[key])
+    spec.setdefault("name", "rbf")
+    return spec
+
+
+def _plain(value: Any) -> Any:
+    """OmegaConf nodes as plain dicts and lists (everything else unchanged)."""
+    from omegaconf import DictConfig, ListConfig, OmegaConf
+
+    if isinstance(value, (DictConfig, ListConfig)):
+        return OmegaConf.to_container(value, resolve=True)
+    return value
 
 
 def hyper_log_prior(kernel: Any, noise: torch.Tensor, noise_prior: Any = None) -> torch.Tensor:

@@ -20,10 +20,13 @@ import torch
 from rehabgp.errors import ModelFileError
 from rehabgp.io import atomic_path
 
-__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "save_model", "load_model", "model_classes"]
+__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "READABLE_VERSIONS", "save_model", "load_model", "model_classes"]
 
 FORMAT_NAME = "rehabgp-model"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+#: versions this rehabgp reads: version 1 files are read unless their kernels name a constraint (version 1
+#: ignored kernel constraints, so such a file's hyperparameters mean something else under version 2)
+READABLE_VERSIONS = (1, 2)
 
 
 def model_classes() -> dict[str, type]:
@@ -84,14 +87,29 @@ def read_model_file(path: str | os.PathLike) -> dict[str, Any]:
     if not isinstance(payload, dict) or payload.get("format") != FORMAT_NAME:
         raise ModelFileError(f"{path}: not a rehabgp model file (no '{FORMAT_NAME}' format marker)")
     version = payload.get("format_version")
-    if version != FORMAT_VERSION:
-        raise ModelFileError(f"{path}: model format version {version}, this rehabgp reads version {FORMAT_VERSION}")
+    if version not in READABLE_VERSIONS:
+        raise ModelFileError(f"{path}: model format version {version}, this rehabgp reads versions "
+                             f"{', '.join(map(str, READABLE_VERSIONS))}")
     meta, tensors = payload.get("meta"), payload.get("tensors")
     if not isinstance(meta, str) or not isinstance(tensors, dict):
         raise ModelFileError(f"{path}: model file lacks its config or tensors")
     if _checksum(meta, tensors) != payload.get("checksum"):
         raise ModelFileError(f"{path}: checksum mismatch: the model file was modified or corrupted")
-    return {"kind": payload.get("kind"), "meta": json.loads(meta), "tensors": tensors}
+    content = json.loads(meta)
+    if version == 1 and _names_a_constraint(content.get("config")):
+        raise ModelFileError(f"{path}: format version 1 with a kernel constraint, which that version did not apply; "
+                             "train the model again")
+    return {"kind": payload.get("kind"), "meta": content, "tensors": tensors}
+
+
+def _names_a_constraint(node: Any) -> bool:
+    """Whether a config names a kernel constraint (a non-null ``*_constraint`` key) anywhere."""
+    if isinstance(node, dict):
+        return any((str(k).endswith("_constraint") and v is not None) or _names_a_constraint(v)
+                   for k, v in node.items())
+    if isinstance(node, list):
+        return any(_names_a_constraint(v) for v in node)
+    return False
 
 
 def load_model(path: str | os.PathLike) -> Any:

@@ -133,3 +133,41 @@ def test_a_lengthscale_constraint_holds_through_a_fit_and_a_model_file(tmp_path)
     loaded = SharedGPLVM.load(path)
     X = model.latent({"human": views["human"][:5]})
     np.testing.assert_allclose(loaded.predict("robot", X)[0], model.predict("robot", X)[0], atol=1e-10)
+
+
+def test_constraints_from_config_nodes_and_objects_are_stored_plainly(tmp_path):
+    from omegaconf import OmegaConf
+    from torch.distributions import constraints
+
+    from rehabgp.models.kernels import constraint_spec
+
+    node = OmegaConf.create({"name": "rbf", "lengthscale": 2.0, "lengthscale_constraint": {"interval": [0.5, 5.0]},
+                             "variance_constraint": {"greater_than": 0.01}})
+    kernel = make_kernel(input_dim=2, **node)  # DictConfig values, as hydra.utils.instantiate passes them
+    assert float(kernel.lengthscale.detach()) == pytest.approx(2.0)
+    spec = kernel_spec(node)
+    assert spec["lengthscale_constraint"] == {"interval": [0.5, 5.0]} and type(spec["lengthscale_constraint"]) is dict
+    assert constraint_spec(constraints.greater_than(0.3)) == {"greater_than": 0.3}
+    assert constraint_spec(constraints.interval(0.1, 2.0)) == {"interval": [0.1, 2.0]}
+    assert constraint_spec(constraints.positive) == {"greater_than": 0.0}
+    with pytest.raises(ConfigError, match="cannot be stored"):
+        constraint_spec(constraints.simplex)
+    # a constraint object survives a model file: it is stored in its plain form
+    views = paired_views()
+    model = SharedGPLVM(max_iter=5, kernel={"name": "matern52",
+                                            "variance_constraint": constraints.greater_than(0.5)}).fit(views, "human")
+    assert model.config()["kernel"]["variance_constraint"] == {"greater_than": 0.5}
+    model.save(tmp_path / "m.pt")
+    loaded = SharedGPLVM.load(tmp_path / "m.pt")
+    for name in views:
+        assert float(loaded.views[name].kernel.variance.detach()) == pytest.approx(
+            float(model.views[name].kernel.variance.detach()))
+
+
+@pytest.mark.parametrize("constraint,match", [({"interval": [1.0, 10.0]}, "on its bound"),
+                                              ({"interval": [5.0, 1.0]}, "lower bound"),
+                                              ({"interval": [1.0]}, "two bounds"),
+                                              ({"less_than": 3.0}, "unknown constraint")])
+def test_bad_constraints_are_config_errors(constraint, match):
+    with pytest.raises(ConfigError, match=match):
+        make_kernel("rbf", variance=1.0, variance_constraint=constraint)

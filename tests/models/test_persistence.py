@@ -234,7 +234,7 @@ def test_other_format_versions_and_kinds_are_refused(tmp_path, saved):
     future = dict(payload, format_version=FORMAT_VERSION + 1)
     target = tmp_path / "future.pt"
     torch.save(future, target)
-    assert "version 2" in assert_refused(target, "version")
+    assert f"version {FORMAT_VERSION + 1}" in assert_refused(target, "version")
     other = dict(payload, kind="Pickle")
     target = tmp_path / "kind.pt"
     torch.save(other, target)
@@ -262,3 +262,21 @@ def test_objective_options_survive_the_round_trip(tmp_path):
     assert loaded.config()["view_weights"] == {"robot": 4.0} and loaded.config()["restarts"] == 2
     with torch.no_grad():
         assert float(loaded.objective()) == float(model.objective())
+
+
+def test_version_1_files_load_unless_they_name_a_kernel_constraint(tmp_path, saved):
+    """Version 1 ignored kernel constraints: its files load, except those whose kernels named one."""
+    model, views, path = saved
+    old = dict(torch.load(path, weights_only=True), format_version=1)
+    target = tmp_path / "v1.pt"
+    torch.save(old, target)
+    X = model.latent({"human": views["human"][:4]})
+    np.testing.assert_allclose(load_model(target).predict("robot", X)[0], model.predict("robot", X)[0])
+
+    constrained = SharedGPLVM(max_iter=3, kernel={"name": "rbf", "variance_constraint": {"greater_than": 0.01}})
+    constrained.fit(views, "human")
+    source = tmp_path / "constrained.pt"
+    constrained.save(source)
+    assert isinstance(load_model(source), SharedGPLVM)  # written by this version: fine
+    torch.save(dict(torch.load(source, weights_only=True), format_version=1), target)
+    assert_refused(target, "did not apply")
