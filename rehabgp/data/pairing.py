@@ -392,7 +392,10 @@ class PairAligner:
 
 
 def _space(sensor: Any) -> Any:
-    """A skeleton space for the retargeting from a space, a ``_target_`` config or ``None``."""
+    """A skeleton space for the retargeting from a space, a ``_target_`` config or ``None``.
+
+    The space returned does not smooth in time, whatever the sensor config says (see the comment below).
+    """
     if sensor is None:
         return None
     try:
@@ -410,6 +413,12 @@ def _space(sensor: Any) -> Any:
         sensor = instantiate(dict(sensor))
     if not hasattr(sensor, "body_positions"):
         return None  # not a skeleton space the retargeting can read positions from
+    if getattr(sensor, "smoothing", None):
+        # the pairing aligns the recorded positions: a model's input filter must not move its ground truth
+        import copy
+
+        sensor = copy.copy(sensor)
+        sensor.smoothing = None
     return sensor
 
 

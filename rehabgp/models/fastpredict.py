@@ -182,6 +182,10 @@ class StreamingPredictor:
         model = trained.model
         self.model = model
         self.human_space = trained.human_space
+        if getattr(self.human_space, "smoothing", None):
+            raise ConfigError(f"the model's sensor space smooths the joints in time (smoothing="
+                              f"{self.human_space.smoothing} s), which a frame-by-frame stream cannot reproduce "
+                              "(the filter reads future frames); train with sensor.smoothing=null to stream")
         self.robot_space = trained.robot_space
         self.role = role or model.human_view
         if self.role not in model.roles:

@@ -17,6 +17,8 @@ does, as a robot's arm motors are relative to its bust.
 """
 from __future__ import annotations
 
+import math
+import numbers
 from typing import Any, Sequence
 
 import numpy as np
@@ -99,11 +101,11 @@ class SkeletonSpace(ObservationSpace):
                  joint_parts: dict[str, list[str]] | None = None, max_gap: int = 15,
                  limb_frame: dict[str, Any] | None = None, smoothing: float | None = None):
         self.name = name
-        bad = isinstance(smoothing, bool) or (smoothing is not None and not isinstance(smoothing, (int, float)))
-        if bad or (smoothing is not None and not float(smoothing) >= 0.0):
+        bad = isinstance(smoothing, bool) or (smoothing is not None and not isinstance(smoothing, numbers.Real))
+        if bad or (smoothing is not None and not 0.0 <= float(smoothing) < math.inf):
             from rehabgp.errors import ConfigError
 
-            raise ConfigError(f"space {name!r}: smoothing must be null or a standard deviation in seconds >= 0, "
+            raise ConfigError(f"space {name!r}: smoothing must be null or a finite standard deviation in seconds >= 0, "
                               f"got {smoothing!r}")
         self.smoothing = None if not smoothing else float(smoothing)
         self.joints = list(joints)

@@ -25,10 +25,20 @@ def group_files() -> list[tuple[str, str, dict[str, Any]]]:
 
 
 def parameters(target: Any) -> tuple[set[str], bool]:
-    """Named parameters of a callable (a class: its constructor) and whether it takes ``**kwargs``."""
-    params = inspect.signature(target).parameters.values()
-    names = {p.name for p in params if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)}
-    return names, any(p.kind is p.VAR_KEYWORD for p in params)
+    """Named parameters of a callable and whether it still takes arbitrary ``**kwargs``.
+
+    A class whose constructor passes ``**kwargs`` on to its base's takes the base's parameters too.
+    """
+    constructors = [target]
+    if inspect.isclass(target):
+        constructors = [c.__init__ for c in target.__mro__ if "__init__" in vars(c) and c is not object]
+    names: set[str] = set()
+    for constructor in constructors:
+        params = inspect.signature(constructor).parameters.values()
+        names |= {p.name for p in params if p.kind not in (p.VAR_POSITIONAL, p.VAR_KEYWORD)} - {"self"}
+        if not any(p.kind is p.VAR_KEYWORD for p in params):
+            return names, False
+    return names, True
 
 
 TARGETED = [(g, o, c) for g, o, c in group_files() if "_target_" in c]
@@ -42,8 +52,8 @@ def test_the_groups_have_targets():
 def test_every_key_is_a_parameter_of_the_target(group, option, cfg):
     names, var_kw = parameters(get_object(cfg["_target_"]))
     keys = set(cfg) - {"_target_", "_partial_"} - WORKFLOW_KEYS.get(group, set())
-    if not var_kw:
-        assert keys <= names, f"{group}/{option}: {sorted(keys - names)} are not parameters of {cfg['_target_']}"
+    assert not var_kw, f"{cfg['_target_']} takes arbitrary keyword arguments: its file cannot be checked"
+    assert keys <= names, f"{group}/{option}: {sorted(keys - names)} are not parameters of {cfg['_target_']}"
 
 
 def test_the_model_file_names_every_constructor_argument():

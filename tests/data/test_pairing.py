@@ -127,3 +127,16 @@ def test_keraal_sample_pairs_with_its_program(keraal, caplog):
 def test_load_robot_file_refuses_a_skeleton(keraal):
     with pytest.raises(DataError, match="expected a robot file"):
         load_robot_file(need(keraal / "group3" / "kinect" / "G3-Kinect-ELK-P1T1-Unknown-C-0.txt"))
+
+
+def test_the_pairing_reads_unsmoothed_positions_whatever_the_sensor_config():
+    """The model's input filter (sensor.smoothing) must not move the ground truth's alignment."""
+    from rehabgp.spaces.kinect import KinectV2Space
+
+    cfg = {"_target_": "rehabgp.spaces.kinect.KinectV2Space", "smoothing": 0.1}
+    for sensor in (cfg, KinectV2Space(smoothing=0.1)):
+        aligner = PairAligner("dtw", robot="poppy_humanoid", features="pose", sensor=sensor)
+        assert aligner.sensor.smoothing is None
+    space = KinectV2Space(smoothing=0.1)
+    PairAligner("dtw", robot="poppy_humanoid", sensor=space)
+    assert space.smoothing == 0.1  # the caller's space is left as it was

@@ -111,3 +111,15 @@ def test_bad_frames_and_roles_are_refused(exact):
         StreamingPredictor(trained, scale=0.5).predict_frame(np.zeros((25, 3)))
     with pytest.raises(ConfigError, match="patient"):
         StreamingPredictor(trained, role="patient")
+
+
+def test_a_model_whose_sensor_smooths_in_time_is_not_streamed(exact):
+    import copy
+
+    from rehabgp.spaces.kinect import KinectV2Space
+
+    trained, _ = exact
+    smoothed = copy.copy(trained)
+    smoothed.human_space = KinectV2Space(smoothing=0.05)
+    with pytest.raises(ConfigError, match="sensor.smoothing=null"):
+        StreamingPredictor(smoothed)

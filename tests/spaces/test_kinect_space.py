@@ -101,10 +101,14 @@ def test_smoothing_is_in_seconds_whatever_the_frame_rate():
     assert roughness(space.encode(fast)) * 4 == pytest.approx(roughness(space.encode(slow)), rel=0.35)
 
 
-@pytest.mark.parametrize("bad", [-0.1, "0.1", True, float("nan")])
-def test_smoothing_must_be_a_non_negative_duration(bad):
+@pytest.mark.parametrize("bad", [-0.1, "0.1", True, float("nan"), float("inf")])
+def test_smoothing_must_be_a_finite_non_negative_duration(bad):
     with pytest.raises(ConfigError, match="smoothing"):
         KinectV2Space(smoothing=bad)
+
+
+def test_smoothing_accepts_any_real_number():
+    assert KinectV2Space(smoothing=np.float32(0.05)).smoothing == pytest.approx(0.05)
 
 
 # ---------------------------------------------------------------------- invariances
