@@ -16,6 +16,7 @@ from torch import nn
 
 from rehabgp.errors import ConfigError, DataError
 from rehabgp.models.gplvm import SharedGPLVM
+from rehabgp.models.persistence import ModelFile
 
 __all__ = ["BodyPart", "BodyPartModel", "resolve_parts"]
 
@@ -55,7 +56,7 @@ def resolve_parts(config: Mapping[str, Any], human_space: Any, robot_space: Any)
     return parts
 
 
-class BodyPartModel(nn.Module):
+class BodyPartModel(ModelFile, nn.Module):
     """A :class:`SharedGPLVM` per body part over a human view and a robot view.
 
     :param parts: ``{part: {"human": [cols], "robot": [cols], "latent_dim": int | None}}``.
@@ -204,19 +205,4 @@ class BodyPartModel(nn.Module):
             tensors = {k[len(prefix):]: v for k, v in state["tensors"].items() if k.startswith(prefix)}
             model.parts[name] = SharedGPLVM.from_state({"config": info["config"], "structure": info["structure"],
                                                         "tensors": tensors})
-        return model
-
-    def save(self, path: Any, overwrite: bool = True, metadata: Mapping[str, Any] | None = None) -> None:
-        from rehabgp.models.persistence import save_model
-
-        save_model(self, path, overwrite=overwrite, metadata=metadata)
-
-    @classmethod
-    def load(cls, path: Any) -> "BodyPartModel":
-        from rehabgp.errors import ModelFileError
-        from rehabgp.models.persistence import load_model
-
-        model = load_model(path)
-        if not isinstance(model, cls):
-            raise ModelFileError(f"{path}: holds a {type(model).__name__}, not a {cls.__name__}")
         return model

@@ -25,6 +25,7 @@ from rehabgp.models.backconstraint import RBFBackConstraint, median_bandwidth
 from rehabgp.models.fused import fused_kind, fused_log_marginal
 from rehabgp.models.kernels import hyper_log_prior, kernel_spec, make_kernel, make_prior
 from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal, guarded_loss
+from rehabgp.models.persistence import ModelFile
 from rehabgp.models.sparse import SparseGPView, kmeans
 from rehabgp.models.uncertain import expected_rbf_mean, is_squared_exponential
 
@@ -147,7 +148,7 @@ class FitResult:
     warm_evaluations: int = 0
 
 
-class SharedGPLVM(Parameterized):
+class SharedGPLVM(ModelFile, Parameterized):
     """A shared GP-LVM whose latent points come from an RBF back constraint.
 
     >>> m = SharedGPLVM(latent_dim=2, kernel="rbf")
@@ -832,21 +833,4 @@ class SharedGPLVM(Parameterized):
 
             raise ModelFileError(f"model state does not match its structure (missing {missing}, unexpected {unexpected})")
         model._condition()
-        return model
-
-    def save(self, path: Any, overwrite: bool = True, metadata: Mapping[str, Any] | None = None) -> None:
-        """Write one model file (see :mod:`rehabgp.models.persistence`)."""
-        from rehabgp.models.persistence import save_model
-
-        save_model(self, path, overwrite=overwrite, metadata=metadata)
-
-    @classmethod
-    def load(cls, path: Any) -> "SharedGPLVM":
-        from rehabgp.models.persistence import load_model
-
-        model = load_model(path)
-        if not isinstance(model, cls):
-            from rehabgp.errors import ModelFileError
-
-            raise ModelFileError(f"{path}: holds a {type(model).__name__}, not a {cls.__name__}")
         return model

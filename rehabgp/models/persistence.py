@@ -20,13 +20,33 @@ import torch
 from rehabgp.errors import ModelFileError
 from rehabgp.io import atomic_path
 
-__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "READABLE_VERSIONS", "save_model", "load_model", "model_classes"]
+__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "READABLE_VERSIONS", "ModelFile", "save_model", "load_model", "model_classes"]
 
 FORMAT_NAME = "rehabgp-model"
 FORMAT_VERSION = 2
 #: versions this rehabgp reads: version 1 files are read unless their kernels name a constraint (version 1
 #: ignored kernel constraints, so such a file's hyperparameters mean something else under version 2)
 READABLE_VERSIONS = (1, 2)
+
+
+class ModelFile:
+    """``save`` and ``load`` for a model class with ``state()`` / ``from_state()`` (one model file each)."""
+
+    def save(self, path: str | os.PathLike, overwrite: bool = True, metadata: Mapping[str, Any] | None = None
+             ) -> None:
+        """Write one model file (see :mod:`rehabgp.models.persistence`).
+
+        :param metadata: extra JSON-serialisable facts (e.g. the Hydra config of the run).
+        """
+        save_model(self, path, overwrite=overwrite, metadata=metadata)
+
+    @classmethod
+    def load(cls, path: str | os.PathLike) -> Any:
+        """Read a model file written by :meth:`save`; ``ModelFileError`` if it holds another kind of model."""
+        model = load_model(path)
+        if not isinstance(model, cls):
+            raise ModelFileError(f"{os.fspath(path)}: holds a {type(model).__name__}, not a {cls.__name__}")
+        return model
 
 
 def model_classes() -> dict[str, type]:
