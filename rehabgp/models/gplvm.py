@@ -23,7 +23,7 @@ from torch.distributions import constraints
 from rehabgp.errors import ConfigError, DataError, NumericalError
 from rehabgp.models.backconstraint import RBFBackConstraint, median_bandwidth
 from rehabgp.models.fused import fused_kind, fused_log_marginal
-from rehabgp.models.kernels import hyper_log_prior, kernel_spec, make_kernel, make_prior
+from rehabgp.models.kernels import hyper_log_prior, kernel_spec, make_kernel, make_prior, prior_spec
 from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal, guarded_loss
 from rehabgp.models.persistence import ModelFile
 from rehabgp.models.sparse import SparseGPView, kmeans
@@ -218,7 +218,7 @@ class SharedGPLVM(ModelFile, Parameterized):
         self.kernel_config = kernel_spec(kernel)
         make_kernel(input_dim=self.latent_dim, **self.kernel_config)  # fail early on a bad kernel
         self.noise_init = float(noise)
-        self.noise_prior_config = noise_prior
+        self.noise_prior_config = prior_spec(noise_prior)
         self.bandwidth = None if bandwidth is None else float(bandwidth)
         self.bandwidth_scale = float(bandwidth_scale)
         self.optimizer = optimizer

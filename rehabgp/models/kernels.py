@@ -12,8 +12,8 @@ from torch.distributions import constraints
 
 from rehabgp.errors import ConfigError
 
-__all__ = ["KERNELS", "make_kernel", "kernel_spec", "constraint_spec", "make_prior", "hyper_log_prior",
-           "reads_all_inputs"]
+__all__ = ["KERNELS", "make_kernel", "kernel_spec", "constraint_spec", "prior_spec", "make_prior",
+           "hyper_log_prior", "reads_all_inputs"]
 
 KERNELS: dict[str, type[gpk.Kernel]] = {
     "rbf": gpk.RBF,
@@ -128,6 +128,28 @@ def _constraint(value: Any) -> constraints.Constraint:
     return constraints.interval(low, high)
 
 
+def prior_spec(value: Any) -> Any:
+    """A prior in its plain form ``{"name": ..., "args": [...]}``, as configs and model files hold it.
+
+    A distribution object becomes its class name and constructor arguments (scalar ones only);
+    ``None`` stays ``None``; config nodes become plain containers.
+    """
+    import inspect
+
+    value = _plain(value)
+    if value is None or not isinstance(value, torch.distributions.Distribution):
+        return value
+    cls = type(value)
+    names = [p.name for p in inspect.signature(cls.__init__).parameters.values()
+             if p.name not in ("self", "validate_args") and p.kind is p.POSITIONAL_OR_KEYWORD]
+    try:
+        args = [float(getattr(value, name)) for name in names]
+    except (AttributeError, TypeError, ValueError, RuntimeError) as exc:
+        raise ConfigError(f"prior {value} cannot be stored in a config or model file; give it as "
+                          "{name: LogNormal, args: [0.0, 1.0]}") from exc
+    return {"name": cls.__name__, "args": args}
+
+
 def make_prior(value: Any) -> torch.distributions.Distribution:
     """A prior from a distribution or ``{"name": "Gamma", "args": [2.0, 1.0]}``."""
     if isinstance(value, torch.distributions.Distribution):
@@ -164,6 +186,9 @@ def kernel_spec(kernel: Any) -> dict[str, Any]:
     for key in ("variance_constraint", "lengthscale_constraint"):
         if key in spec:
             spec[key] = constraint_spec(spec[key])
+    for key in ("variance_prior", "lengthscale_prior"):
+        if key in spec:
+            spec[key] = prior_spec(spec[key])
     spec.setdefault("name", "rbf")
     return spec
 

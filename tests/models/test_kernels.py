@@ -171,3 +171,23 @@ def test_constraints_from_config_nodes_and_objects_are_stored_plainly(tmp_path):
 def test_bad_constraints_are_config_errors(constraint, match):
     with pytest.raises(ConfigError, match=match):
         make_kernel("rbf", variance=1.0, variance_constraint=constraint)
+
+
+def test_prior_objects_are_stored_as_name_and_arguments(tmp_path):
+    import pyro.distributions as dist
+
+    from rehabgp.models.kernels import prior_spec
+
+    assert prior_spec(dist.Gamma(2.0, 10.0)) == {"name": "Gamma", "args": [2.0, 10.0]}
+    assert prior_spec({"name": "LogNormal", "args": [0, 1]}) == {"name": "LogNormal", "args": [0, 1]}
+    assert prior_spec(None) is None
+    with pytest.raises(ConfigError, match="cannot be stored"):
+        prior_spec(dist.MultivariateNormal(torch.zeros(2), torch.eye(2)))
+    views = paired_views()
+    model = SharedGPLVM(max_iter=5, kernel={"name": "rbf", "lengthscale_prior": dist.LogNormal(0.0, 1.0)},
+                        noise_prior=dist.Gamma(2.0, 10.0)).fit(views, "human")
+    assert model.config()["noise_prior"] == {"name": "Gamma", "args": [2.0, 10.0]}
+    model.save(tmp_path / "m.pt")
+    loaded = SharedGPLVM.load(tmp_path / "m.pt")
+    with torch.no_grad():
+        assert float(loaded.objective()) == pytest.approx(float(model.objective()), rel=1e-10)
