@@ -22,8 +22,8 @@ costs. Normalised RMSE against the ideal robot demonstration, per exercise and m
 ``reconstruction_deg``: RMSE (degrees) of each part's robot motors, through the latent model
 (human -> latent -> robot), a GP regression refitted from the model's latent points of the training
 frames to the part's motors (``latent_gpr``: what the latent points themselves hold), the per-part
-GP regression on its own features and the joint GP regression of ``mean_demo``, on the frames the models were fitted on (``training_frames``: every
-``data.stride``-th frame of the training repetitions) and on every frame of those repetitions
+GP regression on its own features and the joint GP regression of ``mean_demo``, on the frames the
+models were fitted on (``training_frames``: every ``data.stride``-th frame of the training repetitions) and on every frame of those repetitions
 (``all_frames``). The GMM/GMR settings are the config's ``imitation`` group; with ``--model`` the
 ``model.*`` overrides do not apply (the model is loaded, not trained). Prints one JSON document.
 """

@@ -255,8 +255,8 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
     if unknown:
         raise ConfigError(f"imitation.baselines: unknown baseline(s) {unknown}; choose from {list(BASELINES)}")
     if wanted:
-        H, R, gpr, part_gprs = fit_regressions(cfg, trained, source, joint=bool({"no_latent", "mean_demo"} & set(wanted)),
-                                               parts="mean_demo_parts" in wanted)
+        joint = bool({"no_latent", "mean_demo"} & set(wanted))
+        H, R, gpr, part_gprs = fit_regressions(cfg, trained, source, joint=joint, parts="mean_demo_parts" in wanted)
         predictions = {b: {} for b in wanted}
         linear = {}
         if "linear_latent" in wanted:

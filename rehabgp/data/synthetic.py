@@ -12,8 +12,8 @@ and rotation; per arm shoulder flexion, abduction, humeral rotation and elbow fl
 all in degrees) joined by minimum-jerk interpolation. Human skeletons come from a
 kinematic model whose bone lengths depend on the subject, in Kinect v2 joint order and
 units (metres, camera frame, 30 Hz), with per-repetition amplitude (+-10%) and timing
-(+-15% and a non-uniform warp) variability (both configurable), Kinect-like noise (about 1.5 cm per joint),
-occasional jitter and occasional untracked joints reported as zeros. The robot side is
+(+-15% and a non-uniform warp) variability (both configurable), Kinect-like noise (about
+1.5 cm per joint), occasional jitter and occasional untracked joints reported as zeros. The robot side is
 one demonstration per exercise and label in Poppy motor angles (degrees, pypot
 conventions as in the KERAAL programs) with about 1 degree of recording noise. Each
 human sequence is paired with the robot demonstration of its exercise and label,

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import functools
+import inspect
 from collections.abc import Mapping
 from typing import Any
 
@@ -106,26 +107,23 @@ def constraint_spec(value: Any) -> Any:
             return {"greater_than": float(value["greater_than"])}
         if "interval" in value:
             try:
-                low, high = value["interval"]
-                return {"interval": [float(low), float(high)]}
+                low, high = (float(b) for b in value["interval"])
             except (TypeError, ValueError) as exc:
                 raise ConfigError(f"an interval constraint needs two bounds, got {value!r}") from exc
+            if not low < high:
+                raise ConfigError(f"an interval constraint needs its lower bound under its upper one, got {value!r}")
+            return {"interval": [low, high]}
     raise ConfigError(f"unknown constraint {value!r}; {_CONSTRAINT_FORMS}")
 
 
 def _constraint(value: Any) -> constraints.Constraint:
-    if isinstance(value, constraints.Constraint):
-        constraint_spec(value)  # only the storable kinds
-        return value
+    """The constraint a plain form (or a storable constraint object) stands for."""
     spec = constraint_spec(value)
     if spec == "positive":
         return constraints.positive
     if "greater_than" in spec:
         return constraints.greater_than(spec["greater_than"])
-    low, high = spec["interval"]
-    if not low < high:
-        raise ConfigError(f"an interval constraint needs its lower bound under its upper one, got {value!r}")
-    return constraints.interval(low, high)
+    return constraints.interval(*spec["interval"])
 
 
 def prior_spec(value: Any) -> Any:
@@ -134,8 +132,6 @@ def prior_spec(value: Any) -> Any:
     A distribution object becomes its class name and constructor arguments (scalar ones only);
     ``None`` stays ``None``; config nodes become plain containers.
     """
-    import inspect
-
     value = _plain(value)
     if value is None or not isinstance(value, torch.distributions.Distribution):
         return value

@@ -20,7 +20,8 @@ import torch
 from rehabgp.errors import ModelFileError
 from rehabgp.io import atomic_path
 
-__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "READABLE_VERSIONS", "ModelFile", "save_model", "load_model", "model_classes"]
+__all__ = ["FORMAT_NAME", "FORMAT_VERSION", "READABLE_VERSIONS", "ModelFile", "save_model", "load_model",
+           "model_classes"]
 
 FORMAT_NAME = "rehabgp-model"
 FORMAT_VERSION = 2

@@ -105,8 +105,8 @@ class SkeletonSpace(ObservationSpace):
         if bad or (smoothing is not None and not 0.0 <= float(smoothing) < math.inf):
             from rehabgp.errors import ConfigError
 
-            raise ConfigError(f"space {name!r}: smoothing must be null or a finite standard deviation in seconds >= 0, "
-                              f"got {smoothing!r}")
+            raise ConfigError(f"space {name!r}: smoothing must be null or a finite standard deviation in "
+                              f"seconds >= 0, got {smoothing!r}")
         self.smoothing = None if not smoothing else float(smoothing)
         self.joints = list(joints)
         for j in [root, left_hip, right_hip, *trunk_chain]:
