@@ -5,7 +5,7 @@ defaults:
   - data: synthetic
   - sensor: kinect_v2
   - robot: poppy_humanoid
-  - body_parts: paper
+  - body_parts: full_skeleton
   - kernel: rbf
   - model: shared_gplvm
   - imitation: gmr

@@ -9,7 +9,7 @@ defaults:
   - data: keraal
   - sensor: kinect_v2
   - robot: poppy_humanoid
-  - body_parts: paper
+  - body_parts: full_skeleton
   - kernel: rbf
   - model: shared_gplvm
   - _self_

@@ -1,7 +1,7 @@
 # One shared back-constrained GP-LVM per body part (mirrors rehabgp.models.SharedGPLVM)
 _target_: rehabgp.models.SharedGPLVM
 _partial_: true
-latent_dim: 2
+latent_dim: 3          # the paper: 2 (with body_parts=paper)
 kernel: ${kernel}
 noise: 0.1
 noise_prior: null
