@@ -18,8 +18,9 @@ Baselines, on the same data and demonstrations:
   (PCA of the standardised human and robot features together, least-squares maps
   human -> latent and latent -> robot), with the same GMM/GMR;
 - ``mean_demo_parts`` (not run by default): ``mean_demo`` with one GP regression per body
-  part, each reading only its part's human features as the latent model does, which
-  separates what the partition costs from what the latent space costs.
+  part, each reading the human features its part's latent space reads (every feature with
+  the default ``body_parts=full_skeleton``, the part's own joints with ``body_parts=paper``),
+  which separates what the partition costs from what the latent space costs.
 
 A reference row, not a method: ``demo_robot_mean``, the time-normalised mean of the robot
 angles recorded with the demonstrations themselves (where the data pair them), which no
@@ -55,7 +56,7 @@ log = logging.getLogger("rehabgp.imitation")
 #: the baselines ``imitation.baselines`` may name (see the module docstring)
 BASELINES = ("no_latent", "mean_demo", "linear_latent", "mean_demo_parts")
 
-DEFAULTS = {"n_components": "bic", "candidates": list(range(2, 21)), "init": "time", "alignment": "resample",
+DEFAULTS = {"n_components": "cv", "candidates": list(range(2, 21)), "init": "time", "alignment": "resample",
             "latent_uncertainty": "standard_error", "baselines": ["no_latent", "mean_demo", "linear_latent"],
             "figures": True, "replay": True, "seed": 0}
 

@@ -1,5 +1,5 @@
 # GMM/GMR ideal motion (rehabgp.motion.ideal_robot_motion, experiments/imitation.py)
-n_components: bic        # or an int
+n_components: cv         # leave-one-demonstration-out choice among candidates; bic; or an int
 candidates: [2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20]
 init: time               # or kmeans
 alignment: resample      # time normalisation; or dtw (onto a medoid demonstration), dtw_mean (then at the mean timing)

@@ -1,7 +1,8 @@
 """The ideal motion: GMM over (time, latent) points, GMR, and temporal alignment."""
 from rehabgp.motion.alignment import align_demonstrations, dtw, dtw_align, resample
 from rehabgp.motion.gmm import GaussianMixture
-from rehabgp.motion.gmr import GaussianMixtureRegression, IdealMotion, fit_ideal_motion, gmr
+from rehabgp.motion.gmr import (GaussianMixtureRegression, IdealMotion, cross_validated_components,
+                                fit_ideal_motion, gmr)
 from rehabgp.motion.ideal import IdealRobotMotion, ideal_robot_motion
 
 __all__ = [
@@ -10,6 +11,7 @@ __all__ = [
     "gmr",
     "IdealMotion",
     "fit_ideal_motion",
+    "cross_validated_components",
     "resample",
     "dtw",
     "dtw_align",

@@ -16,7 +16,11 @@ from rehabgp.errors import ConfigError, DataError
 from rehabgp.motion.alignment import ALIGNMENT_METHODS, _as_trajectories, align_demonstrations
 from rehabgp.motion.gmm import GaussianMixture, _inverse_factor
 
-__all__ = ["GaussianMixtureRegression", "gmr", "IdealMotion", "fit_ideal_motion"]
+__all__ = ["GaussianMixtureRegression", "gmr", "IdealMotion", "fit_ideal_motion", "cross_validated_components",
+           "COMPONENT_CHOICES"]
+
+#: the named ways :func:`fit_ideal_motion` chooses the number of components (besides an int)
+COMPONENT_CHOICES = ("cv", "bic")
 
 _LOG_2PI = math.log(2.0 * math.pi)
 
@@ -130,7 +134,8 @@ class IdealMotion:
     :param times: (T,) normalised times at which ``mean`` and ``cov`` are evaluated.
     :param demonstrations: the aligned demonstrations the mixture was fitted on, if known.
 
-    Attributes: ``gmm``, ``times`` (T,), ``mean`` (T, Q), ``cov`` (T, Q, Q), ``demonstrations``.
+    Attributes: ``gmm``, ``times`` (T,), ``mean`` (T, Q), ``cov`` (T, Q, Q), ``demonstrations``,
+    ``cv_scores`` (``{count: score}`` where the count was cross-validated, else ``None``).
     """
 
     def __init__(self, gmm: GaussianMixture, times: object, demonstrations: list[np.ndarray] | None = None):
@@ -139,6 +144,7 @@ class IdealMotion:
         self.times = np.asarray(times, dtype=np.float64).reshape(-1)
         self.mean, self.cov = self.at(self.times)
         self.demonstrations = demonstrations
+        self.cv_scores: dict[int, float] | None = None
 
     def at(self, times: object) -> tuple[np.ndarray, np.ndarray]:
         """Mean and covariance of the motion at normalised times (outside [0, 1] extrapolates).
@@ -155,9 +161,60 @@ class IdealMotion:
         return f"IdealMotion(T={self.times.shape[0]}, Q={self.mean.shape[1]}, K={self.gmm.n_components_})"
 
 
+def _time_rows(trajectory: np.ndarray) -> np.ndarray:
+    """``(T, 1 + Q)`` rows ``(t, x)`` of a demonstration, ``t`` its normalised time."""
+    return np.column_stack([np.linspace(0.0, 1.0, trajectory.shape[0]), trajectory])
+
+
+def cross_validated_components(
+    trajectories: Sequence[np.ndarray],
+    candidates: Iterable[int] = range(2, 13),
+    init: str = "time",
+    max_iter: int = 200,
+    reg_covar: float = 1e-6,
+    seed: int = 0,
+) -> tuple[int, dict[int, float]]:
+    """The number of components whose GMR best predicts a left-out demonstration.
+
+    For each candidate ``K`` and each demonstration, a ``K``-component mixture is fitted on the
+    other demonstrations and its GMR mean at the left-out one's normalised times is compared with
+    it: the score is the mean squared error, each latent dimension divided by its spread over all
+    demonstrations, averaged over the left-out demonstrations. BIC judges the mixture as a density
+    of the pooled frames; this judges it as the regression it is used for, on a demonstration it
+    has not seen, so it does not reward fitting one repetition's noise or timing.
+
+    :param trajectories: at least two aligned demonstrations, each ``(T_i, Q)``.
+    :param candidates: the component counts tried (counts above a fit's number of rows are skipped).
+    :return: ``(the count of lowest score, the smaller on a tie; {count: score})``.
+    """
+    trajs = [np.asarray(t, dtype=np.float64) for t in trajectories]
+    if len(trajs) < 2:
+        raise DataError(f"cross-validating the number of components needs two demonstrations at least, "
+                        f"got {len(trajs)}")
+    spread = np.vstack(trajs).std(axis=0)
+    spread = np.where(spread > 0, spread, 1.0)
+    rows = [_time_rows(t) for t in trajs]
+    scores: dict[int, float] = {}
+    for k in sorted({int(c) for c in candidates}):
+        errors = []
+        for i, held_out in enumerate(trajs):
+            train = np.vstack([r for j, r in enumerate(rows) if j != i])
+            if k > train.shape[0]:
+                break  # too few rows in this fold: the count is skipped (no score)
+            gmm = GaussianMixture(k, init=init, max_iter=max_iter, reg_covar=reg_covar, seed=seed).fit(train)
+            mean, _ = GaussianMixtureRegression(gmm, in_dims=(0,)).predict(rows[i][:, 0])
+            errors.append(float((((mean - held_out) / spread) ** 2).mean()))
+        else:
+            scores[k] = float(np.mean(errors))
+    if not scores:
+        raise DataError(f"no candidate component count fits the demonstrations (candidates {sorted(candidates)})")
+    best = min(scores, key=lambda k: (scores[k], k))
+    return best, scores
+
+
 def fit_ideal_motion(
     trajectories: Iterable[object],
-    n_components: int | str = "bic",
+    n_components: int | str = "cv",
     init: str = "time",
     alignment: str = "resample",
     n_out: int | None = None,
@@ -177,18 +234,25 @@ def fit_ideal_motion(
     ``(t, x)`` rows and GMR gives the motion at ``n_out`` evenly spaced times.
 
     :param trajectories: the demonstrations, each (T_i, Q) with T_i >= 2.
-    :param n_components: an int, or ``"bic"`` to choose among ``candidates``.
+    :param n_components: an int; ``"cv"`` (default) to choose among ``candidates`` the count whose
+        GMR best predicts a left-out demonstration (:func:`cross_validated_components`; from a
+        single demonstration, as ``"bic"``); or ``"bic"``, the count of lowest BIC of the pooled frames.
     :param init: ``"time"`` or ``"kmeans"``; see :class:`GaussianMixture`.
     :param alignment: ``"resample"``, ``"dtw"``, ``"dtw_mean"`` or ``"none"``.
     :param n_out: how many output times (default: the median demonstration length).
     :param seed: seed of the mixture initialisation.
-    :param candidates: component counts tried by ``"bic"``.
+    :param candidates: component counts tried by ``"cv"`` and ``"bic"``.
+
+    The returned motion's ``cv_scores`` holds ``{count: score}`` where ``"cv"`` chose the count
+    (else ``None``).
     :param max_iter: the most EM iterations.
     :param reg_covar: relative covariance regularisation; see :class:`GaussianMixture`.
     :param window: Sakoe-Chiba half-width for the DTW alignments.
     """
     if alignment not in (*ALIGNMENT_METHODS, "none"):
         raise ConfigError(f"alignment must be one of {[*ALIGNMENT_METHODS, 'none']}, got {alignment!r}")
+    if isinstance(n_components, str) and n_components not in COMPONENT_CHOICES:
+        raise ConfigError(f"n_components must be an int or one of {list(COMPONENT_CHOICES)}, got {n_components!r}")
     trajs = _as_trajectories(trajectories)
     lengths = [t.shape[0] for t in trajs]
     if min(lengths) < 2:
@@ -199,7 +263,16 @@ def fit_ideal_motion(
         raise ConfigError(f"n_out must be >= 1, got {n_out}")
     if alignment != "none":
         trajs = align_demonstrations(trajs, method=alignment, n=median, window=window)
-    rows = [np.column_stack([np.linspace(0.0, 1.0, t.shape[0]), t]) for t in trajs]
+    cv_scores = None
+    if n_components == "cv":
+        if len(trajs) >= 2:
+            n_components, cv_scores = cross_validated_components(trajs, candidates, init=init, max_iter=max_iter,
+                                                                 reg_covar=reg_covar, seed=seed)
+        else:
+            n_components = "bic"
+    rows = [_time_rows(t) for t in trajs]
     gmm = GaussianMixture(n_components, init=init, max_iter=max_iter, reg_covar=reg_covar, seed=seed,
                           candidates=candidates).fit(np.vstack(rows))
-    return IdealMotion(gmm, np.linspace(0.0, 1.0, n_out), demonstrations=trajs)
+    motion = IdealMotion(gmm, np.linspace(0.0, 1.0, n_out), demonstrations=trajs)
+    motion.cv_scores = cv_scores
+    return motion

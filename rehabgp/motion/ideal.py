@@ -50,7 +50,7 @@ class IdealRobotMotion:
 
 
 def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: int | None = None,
-                       exercise: str = "", n_components: int | str = "bic", init: str = "time",
+                       exercise: str = "", n_components: int | str = "cv", init: str = "time",
                        alignment: str = "resample", candidates: Sequence[int] = range(2, 21), role: str | None = None,
                        variance_samples: int = 32, seed: int = 0, reg_covar: float = 1e-4,
                        latent_uncertainty: str = "standard_error") -> IdealRobotMotion:
@@ -59,7 +59,8 @@ def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: 
     :param model: a fitted :class:`~rehabgp.models.body_parts.BodyPartModel`.
     :param demonstrations: human feature sequences ``(T_i, D_h)`` of one exercise.
     :param n_out: frames of the output (default: the median demonstration length).
-    :param n_components: GMM components, or ``"bic"``.
+    :param n_components: GMM components, ``"cv"`` (cross-validated over the demonstrations) or ``"bic"``
+        (see :func:`~rehabgp.motion.gmr.fit_ideal_motion`).
     :param init: ``"time"`` or ``"kmeans"`` EM initialisation.
     :param alignment: ``"resample"`` (time normalisation), ``"dtw"`` or ``"dtw_mean"`` (see
         :func:`~rehabgp.motion.alignment.align_demonstrations`).

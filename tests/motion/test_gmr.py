@@ -5,7 +5,8 @@ from hypothesis import strategies as st
 from scipy.stats import multivariate_normal
 
 from rehabgp.errors import ConfigError, DataError
-from rehabgp.motion import GaussianMixture, GaussianMixtureRegression, IdealMotion, fit_ideal_motion, gmr
+from rehabgp.motion import (GaussianMixture, GaussianMixtureRegression, IdealMotion, cross_validated_components,
+                            fit_ideal_motion, gmr)
 
 
 def random_spd(rng: np.random.Generator, d: int) -> np.ndarray:
@@ -201,3 +202,51 @@ def test_ideal_motion_bad_input_raises():
         fit_ideal_motion([np.zeros((10, 2)), np.zeros((1, 2))])
     with pytest.raises(ConfigError):
         fit_ideal_motion([np.zeros((10, 2))], alignment="spline")
+
+
+def test_cross_validated_score_of_one_component_is_the_left_out_linear_regression_error():
+    # one Gaussian's GMR is the least-squares line of x on t: the score is computable by hand
+    demos = demonstrations([30, 40, 50], noise=0.05, seed=11)
+    best, scores = cross_validated_components(demos, candidates=[1], reg_covar=0.0)
+    assert best == 1 and set(scores) == {1}
+    spread = np.vstack(demos).std(axis=0)
+    errors = []
+    for i, held_out in enumerate(demos):
+        t = np.concatenate([np.linspace(0, 1, d.shape[0]) for j, d in enumerate(demos) if j != i])
+        x = np.vstack([d for j, d in enumerate(demos) if j != i])
+        design = np.column_stack([np.ones_like(t), t])
+        coef, *_ = np.linalg.lstsq(design, x, rcond=None)
+        t_out = np.linspace(0, 1, held_out.shape[0])
+        pred = np.column_stack([np.ones_like(t_out), t_out]) @ coef
+        errors.append((((pred - held_out) / spread) ** 2).mean())
+    np.testing.assert_allclose(scores[1], np.mean(errors), rtol=1e-8)
+
+
+def test_cross_validation_chooses_the_count_of_lowest_left_out_error():
+    demos = demonstrations([80, 90, 100], noise=0.03, seed=12)
+    best, scores = cross_validated_components(demos, candidates=range(1, 11))
+    assert best == min(scores, key=scores.get)
+    # the curve bends: a line predicts a left-out demonstration far worse than several components
+    assert scores[1] > 3 * scores[best] and best >= 3
+    # the demonstrations as they are (fit_ideal_motion cross-validates what it fits: the aligned ones)
+    ideal = fit_ideal_motion(demos, n_components="cv", candidates=range(1, 11), alignment="none")
+    assert ideal.gmm.n_components_ <= best and ideal.cv_scores == scores
+    assert fit_ideal_motion(demos, n_components="bic", candidates=range(1, 11)).cv_scores is None
+
+
+def test_cross_validation_needs_two_demonstrations():
+    one = demonstrations([40], noise=0.02, seed=13)
+    with pytest.raises(DataError, match="two demonstrations"):
+        cross_validated_components(one)
+    ideal = fit_ideal_motion(one, n_components="cv", candidates=range(2, 5))  # falls back to BIC
+    assert ideal.cv_scores is None and ideal.gmm.bic_scores_ is not None
+    with pytest.raises(ConfigError, match="n_components"):
+        fit_ideal_motion(one, n_components="aic")
+
+
+def test_cross_validation_skips_counts_a_fold_cannot_fit():
+    demos = [np.linspace(0, 1, 4)[:, None] + 0.01 * k for k in range(2)]
+    best, scores = cross_validated_components(demos, candidates=[1, 2, 4, 9])
+    assert set(scores) == {1, 2, 4} and best in scores
+    with pytest.raises(DataError, match="no candidate"):
+        cross_validated_components(demos, candidates=[9])
