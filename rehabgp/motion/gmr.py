@@ -242,12 +242,10 @@ def fit_ideal_motion(
     :param n_out: how many output times (default: the median demonstration length).
     :param seed: seed of the mixture initialisation.
     :param candidates: component counts tried by ``"cv"`` and ``"bic"``.
-
-    The returned motion's ``cv_scores`` holds ``{count: score}`` where ``"cv"`` chose the count
-    (else ``None``).
     :param max_iter: the most EM iterations.
     :param reg_covar: relative covariance regularisation; see :class:`GaussianMixture`.
     :param window: Sakoe-Chiba half-width for the DTW alignments.
+    :return: the motion; its ``cv_scores`` holds ``{count: score}`` where ``"cv"`` chose the count, else ``None``.
     """
     if alignment not in (*ALIGNMENT_METHODS, "none"):
         raise ConfigError(f"alignment must be one of {[*ALIGNMENT_METHODS, 'none']}, got {alignment!r}")
