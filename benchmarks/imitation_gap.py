@@ -29,13 +29,15 @@ models were fitted on (``training_frames``: every ``data.stride``-th frame of th
 """
 from __future__ import annotations
 
-import argparse
-import json
 import sys
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from bench_cli import demo_config_parser, emit_json  # noqa: E402  (a script beside this one)
 
 __all__ = ["retime_by_phase", "measure", "main"]
 
@@ -151,25 +153,10 @@ def measure(seed: int, overrides: list[str], model_path: str | None) -> dict[str
 
 def main(argv: list[str] | None = None) -> int:
     """Command line: print (and with ``--json`` write) the document; a bad config exits 2 with one line."""
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--seed", type=int, default=0)
+    parser = demo_config_parser(__doc__.split("\n\n")[0])
     parser.add_argument("--model", default=None, help="a model.pt trained on the embedded default at this seed")
-    parser.add_argument("--json", default=None, help="also write the JSON document here")
-    parser.add_argument("overrides", nargs="*", help="Hydra overrides of the demo config")
     args = parser.parse_args(argv)
-    from rehabgp.errors import RehabgpError
-
-    try:
-        result = measure(args.seed, list(args.overrides), args.model)
-    except RehabgpError as exc:
-        print(f"imitation_gap: {exc}", file=sys.stderr)
-        return 2
-    text = json.dumps(result, indent=2)
-    print(text)
-    if args.json:
-        with open(args.json, "w") as fh:
-            fh.write(text + "\n")
-    return 0
+    return emit_json("imitation_gap", lambda: measure(args.seed, list(args.overrides), args.model), args.json)
 
 
 if __name__ == "__main__":
