@@ -308,7 +308,10 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
             logger and logger.artifact(path, "ideal_motions")
             if st["replay"]:
                 _replay_gif(trained, ideals[ex].robot_mean, out_dir / f"ideal_{ex}.gif", logger)
-    output: dict[str, Any] = {"imitation": results, "baselines": baselines, "_ideals": ideals}
+    output: dict[str, Any] = {"imitation": results, "baselines": baselines, "_ideals": ideals,
+                              "gmr_components": {ex: {part: int(motion.gmm.n_components_)
+                                                      for part, motion in ideals[ex].motions.items()}
+                                                 for ex in exercises}}
     if references:
         output["references"] = references
     return output, table

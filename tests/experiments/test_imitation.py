@@ -50,6 +50,10 @@ def test_table_and_baselines(trained):
     mean_robot = np.mean([resample_to(model.robot_space.encode(s.robot), len(truth)) for s in seqs], axis=0)
     assert ref["per_exercise"]["RTK"]["nrmse"] == pytest.approx(normalised_rmse(mean_robot, truth))
     assert "reference demo_robot_mean" in table
+    # the mixtures' component counts, cross-validated among imitation.candidates by default
+    assert set(results["gmr_components"]) == {"CTK", "RTK"}
+    assert all(set(k) == {"left_arm", "right_arm", "spine"} and all(1 <= n <= 4 for n in k.values())
+               for k in results["gmr_components"].values())
     json.dumps({k: v for k, v in results.items() if not k.startswith("_")})  # JSON-serialisable
 
     # figures: one latent space per part and the pose sheet
