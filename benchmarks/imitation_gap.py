@@ -23,8 +23,8 @@ costs. Normalised RMSE against the ideal robot demonstration, per exercise and m
 (human -> latent -> robot), a GP regression refitted from the model's latent points of the training
 frames to the part's motors (``latent_gpr``: what the latent points themselves hold), the per-part
 GP regression on its own features and the joint GP regression of ``mean_demo``, on the frames the
-models were fitted on (``training_frames``: every ``data.stride``-th frame of the training repetitions) and on every frame of those repetitions
-(``all_frames``). The GMM/GMR settings are the config's ``imitation`` group; with ``--model`` the
+models were fitted on (``training_frames``: every ``data.stride``-th frame of the training
+repetitions) and on every frame of those repetitions (``all_frames``). The GMM/GMR settings are the config's ``imitation`` group; with ``--model`` the
 ``model.*`` overrides do not apply (the model is loaded, not trained). Prints one JSON document.
 """
 from __future__ import annotations
@@ -73,7 +73,7 @@ def measure(seed: int, overrides: list[str], model_path: str | None) -> dict[str
 
     from rehabgp.data.datasets import SyntheticSource, select, training_arrays
     from rehabgp.errors import ConfigError
-    from rehabgp.evaluation import normalised_rmse, time_normalised_mean
+    from rehabgp.evaluation import normalised_rmse, rmse, time_normalised_mean
     from rehabgp.models.gpr import GPRegressor
     from rehabgp.motion import fit_ideal_motion, ideal_robot_motion
     from rehabgp.workflow import build_source, load_trained, train
@@ -98,7 +98,9 @@ def measure(seed: int, overrides: list[str], model_path: str | None) -> dict[str
     H_all, R_all = training_arrays(select(source.sequences(), role=model.human_view, split="train"), human_space,
                                    robot_space)
     specs = model.part_specs
-    all_gprs = {p: GPRegressor(seed=seed).fit(H, R[:, s["robot"]]) for p, s in specs.items()}
+    # a part that already reads every human feature (body_parts=full_skeleton) has its regression in own_gprs
+    all_gprs = {p: own_gprs[p] if np.array_equal(s["human"], np.arange(H.shape[1]))
+                else GPRegressor(seed=seed).fit(H, R[:, s["robot"]]) for p, s in specs.items()}
     training_latents = model.latent(H)
     latent_gprs = {p: GPRegressor(seed=seed).fit(training_latents[p], R[:, s["robot"]]) for p, s in specs.items()}
 
@@ -141,8 +143,7 @@ def measure(seed: int, overrides: list[str], model_path: str | None) -> dict[str
             per_part = {"latent_model": latent_robot[:, cols], "joint_gpr": joint[:, cols],
                         "part_gpr_own": own_gprs[p].predict(Hs[:, s["human"]])[0],
                         "latent_gpr": latent_gprs[p].predict(latents[p])[0]}
-            out[p] = {name: round(float(np.sqrt(np.mean((pred - Rs[:, cols]) ** 2))), 2)
-                      for name, pred in per_part.items()}
+            out[p] = {name: round(rmse(pred, Rs[:, cols]), 2) for name, pred in per_part.items()}
         return out
 
     return {"seed": seed, "overrides": overrides, "model": model_path,

@@ -28,8 +28,9 @@ __all__ = ["measure", "main"]
 
 
 def _part_rmse(prediction: np.ndarray, truth: np.ndarray, specs: dict[str, dict[str, Any]]) -> dict[str, float]:
-    return {part: round(float(np.sqrt(np.mean((prediction[:, s["robot"]] - truth[:, s["robot"]]) ** 2))), 3)
-            for part, s in specs.items()}
+    from rehabgp.evaluation import rmse
+
+    return {part: round(rmse(prediction[:, s["robot"]], truth[:, s["robot"]]), 3) for part, s in specs.items()}
 
 
 def measure(seed: int, overrides: list[str], exercises: list[str] | None = None) -> dict[str, Any]:

@@ -133,18 +133,20 @@ class IdealMotion:
     :param gmm: a mixture fitted on ``(t, x)`` rows, ``t`` the normalised time in [0, 1].
     :param times: (T,) normalised times at which ``mean`` and ``cov`` are evaluated.
     :param demonstrations: the aligned demonstrations the mixture was fitted on, if known.
+    :param cv_scores: ``{count: score}`` where the number of components was cross-validated.
 
     Attributes: ``gmm``, ``times`` (T,), ``mean`` (T, Q), ``cov`` (T, Q, Q), ``demonstrations``,
     ``cv_scores`` (``{count: score}`` where the count was cross-validated, else ``None``).
     """
 
-    def __init__(self, gmm: GaussianMixture, times: object, demonstrations: list[np.ndarray] | None = None):
+    def __init__(self, gmm: GaussianMixture, times: object, demonstrations: list[np.ndarray] | None = None,
+                 cv_scores: dict[int, float] | None = None):
         self.gmm = gmm
         self._regression = GaussianMixtureRegression(gmm, in_dims=(0,))
         self.times = np.asarray(times, dtype=np.float64).reshape(-1)
         self.mean, self.cov = self.at(self.times)
         self.demonstrations = demonstrations
-        self.cv_scores: dict[int, float] | None = None
+        self.cv_scores = cv_scores
 
     def at(self, times: object) -> tuple[np.ndarray, np.ndarray]:
         """Mean and covariance of the motion at normalised times (outside [0, 1] extrapolates).
@@ -271,6 +273,4 @@ def fit_ideal_motion(
     rows = [_time_rows(t) for t in trajs]
     gmm = GaussianMixture(n_components, init=init, max_iter=max_iter, reg_covar=reg_covar, seed=seed,
                           candidates=candidates).fit(np.vstack(rows))
-    motion = IdealMotion(gmm, np.linspace(0.0, 1.0, n_out), demonstrations=trajs)
-    motion.cv_scores = cv_scores
-    return motion
+    return IdealMotion(gmm, np.linspace(0.0, 1.0, n_out), demonstrations=trajs, cv_scores=cv_scores)
