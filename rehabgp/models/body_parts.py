@@ -12,11 +12,14 @@ from __future__ import annotations
 from typing import Any, Mapping, Sequence
 
 import numpy as np
+import torch
+from threadpoolctl import threadpool_limits
 from torch import nn
 
 from rehabgp.errors import ConfigError, DataError
 from rehabgp.models.gplvm import SharedGPLVM
 from rehabgp.models.persistence import ModelFile
+from rehabgp.models.progress import FitProgress
 
 __all__ = ["BodyPart", "BodyPartModel", "resolve_parts"]
 
@@ -108,16 +111,63 @@ class BodyPartModel(ModelFile, nn.Module):
             raise DataError(f"{what}: expected (T, {dim}) features, got shape {arr.shape}")
         return arr
 
-    def fit(self, human: Any, robot: Any, max_iter: int | None = None, progress: bool = False) -> "BodyPartModel":
-        """Fit every part on paired human features ``(N, D_h)`` and robot angles ``(N, D_r)``."""
+    def fit(self, human: Any, robot: Any, max_iter: int | None = None, progress: bool = False,
+            workers: int | None = None) -> "BodyPartModel":
+        """Fit every part on paired human features ``(N, D_h)`` and robot angles ``(N, D_r)``.
+
+        The parts are independent, so they are fitted concurrently: ``workers`` threads (default: torch's
+        thread count, at most one per part), each running its linear algebra on ``threads // workers``
+        threads. Every part's arithmetic is the same whatever the number of workers (a single-threaded
+        factorisation does not depend on what runs beside it), so the fit is deterministic.
+
+        :param progress: one bar (or, off a terminal, one line per update) for the whole fit: ``part k/n``
+            and the time left.
+        :param workers: parts fitted at once (``1``: one after the other with all threads).
+        """
         human = self._check(human, self.human_dim, "human features")
         robot = self._check(robot, self.robot_dim, "robot angles")
         if human.shape[0] != robot.shape[0]:
             raise DataError(f"{human.shape[0]} human frames but {robot.shape[0]} robot frames (rows must be paired)")
-        for name, spec in self.part_specs.items():
-            self.parts[name].fit({self.human_view: human[:, spec["human"]], self.robot_view: robot[:, spec["robot"]]},
-                                 back_view=self.human_view, max_iter=max_iter,
-                                 progress=f"fit {name}" if progress else False)
+        threads = torch.get_num_threads()
+        workers = min(len(self.part_specs), max(1, threads if workers is None else int(workers)))
+        names = list(self.part_specs)
+        budget = [self.parts[n].max_iter if max_iter is None else int(max_iter) for n in names]
+        bar = FitProgress(names, budget) if progress else None
+
+        def fit_part(name: str, part_threads: int | None) -> None:
+            if part_threads is not None:  # per thread: OpenMP's team size is a property of the calling thread
+                torch.set_num_threads(part_threads)
+            spec = self.part_specs[name]
+            report = None
+            if bar is not None:
+                bar.start(name)
+
+                def report(n: int, nll: float) -> None:
+                    bar.update(name, n, nll)
+            try:
+                self.parts[name].fit({self.human_view: human[:, spec["human"]],
+                                      self.robot_view: robot[:, spec["robot"]]},
+                                     back_view=self.human_view, max_iter=max_iter, progress=report or False)
+            finally:
+                if bar is not None:
+                    bar.finish(name)
+
+        try:
+            if workers == 1:
+                for name in names:
+                    fit_part(name, None)
+            else:
+                from concurrent.futures import ThreadPoolExecutor
+
+                per = max(1, threads // workers)
+                with threadpool_limits(per), ThreadPoolExecutor(workers, thread_name_prefix="part") as pool:
+                    futures = [pool.submit(fit_part, name, per) for name in names]
+                    for future in futures:  # in order: the first part's error is raised
+                        future.result()
+        finally:
+            torch.set_num_threads(threads)
+            if bar is not None:
+                bar.close()
         return self
 
     def log_likelihood(self) -> float:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 import torch
@@ -26,6 +26,7 @@ from rehabgp.models.fused import fused_kind, fused_log_marginal
 from rehabgp.models.kernels import hyper_log_prior, kernel_spec, make_kernel, make_prior, prior_spec
 from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal, guarded_loss
 from rehabgp.models.persistence import ModelFile
+from rehabgp.models.progress import FitProgress
 from rehabgp.models.sparse import SparseGPView, kmeans
 from rehabgp.models.uncertain import expected_rbf_mean, is_squared_exponential
 
@@ -34,6 +35,8 @@ __all__ = ["GPView", "SparseGPView", "SharedGPLVM", "FitResult"]
 _LOG_2PI = math.log(2.0 * math.pi)
 #: a fractional warm start is skipped below this many frames (small fits are cheap anyway)
 WARM_START_MIN = 200
+#: the warm-start stage runs at most this fraction of the iterations
+WARM_ITER_FRACTION = 0.5
 #: default number of back-constraint centres of the sparse model (k-means of the back-view data)
 SPARSE_BACK_CENTRES = 256
 
@@ -450,13 +453,14 @@ class SharedGPLVM(ModelFile, Parameterized):
         return self.inducing is not None
 
     def fit(self, views: Mapping[str, Any], back_view: str = "human", max_iter: int | None = None,
-            progress: bool | str = False) -> "SharedGPLVM":
+            progress: bool | str | Callable[[int, float], None] = False) -> "SharedGPLVM":
         """Learn the back-constraint weights and every view's hyperparameters.
 
         :param views: ``{name: (N, D_v) array}``, rows paired across views.
         :param back_view: the view the back constraint reads (the human one).
         :param max_iter: optimiser iterations (default: the constructor's).
-        :param progress: show a progress bar (a string is used as its label).
+        :param progress: show a progress bar (a string is used as its label), or a callable
+            ``report(iterations, nll)`` called after each step (e.g. a part of a :class:`FitProgress`).
         """
         import copy
         import time
@@ -466,10 +470,7 @@ class SharedGPLVM(ModelFile, Parameterized):
         best: tuple | None = None
         for restart in range(self.restarts):
             self.build(views, back_view, restart=restart)
-            label = progress if isinstance(progress, str) else "fit"
-            if progress and self.restarts > 1:
-                label = f"{label} ({restart + 1}/{self.restarts})"
-            outcome = self._optimise(iters, label if progress else False)
+            outcome = self._optimise(iters, progress, restart)
             with torch.no_grad():
                 value = float(self.objective())
             if self.restarts == 1:
@@ -487,7 +488,8 @@ class SharedGPLVM(ModelFile, Parameterized):
         self.fit_result = FitResult(ll, n_iter, evaluations, time.perf_counter() - start, converged, warm_evals)
         return self
 
-    def _optimise(self, iters: int, progress: bool | str) -> tuple[int, int, bool, int]:
+    def _optimise(self, iters: int, progress: bool | str | Callable[[int, float], None], restart: int = 0
+                  ) -> tuple[int, int, bool, int]:
         """One optimisation from the current (built) state.
 
         :return: ``(iterations, evaluations, converged, warm-start evaluations)``.
@@ -499,11 +501,19 @@ class SharedGPLVM(ModelFile, Parameterized):
         #: ``(seconds, evaluations, objective)`` after each L-BFGS-B iteration
         self.trace: list[tuple[float, int, float]] = []
         evaluations = 0
-        bar = None
-        if progress:
-            from tqdm.auto import tqdm
+        bar: FitProgress | None = None
+        report: Callable[[int, float], None] | None = None
+        if callable(progress):
+            report = progress
+        elif progress:
+            label = progress if isinstance(progress, str) else "fit"
+            if self.restarts > 1:
+                label = f"{label} (start {restart + 1}/{self.restarts})"
+            bar = FitProgress([label], iters, label="")
+            bar.start(label)
 
-            bar = tqdm(total=iters, desc=progress if isinstance(progress, str) else "fit", leave=False)
+            def report(n: int, nll: float) -> None:
+                bar.update(label, n, nll)
         params = [p for p in self.parameters() if p.requires_grad]
         converged = False
         n_iter = 0
@@ -514,8 +524,9 @@ class SharedGPLVM(ModelFile, Parameterized):
                 if n_warm:
                     n = int(self._Yback.shape[0])
                     idx = torch.linspace(0, n - 1, n_warm).round().long()
-                    _, warm_evals, _ = self._fit_lbfgsb(params, max(1, iters // 2), None, self._subset_objective(idx))
-                n_iter, evaluations, converged = self._fit_lbfgsb(params, iters, bar)
+                    _, warm_evals, _ = self._fit_lbfgsb(params, max(1, int(iters * WARM_ITER_FRACTION)), None,
+                                                        self._subset_objective(idx))
+                n_iter, evaluations, converged = self._fit_lbfgsb(params, iters, report)
             elif self.optimizer == "torch_lbfgs":
                 opt = torch.optim.LBFGS(params, lr=self.lr, max_iter=iters, max_eval=int(iters * 1.5) + 10,
                                         tolerance_grad=1e-6, tolerance_change=self.tol, history_size=50,
@@ -527,7 +538,7 @@ class SharedGPLVM(ModelFile, Parameterized):
                     evaluations += 1
                     return guarded_loss(self.objective, params)
 
-                chunk = 10 if bar is not None else iters
+                chunk = 10 if report is not None else iters
                 done = 0
                 prev = None
                 while done < iters:
@@ -540,9 +551,8 @@ class SharedGPLVM(ModelFile, Parameterized):
                     n_iter = int(state.get("n_iter", 0))
                     done += step
                     self.history.append(loss)
-                    if bar is not None:
-                        bar.update(step)
-                        bar.set_postfix(nll=f"{loss:.1f}")
+                    if report is not None:
+                        report(step, loss)
                     if taken < step or (prev is not None and abs(prev - loss) <= self.tol * max(1.0, abs(loss))):
                         converged = True
                         break
@@ -559,14 +569,15 @@ class SharedGPLVM(ModelFile, Parameterized):
                     n_iter = i + 1
                     value = float(loss.detach())
                     self.history.append(value)
-                    if bar is not None:
-                        bar.update(1)
+                    if report is not None:
+                        report(1, value)
                     if prev is not None and abs(prev - value) <= self.tol * max(1.0, abs(value)):
                         converged = True
                         break
                     prev = value
         finally:
             if bar is not None:
+                bar.finish(bar.parts[0])
                 bar.close()
         return n_iter, evaluations, converged, warm_evals
 
@@ -597,7 +608,7 @@ class SharedGPLVM(ModelFile, Parameterized):
 
         return objective
 
-    def _fit_lbfgsb(self, params: list[torch.Tensor], iters: int, bar: Any, objective: Any = None
+    def _fit_lbfgsb(self, params: list[torch.Tensor], iters: int, report: Any, objective: Any = None
                     ) -> tuple[int, int, bool]:
         """SciPy's L-BFGS-B over the flattened parameters; ``(iterations, evaluations, converged)``."""
         trace = objective is None
@@ -640,9 +651,8 @@ class SharedGPLVM(ModelFile, Parameterized):
                 return
             self.history.append(last[0])
             self.trace.append((time.perf_counter() - self._fit_start, count[0], last[0]))
-            if bar is not None:
-                bar.update(1)
-                bar.set_postfix(nll=f"{last[0]:.1f}")
+            if report is not None:
+                report(1, last[0])
 
         res = minimize(fun, x0, jac=True, method="L-BFGS-B", callback=callback,
                        options={"maxiter": int(iters), "maxfun": int(iters * 1.5) + 10, "maxcor": 50,
