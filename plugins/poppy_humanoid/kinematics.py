@@ -22,7 +22,7 @@ from rehabgp.sim.kinematics import forward_kinematics as _fk
 from rehabgp.sim.urdfgen import RevoluteJoint
 
 __all__ = ["Joint", "ROOT_LINK", "JOINTS", "JOINT_BY_NAME", "LINKS", "children", "rpy_matrix", "axis_angle_matrix",
-           "forward_kinematics", "BODY_FROM_WORLD"]
+           "forward_kinematics", "BODY_FROM_WORLD", "pose_skeleton"]
 
 HALF_PI = 1.5707963267949
 
@@ -107,3 +107,59 @@ def forward_kinematics(q: dict[str, np.ndarray | float], joints: list[Joint] | N
     :returns: ``{link: (R (T, 3, 3), p (T, 3))}``; the root is at the origin.
     """
     return _fk(JOINTS if joints is None else joints, q)
+
+
+#: (skeleton joint, link, distance along the link's y axis in metres): the robot as a stick figure
+_STICK = [
+    ("SpineBase", "abs_motors", 0.0), ("SpineMid", "bust_motors", 0.0), ("SpineShoulder", "chest", 0.084),
+    ("Neck", "neck", 0.0), ("Head", "head", 0.08),
+    ("ShoulderLeft", "l_shoulder", 0.0), ("ShoulderRight", "r_shoulder", 0.0),
+]
+_UPPER_ARM, _FOREARM, _HAND = 0.15, 0.13, 0.05
+_THUMB_AXIS = np.array([0.0, 0.0, -1.0])   # the forearm link axis pointing forwards at the zero pose
+
+
+def pose_skeleton(angles: np.ndarray, motors: list[str], fps: float = 30.0):
+    """A Kinect v2 skeleton :class:`~rehabgp.data.recording.Recording` of the robot posed by motor angles.
+
+    The robot as a stick figure, in its body frame (lateral left, up, forward; metres): the
+    spine joints on the trunk links, the shoulders at the ``shoulder_y`` pivots, each arm
+    segment along its link's axis (upper arm, forearm, then the hand), the hips beside the
+    pelvis; the thumb beside the hand on the forearm frame's forward axis, and the recording's
+    ``metadata["rigid_hands"]`` says the hands cannot turn on the forearms (so the thumbs tell
+    ``arm_z`` where the elbow is straight). It is what the retargeting's round trip reads (the
+    skeleton of a program's poses).
+
+    :param angles: ``(T, M)`` motor degrees (pypot convention).
+    :param motors: their names; motors left out stay at 0.
+    """
+    from rehabgp.data.recording import Recording
+    from rehabgp.spaces.kinect import KINECT_V2_JOINTS
+    from rehabgp_plugins.poppy_humanoid.conversion import to_sim
+
+    poses = forward_kinematics(to_sim(np.atleast_2d(np.asarray(angles, dtype=np.float64)), list(motors)))
+
+    def at(link: str, along: float = 0.0) -> np.ndarray:
+        R, p = poses[link]
+        return (p + along * R[:, :, 1]) @ BODY_FROM_WORLD.T
+
+    P = {joint: at(link, along) for joint, link, along in _STICK}
+    for s, side in (("l", "Left"), ("r", "Right")):
+        P[f"Elbow{side}"] = P[f"Shoulder{side}"] + _UPPER_ARM * poses[f"{s}_upper_arm"][0][:, :, 1] @ BODY_FROM_WORLD.T
+        fore = poses[f"{s}_forearm"][0][:, :, 1] @ BODY_FROM_WORLD.T
+        P[f"Wrist{side}"] = P[f"Elbow{side}"] + _FOREARM * fore
+        # the thumb beside the hand, on the forearm frame's forward axis (forwards at arm_z = 0)
+        thumb = (poses[f"{s}_forearm"][0] @ _THUMB_AXIS) @ BODY_FROM_WORLD.T
+        P[f"Hand{side}"] = P[f"Wrist{side}"] + 0.6 * _HAND * fore
+        P[f"HandTip{side}"] = P[f"Wrist{side}"] + _HAND * fore
+        P[f"Thumb{side}"] = P[f"Wrist{side}"] + 0.5 * _HAND * (fore + thumb)
+    pelvis = at("pelvis")
+    for side, x in (("Left", 1.0), ("Right", -1.0)):
+        hip = pelvis + np.array([x * 0.045, -0.02, 0.0])
+        P[f"Hip{side}"] = hip
+        P[f"Knee{side}"] = hip + [0.0, -0.18, 0.0]
+        P[f"Ankle{side}"] = hip + [0.0, -0.36, 0.0]
+        P[f"Foot{side}"] = hip + [0.0, -0.36, 0.05]
+    frames = np.stack([P[j] for j in KINECT_V2_JOINTS], axis=1)
+    return Recording(frames, float(fps), list(KINECT_V2_JOINTS), kind="skeleton",
+                     metadata={"source": "poppy_humanoid pose_skeleton", "rigid_hands": True})

@@ -17,7 +17,7 @@ from rehabgp.data.recording import Recording
 from rehabgp.errors import DataError
 from rehabgp.sim.kinematics import BODY_FROM_WORLD, forward_kinematics
 
-__all__ = ["KINECT_JOINTS", "arm_directions", "fit_arm", "retarget"]
+__all__ = ["KINECT_JOINTS", "arm_directions", "fit_arm", "retarget", "pose_skeleton"]
 
 KINECT_JOINTS = {
     "root": "SpineBase", "shoulder_left": "ShoulderLeft", "elbow_left": "ElbowLeft", "wrist_left": "WristLeft",
@@ -119,3 +119,39 @@ def retarget(recording: Recording, motor_names: Sequence[str] | None = None,
             raise DataError(f"torso7 has no motor {m!r}")
         out[:, i] = values[m]
     return out
+
+
+def pose_skeleton(angles: np.ndarray, motor_names: Sequence[str] | None = None, fps: float = 30.0) -> Recording:
+    """A Kinect v2 skeleton of torso7 posed by ``angles (T, M)`` (degrees): the retargeting round trip's input.
+
+    Body frame (lateral left, up, forward; metres): the shoulders, elbows, wrists and hands at
+    the arm links' origins and the hand's tip, the spine on the torso's axis, the hips beside
+    the base; the joints torso7 has no link for (head, thumbs, legs) at fixed places.
+    """
+    from rehabgp.spaces.kinect import KINECT_V2_JOINTS
+    from rehabgp_plugins.torso7.model import HAND, JOINTS, MOTORS
+
+    names = list(MOTORS if motor_names is None else motor_names)
+    A = np.atleast_2d(np.asarray(angles, dtype=np.float64))
+    poses = forward_kinematics(JOINTS, {m: np.radians(A[:, k]) for k, m in enumerate(names)})
+
+    def at(link: str, offset=(0.0, 0.0, 0.0)) -> np.ndarray:
+        R, p = poses[link]
+        return (p + R @ np.asarray(offset)) @ BODY_FROM_WORLD.T
+
+    P = {"SpineBase": at("torso"), "SpineMid": at("torso", (0, 0, 0.2)), "SpineShoulder": at("torso", (0, 0, 0.42)),
+         "Neck": at("torso", (0, 0, 0.48)), "Head": at("torso", (0, 0, 0.6))}
+    for s, side in (("l", "Left"), ("r", "Right")):
+        P[f"Shoulder{side}"] = at(f"{s}_shoulder_link")
+        P[f"Elbow{side}"] = at(f"{s}_forearm")
+        P[f"Wrist{side}"] = at(f"{s}_wrist_link")
+        P[f"Hand{side}"] = at(f"{s}_hand", (0, 0, -HAND))
+        P[f"HandTip{side}"] = at(f"{s}_hand", (0, 0, -1.4 * HAND))
+        P[f"Thumb{side}"] = at(f"{s}_hand", (0, 0.3 * HAND, -0.7 * HAND))
+    legs = {"Hip": (0.1, 0.0, 0.0), "Knee": (0.1, -0.4, 0.0), "Ankle": (0.1, -0.8, 0.0), "Foot": (0.1, -0.8, 0.1)}
+    for joint, (x, y, z) in legs.items():
+        P[f"{joint}Left"] = at("base") + [x, y, z]
+        P[f"{joint}Right"] = at("base") + [-x, y, z]
+    frames = np.stack([P[j] for j in KINECT_V2_JOINTS], axis=1)
+    return Recording(frames, float(fps), list(KINECT_V2_JOINTS), kind="skeleton",
+                     metadata={"source": "torso7 pose_skeleton"})

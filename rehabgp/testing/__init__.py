@@ -1,0 +1,15 @@
+"""Base test cases a robot plugin's tests subclass (as GPyTorch ships its own), e.g.::
+
+    from rehabgp.testing import RetargetingRoundTripContract
+
+    class TestMyRobotRoundTrip(RetargetingRoundTripContract):
+        robot_name = "my_robot"
+
+        def pose_skeleton(self, spec, angles):
+            return my_plugin.pose_skeleton(angles, spec.motor_names)
+
+They need ``pytest`` (the ``dev`` extra); importing :mod:`rehabgp` does not import them.
+"""
+from rehabgp.testing.retargeting import RetargetingRoundTripContract, round_trip, smooth_motion
+
+__all__ = ["RetargetingRoundTripContract", "round_trip", "smooth_motion"]
