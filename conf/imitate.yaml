@@ -21,6 +21,8 @@ exercise: null
 model_path: null
 rate: 30.0
 output: null
+safety: limit         # limit: clip to the joint limits and slow what is above max_speed; strict: refuse
+max_speed: null       # deg/s: null (the robot's rated speeds), a number for every motor, or {motor: deg/s}
 
 hydra:
   job:

@@ -11,7 +11,8 @@ input: ???
 output: null          # batch: the Move JSON to write (required); stream: JSON lines file (default stdout)
 role: null            # back constraint to read the human with (therapist by default; patient after rehabgp-adapt)
 fps: null             # output frame rate; default the input's (stream: Kinect's 30 Hz)
-clip_to_limits: true  # clip predicted angles to the robot's joint limits
+safety: limit         # limit: clip to the joint limits and slow what is above max_speed; strict: refuse
+max_speed: null       # deg/s: null (the robot's rated speeds), a number for every motor, or {motor: deg/s}
 overwrite: false
 threads: null
 # streaming (one Kinect frame per line; on when stream or follow is true, or input is -)

@@ -171,8 +171,14 @@ def train(cfg: DictConfig, source: PairedSource | None = None, progress: bool | 
         metrics[f"{name}.log_likelihood"] = fr.log_likelihood
         metrics[f"{name}.iterations"] = float(fr.iterations)
         metrics[f"{name}.seconds"] = fr.seconds
+    from rehabgp.evaluation.coverage import FeatureDensity, training_summary
+
+    sensor_target = str((container(cfg.sensor) or {}).get("_target_", ""))
     metadata = {"sensor": container(cfg.sensor), "robot": container(cfg.robot),
                 "body_parts": container(cfg.body_parts), "human_role": role,
+                "trained_on": training_summary(train_seqs, container(cfg.data), sensor_target.rsplit(".", 1)[-1],
+                                               stride, H.shape[0]),
+                "human_density": FeatureDensity.fit(H).to_dict(),
                 "config": container(cfg) if "paths" not in cfg else
                 {k: container(v) for k, v in cfg.items() if k not in ("paths",)}}
     return TrainedModel(model, human_space, robot_space, metadata), metrics, source

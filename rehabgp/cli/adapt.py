@@ -32,9 +32,6 @@ from omegaconf import DictConfig, ListConfig
 
 from rehabgp.cli.app import hydra_command, launch_dir, output_dir, resolve_input
 from rehabgp.errors import ConfigError, DataError
-from rehabgp.io import check_output
-from rehabgp.tracking import tracked_run
-from rehabgp.workflow import configure_threads, container, load_trained, resolve_output
 
 __all__ = ["run", "main", "recording_paths", "therapist_demonstrations"]
 
@@ -92,6 +89,9 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     """Adapt the model at ``cfg.model_path`` to ``cfg.patient`` for ``cfg.exercise``; write ``cfg.output``."""
     from rehabgp.adaptation import align_ideal, build_strategy, fit_ideal
     from rehabgp.data.loaders import load_recording
+    from rehabgp.io import check_output
+    from rehabgp.tracking import tracked_run
+    from rehabgp.workflow import configure_threads, container, load_trained, resolve_output
 
     configure_threads(cfg)
     model_path = resolve_input(cfg, str(_required(cfg, "model_path")))

@@ -1,8 +1,12 @@
 """The thin layer between a console script and an experiment's pure ``run(cfg) -> metrics``.
 
-Each command is a Hydra app over the installed ``rehabgp_conf`` package. A
-:class:`~rehabgp.errors.RehabgpError` becomes one line on stderr and exit status 2;
-``--debug`` (or ``hydra.verbose=true``) shows the traceback instead.
+Each command is a Hydra app over the installed ``rehabgp_conf`` package. Before Hydra starts,
+the command line is checked against the composed config (:func:`rehabgp.cli.validate.prepare`:
+unknown keys, options and wrong types are one line) and given the shared layout: runs in
+``outputs/<command>/<date>/<time>``, sweeps in ``multirun/<command>/...`` through the joblib
+launcher. A :class:`~rehabgp.errors.RehabgpError` becomes one line on stderr and exit status 2,
+and a run directory that holds nothing but Hydra's own files is removed; ``--debug`` (or
+``hydra.verbose=true``) shows the traceback instead and keeps the directory.
 """
 from __future__ import annotations
 
@@ -15,7 +19,7 @@ from omegaconf import DictConfig
 
 from rehabgp.errors import RehabgpError
 
-__all__ = ["hydra_command", "output_dir", "launch_dir", "resolve_input"]
+__all__ = ["hydra_command", "output_dir", "launch_dir", "resolve_input", "input_file"]
 
 CONFIG_PATH = "pkg://rehabgp_conf"
 
@@ -38,6 +42,54 @@ def resolve_input(cfg: DictConfig, path: str | os.PathLike) -> Path:
     return p if p.is_absolute() else launch_dir(cfg) / p
 
 
+def input_file(cfg: DictConfig, key: str, what: str = "file", expected: str | None = None) -> Path:
+    """The file named by ``cfg.<key>`` (launch-relative), refused in one line if missing or a directory.
+
+    :param what: what the file is, for the message (``"model file"``).
+    :param expected: what it should hold, e.g. the formats read.
+    """
+    from rehabgp.errors import ConfigError, DataError
+
+    hint = f" ({expected})" if expected else ""
+    value = cfg.get(key)
+    if value in (None, "", "???"):
+        raise ConfigError(f"{key}=PATH is required: a {what}{hint}")
+    path = resolve_input(cfg, str(value))
+    if path.is_dir():
+        raise DataError(f"{key}= names a directory, not a {what}{hint}", path)
+    if not path.is_file():
+        raise DataError(f"no such {what} ({key}=){hint}", path)
+    return path
+
+
+def _discard_run_dir(cfg: DictConfig) -> None:
+    """Remove a single run's directory if Hydra's files are all it holds (the run failed before writing)."""
+    import shutil
+
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+
+    try:
+        hc = HydraConfig.get()
+        if hc.mode != RunMode.RUN:
+            return
+        out = Path(hc.runtime.output_dir).resolve()
+        keep = {hc.output_subdir or ".hydra", f"{hc.job.name}.log"}
+    except Exception:  # not under Hydra
+        return
+    cwd = Path.cwd().resolve()
+    if out == cwd or out in cwd.parents or not out.is_dir() or any(p.name not in keep for p in out.iterdir()):
+        return
+    shutil.rmtree(out, ignore_errors=True)
+    for parent in out.parents:  # the empty <date>/ and <command>/ folders above it
+        if parent == cwd or parent in cwd.parents:
+            break
+        try:
+            parent.rmdir()
+        except OSError:
+            break
+
+
 def hydra_command(config_name: str, run: Callable[[DictConfig], Any], prog: str | None = None) -> Callable[[], None]:
     """A console-script entry point that runs ``run(cfg)`` as a Hydra app.
 
@@ -47,13 +99,22 @@ def hydra_command(config_name: str, run: Callable[[DictConfig], Any], prog: str 
     """
 
     def main() -> None:
-        import hydra
+        from rehabgp.cli.validate import prepare
 
         name = prog or Path(sys.argv[0]).name
         debug = "--debug" in sys.argv
         if debug:
             sys.argv.remove("--debug")
         debug = debug or any(a.startswith("hydra.verbose=") and not a.endswith("=false") for a in sys.argv)
+        try:
+            extra = prepare(config_name, sys.argv[1:])
+        except RehabgpError as exc:
+            if debug:
+                raise
+            print(f"{name}: error: {exc}", file=sys.stderr)
+            sys.exit(2)
+        sys.argv = [sys.argv[0], *sys.argv[1:], *extra]
+        import hydra
 
         @hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name=config_name)
         def _task(cfg: DictConfig) -> Any:
@@ -62,6 +123,7 @@ def hydra_command(config_name: str, run: Callable[[DictConfig], Any], prog: str 
             except RehabgpError as exc:
                 if debug:
                     raise
+                _discard_run_dir(cfg)
                 print(f"{name}: error: {exc}", file=sys.stderr)
                 sys.exit(2)
 

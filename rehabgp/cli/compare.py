@@ -1,55 +1,98 @@
-"""``rehabgp-compare``: a table of the runs of an experiment, read from the tracking store."""
+"""``rehabgp-compare``: a table of the runs of an experiment, read from the tracking store.
+
+    rehabgp-compare                                   # every run, newest first, the metrics they have
+    rehabgp-compare command=demo sort=imitation.mean.nrmse
+    rehabgp-compare command=train metrics=[log_likelihood,train_seconds] status=FINISHED
+
+Each row shows the run, its command (the first word of the run's name), its MLflow status
+(``FINISHED``, ``FAILED``, ``RUNNING``), its overrides and metrics. ``metrics: null`` picks the
+columns from the runs listed: each command's ``headline`` metrics (``conf/compare.yaml``) that
+one of them has, else the metrics most of them have.
+"""
 from __future__ import annotations
 
-from typing import Any
+from collections import Counter
+from typing import Any, Mapping, Sequence
 
 from omegaconf import DictConfig
 
 from rehabgp.cli.app import hydra_command, launch_dir
 from rehabgp.errors import ConfigError
-from rehabgp.evaluation.tables import format_table
-from rehabgp.tracking.mlflow_run import resolve_tracking_uri
 
-__all__ = ["run", "main", "compare_runs"]
+__all__ = ["run", "main", "compare_runs", "pick_metrics"]
+
+#: columns picked at most when ``metrics`` is not given
+MAX_AUTO_METRICS = 6
 
 
-def compare_runs(tracking_uri: str, experiment: str, metrics: list[str], sort: str | None = None,
-                 descending: bool = False, limit: int = 100, run_name: str | None = None) -> list[dict[str, Any]]:
-    """One dict per finished run: run id, name, overrides and the requested metrics."""
+def _command(run_name: str | None) -> str:
+    return (run_name or "").split(" ", 1)[0]
+
+
+def compare_runs(tracking_uri: str, experiment: str, metrics: list[str] | None = None, sort: str | None = None,
+                 descending: bool = False, limit: int = 100, command: str | None = None,
+                 status: str | None = None, headline: Mapping[str, Sequence[str]] | None = None
+                 ) -> tuple[list[dict[str, Any]], list[str]]:
+    """One dict per run (newest first, filtered by ``command`` and ``status``) and the metric columns."""
     from mlflow.tracking import MlflowClient
 
     client = MlflowClient(tracking_uri)
     exp = client.get_experiment_by_name(experiment)
     if exp is None:
         raise ConfigError(f"no experiment {experiment!r} in {tracking_uri}")
-    runs = client.search_runs([exp.experiment_id], max_results=int(limit), order_by=["attributes.start_time DESC"])
+    runs = client.search_runs([exp.experiment_id], max_results=int(limit) if not (command or status) else 50000,
+                              order_by=["attributes.start_time DESC"])
+    runs = [r for r in runs if (not command or _command(r.info.run_name) == command)
+            and (not status or r.info.status == str(status).upper())][:int(limit)]
+    columns = list(metrics) if metrics else pick_metrics(runs, headline or {})
+    if sort and sort not in columns:
+        columns.append(sort)
     rows = []
     for r in runs:
-        if run_name and r.info.run_name != run_name:
-            continue
-        row = {"run_id": r.info.run_id[:8], "name": r.info.run_name, "status": r.info.status,
-               "overrides": r.data.tags.get("overrides", "")}
-        for m in metrics:
+        row = {"run_id": r.info.run_id[:8], "name": r.info.run_name, "command": _command(r.info.run_name),
+               "status": r.info.status, "overrides": r.data.tags.get("overrides", "")}
+        for m in columns:
             row[m] = r.data.metrics.get(m)
         rows.append(row)
     if sort:
-        if sort not in metrics:
-            raise ConfigError(f"sort={sort!r} is not one of the listed metrics {metrics}")
         present = [r for r in rows if r[sort] is not None]
         missing = [r for r in rows if r[sort] is None]
         rows = sorted(present, key=lambda r: r[sort], reverse=descending) + missing
-    return rows
+    return rows, columns
+
+
+def pick_metrics(runs: Sequence[Any], headline: Mapping[str, Sequence[str]]) -> list[str]:
+    """The columns for ``runs``: their commands' headline metrics they have, else their most common metrics."""
+    have = Counter(k for r in runs for k in r.data.metrics)
+    picked: list[str] = []
+    for cmd in dict.fromkeys(_command(r.info.run_name) for r in runs):
+        named = [m for m in headline.get(cmd, []) if have[m]]
+        if not named:
+            mine = Counter(k for r in runs if _command(r.info.run_name) == cmd for k in r.data.metrics)
+            named = [m for m, _ in sorted(mine.items(), key=lambda kv: (-kv[1], kv[0]))][:4]
+        picked += [m for m in named if m not in picked]
+    return picked[:MAX_AUTO_METRICS]
 
 
 def run(cfg: DictConfig) -> list[dict[str, Any]]:
+    from rehabgp.evaluation.tables import format_table
+    from rehabgp.tracking.mlflow_run import resolve_tracking_uri
+    from rehabgp.workflow import container
+
     uri = resolve_tracking_uri(cfg.tracking.get("uri"), launch_dir(cfg))
-    metrics = list(cfg.metrics)
-    rows = compare_runs(uri, str(cfg.tracking.experiment), metrics, cfg.get("sort"), bool(cfg.get("descending")),
-                        int(cfg.get("limit", 100)), cfg.get("run_name"))
-    header = ["run", "name", "overrides"] + metrics
-    body = [[r["run_id"], r["name"], r["overrides"]] + [("-" if r[m] is None else float(r[m])) for m in metrics]
-            for r in rows]
-    print(format_table(header, body, title=f"Runs of experiment {cfg.tracking.experiment!r} ({uri})"))
+    command = cfg.get("command") or cfg.get("run_name")
+    rows, metrics = compare_runs(uri, str(cfg.tracking.experiment), container(cfg.get("metrics")), cfg.get("sort"),
+                                 bool(cfg.get("descending")), int(cfg.get("limit", 100)), command,
+                                 cfg.get("status"), container(cfg.get("headline")) or {})
+    which = " ".join(f"{k}={v}" for k, v in (("command", command), ("status", cfg.get("status"))) if v)
+    title = f"Runs of experiment {cfg.tracking.experiment!r}" + (f" ({which})" if which else "") + f" in {uri}"
+    if not rows:
+        print(f"{title}: no runs")
+        return rows
+    header = ["run", "command", "status", "overrides"] + metrics
+    body = [[r["run_id"], r["command"], r["status"], r["overrides"]] +
+            [("-" if r[m] is None else float(r[m])) for m in metrics] for r in rows]
+    print(format_table(header, body, title=title))
     return rows
 
 

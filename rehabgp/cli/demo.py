@@ -15,16 +15,17 @@ from omegaconf import DictConfig
 
 from rehabgp.cli.app import hydra_command, launch_dir, output_dir
 from rehabgp.errors import ConfigError
-from rehabgp.io import atomic_write_text
-from rehabgp.tracking import tracked_run
-from rehabgp.tracking.mlflow_run import flatten_metrics
-from rehabgp.workflow import resolve_output, train
 
 __all__ = ["run", "main"]
 
 
 def run(cfg: DictConfig) -> dict[str, Any]:
     """Train, evaluate every configured experiment, write ``results.json``; return the results."""
+    from rehabgp.io import atomic_write_text
+    from rehabgp.tracking import tracked_run
+    from rehabgp.tracking.mlflow_run import flatten_metrics
+    from rehabgp.workflow import resolve_output, train
+
     out_dir = output_dir(cfg)
     results_path = out_dir / "results.json"
     start = time.perf_counter()

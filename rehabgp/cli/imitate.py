@@ -3,25 +3,28 @@ from __future__ import annotations
 
 from typing import Any
 
-import numpy as np
 from omegaconf import DictConfig
 
-from rehabgp.cli.app import hydra_command, launch_dir, output_dir, resolve_input
-from rehabgp.data.datasets import select
+from rehabgp.cli.app import hydra_command, input_file, launch_dir, output_dir, resolve_input
 from rehabgp.errors import ConfigError
-from rehabgp.io import check_output
-from rehabgp.motion import ideal_robot_motion
-from rehabgp.tracking import tracked_run
-from rehabgp.workflow import build_source, configure_threads, load_trained, train
 
 __all__ = ["run", "main"]
 
 
 def run(cfg: DictConfig) -> dict[str, Any]:
     """Train (or load ``model_path``), learn the GMM/GMR ideal motion of ``exercise``, write it."""
+    import sys
+
+    import numpy as np
     from rehabgp_experiments.imitation import imitation_settings
 
+    from rehabgp.data.datasets import select
     from rehabgp.data.move import save_move
+    from rehabgp.io import check_output
+    from rehabgp.motion import ideal_robot_motion
+    from rehabgp.robots.safety import make_safe
+    from rehabgp.tracking import tracked_run
+    from rehabgp.workflow import build_source, configure_threads, container, load_trained, train
 
     exercise = cfg.get("exercise")
     if not exercise:
@@ -29,10 +32,16 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     out = resolve_input(cfg, cfg.get("output") or f"ideal_{exercise}.json")
     overwrite = bool(cfg.get("overwrite", False))
     check_output(out, overwrite)
+    model_path = None
+    if cfg.get("model_path"):
+        model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
+    else:
+        print("no model_path=: training a model on the configured data first (minutes; rehabgp-train writes one "
+              "to reuse)", file=sys.stderr)
     configure_threads(cfg)
     with tracked_run(cfg, run_name="imitate", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
         if cfg.get("model_path"):
-            trained = load_trained(resolve_input(cfg, cfg.model_path))
+            trained = load_trained(model_path)
             data_cfg = trained.metadata.get("config", {}).get("data")
             if not data_cfg:
                 raise ConfigError(f"{cfg.model_path}: the model file does not say which data it was trained on")
@@ -55,11 +64,13 @@ def run(cfg: DictConfig) -> dict[str, Any]:
                                    candidates=st["candidates"], seed=int(st["seed"]),
                                    latent_uncertainty=st["latent_uncertainty"])
         spec = trained.robot_space.spec
-        angles = spec.clip(ideal.robot_mean, trained.robot_space.motors)
+        angles, safety = make_safe(ideal.robot_mean, trained.robot_space.motors, spec, rate,
+                                   container(cfg.get("max_speed")), str(cfg.get("safety", "limit")))
+        print(safety.line(), file=sys.stderr)
         save_move(angles, trained.robot_space.motors, out, fps=rate, overwrite=overwrite)
         logger.artifact(out)
         metrics = {"frames": float(len(angles)), "seconds": seconds,
-                   "mean_std_deg": float(np.sqrt(ideal.robot_var).mean())}
+                   "mean_std_deg": float(np.sqrt(ideal.robot_var).mean()), **safety.metrics()}
         logger.metrics(metrics)
     print(f"ideal {exercise} motion: {len(angles)} frames at {rate:g} Hz written to {out}")
     return {"output": str(out), **metrics}

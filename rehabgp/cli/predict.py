@@ -8,20 +8,23 @@ flushed frame by frame. The body scale is fixed by ``scale`` or calibrated on th
 ``calibration_frames`` frames (see :class:`rehabgp.models.fastpredict.StreamingPredictor`).
 A stream is not recorded in MLflow (standard output carries the angles); its frame count and
 latency percentiles go to standard error at the end.
+
+Before any angle is written, the robot's joint limits and speed limits are enforced
+(:mod:`rehabgp.robots.safety`: ``max_speed`` deg/s, default the robot's rated speeds; a
+zero-phase slew-rate limiter for a file, its causal forward pass for a stream); what was
+changed is one line on standard error and ``safety.*`` metrics; ``safety=strict`` refuses
+instead. A recording unlike the model's training data (:mod:`rehabgp.evaluation.coverage`)
+gets a one-line warning naming what the model was trained on.
 """
 from __future__ import annotations
 
 import logging
 from typing import Any
 
-import numpy as np
 from omegaconf import DictConfig
 
-from rehabgp.cli.app import hydra_command, launch_dir, output_dir, resolve_input
+from rehabgp.cli.app import hydra_command, input_file, launch_dir, output_dir, resolve_input
 from rehabgp.errors import ConfigError
-from rehabgp.io import check_output
-from rehabgp.tracking import tracked_run
-from rehabgp.workflow import configure_threads, load_trained
 
 __all__ = ["run", "main"]
 
@@ -34,6 +37,32 @@ def _required(cfg: DictConfig, key: str) -> str:
         raise ConfigError(f"{key}=... is required (e.g. rehabgp-predict model_path=model.pt input=rec.txt "
                           "output=move.json)")
     return str(value)
+
+
+def _max_speed(cfg: DictConfig) -> Any:
+    from rehabgp.workflow import container
+
+    return container(cfg.get("max_speed"))
+
+
+def familiarity_warning(trained: Any, features: Any, source: str) -> str | None:
+    """One line when a recording's features lie outside the model's training data, else ``None``."""
+    from rehabgp.evaluation.coverage import FeatureDensity
+
+    meta = trained.metadata or {}
+    if "human_density" not in meta:
+        return None
+    fam = FeatureDensity.from_dict(meta["human_density"]).assess(features)
+    if not fam.unfamiliar:
+        return None
+    known = meta.get("trained_on") or {}
+    src = known.get("source", {})
+    what = "the embedded synthetic default" if known.get("embedded_default") else (
+        src.get("root") or src.get("manifest") or src.get("class") or "unknown data")
+    return (f"{source}: {fam.outside} of {fam.frames} frames ({100 * fam.fraction:.0f}%) lie outside the model's "
+            f"training data ({what}: {', '.join(known.get('exercises') or [])}, subjects "
+            f"{', '.join(known.get('subjects') or []) or '?'}); the angles may be wrong: train on such recordings "
+            "(data=keraal data.root=DIR or data=manifest data.manifest=FILE)")
 
 
 def _lines(handle: Any, follow: bool, idle_timeout: float, poll: float = 0.01) -> Any:
@@ -64,15 +93,26 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
     import sys
     import time
 
+    import numpy as np
+
     from rehabgp.data.kinect import KINECT_FPS, parse_kinect_frame
+    from rehabgp.io import check_output
     from rehabgp.models.fastpredict import StreamingPredictor
+    from rehabgp.robots.safety import StreamGuard
+    from rehabgp.workflow import configure_threads, load_trained
 
     if not configure_threads(cfg):  # one frame is a few small products: BLAS threads only add latency
         from threadpoolctl import threadpool_limits
 
         threadpool_limits(1)
-    model_path = resolve_input(cfg, _required(cfg, "model_path"))
+    out_name = cfg.get("output")
+    overwrite = bool(cfg.get("overwrite", False))
+    if out_name not in (None, "", "???", "-"):
+        check_output(resolve_input(cfg, str(out_name)), overwrite)
+    model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
     source = _required(cfg, "input")
+    if source != "-":
+        input_file(cfg, "input", "recording", "Kinect text, one frame per line")
     follow = bool(cfg.get("follow", False))
     idle_timeout = float(cfg.get("idle_timeout", 2.0) or 0.0)
     trained = load_trained(model_path)
@@ -82,16 +122,14 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
                           "adapt the model with rehabgp-adapt first")
     predictor = StreamingPredictor(trained, role=role, scale=cfg.get("scale"),
                                    calibration_frames=int(cfg.get("calibration_frames", 30) or 1),
-                                   clip_to_limits=bool(cfg.get("clip_to_limits", True)))
+                                   clip_to_limits=False)
     fps = float(cfg.get("fps") or KINECT_FPS)
-    out_name = cfg.get("output")
-    overwrite = bool(cfg.get("overwrite", False))
+    guard = StreamGuard(trained.robot_space.spec, trained.robot_space.motors, fps, _max_speed(cfg),
+                        str(cfg.get("safety", "limit")))
     if source == "-":
         handle, name = sys.stdin, "<stdin>"
     else:
         path = resolve_input(cfg, source)
-        if not path.is_file():
-            raise ConfigError(f"{path}: no such input file")
         handle, name = open(path, encoding="utf-8"), str(path)
     sink = sys.stdout
     out = None
@@ -107,7 +145,7 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
                 continue
             start = time.perf_counter()
             positions = parse_kinect_frame(line, name, lineno)
-            angles = predictor.predict_frame(positions)
+            angles = guard(predictor.predict_frame(positions))
             latencies.append(time.perf_counter() - start)
             sink.write(json.dumps({"t": round(frames / fps, 6), "angles": predictor.angles_dict(angles)}) + "\n")
             sink.flush()
@@ -119,7 +157,8 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
             sink.close()
     lat = np.asarray(latencies) * 1e3 if latencies else np.zeros(1)
     metrics = {"frames": float(frames), "latency_p50_ms": float(np.percentile(lat, 50)),
-               "latency_p99_ms": float(np.percentile(lat, 99))}
+               "latency_p99_ms": float(np.percentile(lat, 99)), **guard.report.metrics()}
+    print(guard.report.line(), file=sys.stderr)
     print(f"{frames} frames streamed" + (f" to {out}" if out else "") +
           f" (per frame p50 {metrics['latency_p50_ms']:.3f} ms, p99 {metrics['latency_p99_ms']:.3f} ms)",
           file=sys.stderr)
@@ -130,34 +169,46 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     """Map ``cfg.input`` through the model at ``cfg.model_path`` and write ``cfg.output``."""
     if cfg.get("stream") or cfg.get("follow") or str(cfg.get("input")) == "-":
         return run_stream(cfg)
+    import sys
+
+    import numpy as np
+
     from rehabgp.data.loaders import load_recording
     from rehabgp.data.move import save_move
+    from rehabgp.io import check_output
+    from rehabgp.robots.safety import make_safe
+    from rehabgp.tracking import tracked_run
+    from rehabgp.workflow import configure_threads, load_trained
 
-    configure_threads(cfg)
-    model_path = resolve_input(cfg, _required(cfg, "model_path"))
-    input_path = resolve_input(cfg, _required(cfg, "input"))
     out = resolve_input(cfg, _required(cfg, "output"))
     overwrite = bool(cfg.get("overwrite", False))
     check_output(out, overwrite)
+    model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
+    input_path = input_file(cfg, "input", "recording", "Kinect or Vicon .txt, BlazePose or OpenPose .json")
+    mode = str(cfg.get("safety", "limit"))
+    configure_threads(cfg)
     trained = load_trained(model_path)
     role = cfg.get("role") or trained.model.human_view
     if role not in trained.model.roles:
         raise ConfigError(f"role {role!r} is not in the model at {model_path} (it has {trained.model.roles}); "
                           "adapt the model with rehabgp-adapt first")
+    recording = load_recording(input_path)
+    features = trained.human_space.encode(recording)
+    warning = familiarity_warning(trained, features, str(input_path))
+    if warning:
+        log.warning(warning)
+    mean, var = trained.model.map_to_robot(features, role)
+    fps = float(cfg.get("fps") or recording.fps)
+    spec = trained.robot_space.spec
+    mean, report = make_safe(mean, trained.robot_space.motors, spec, fps, _max_speed(cfg), mode)
+    print(report.line(), file=sys.stderr)
     with tracked_run(cfg, run_name="predict", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
-        recording = load_recording(input_path)
-        mean, var = trained.map_recording(recording, role=role)
-        spec = trained.robot_space.spec
-        low, high = spec.limit_arrays(trained.robot_space.motors)
-        clipped = int(((mean < low) | (mean > high)).sum())
-        if clipped and cfg.get("clip_to_limits", True):
-            log.warning("%d predicted angles beyond the robot's limits were clipped", clipped)
-            mean = np.clip(mean, low, high)
-        fps = float(cfg.get("fps") or recording.fps)
         save_move(mean, trained.robot_space.motors, out, fps=fps, overwrite=overwrite)
-        metrics = {"frames": float(mean.shape[0]), "clipped_angles": float(clipped),
-                   "mean_predictive_std_deg": float(np.sqrt(var).mean())}
+        metrics = {"frames": float(mean.shape[0]), "clipped_angles": float(sum(report.limit_angles.values())),
+                   "mean_predictive_std_deg": float(np.sqrt(var).mean()), "unfamiliar": float(bool(warning)),
+                   **report.metrics()}
         logger.metrics(metrics)
+        logger.json(report.as_dict(), "safety.json")
         logger.artifact(out)
     print(f"{mean.shape[0]} frames of {len(trained.robot_space.motors)} motors written to {out}")
     return {"output": str(out), **metrics}

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from rehabgp.cli.app import hydra_command, output_dir, resolve_input
+from rehabgp.cli.app import hydra_command, input_file, output_dir, resolve_input
 from rehabgp.errors import ConfigError, DataError
 
 __all__ = ["run", "main", "robot_from_config"]
@@ -28,36 +28,31 @@ __all__ = ["run", "main", "robot_from_config"]
 
 def robot_from_config(cfg: DictConfig, launch_relative=None):
     """The robot spec of ``cfg.robot`` (``name`` plus the factory's own options, e.g. ``urdf``, ``head``)."""
-    from rehabgp.robots import load_robot
+    from rehabgp.robots import resolve_robot
 
-    rcfg = cfg.get("robot")
-    if rcfg is None:
-        return load_robot("poppy_humanoid")
-    if isinstance(rcfg, str):
-        return load_robot(rcfg)
-    opts = OmegaConf.to_container(rcfg, resolve=True)
-    name = opts.pop("name", None)
-    if not name:
-        raise ConfigError("robot.name is missing")
-    if opts.get("urdf") and launch_relative is not None:
-        opts["urdf"] = str(launch_relative(opts["urdf"]))
-    opts = {k: v for k, v in opts.items() if v is not None or k == "urdf"}
-    if opts.get("urdf") is None:
-        opts.pop("urdf", None)
-    return load_robot(str(name), **opts)
+    if cfg.get("robot") is None:
+        raise ConfigError("robot= is missing: a robot config (conf/robot/) or a registered robot name")
+    return resolve_robot(cfg.robot, resolve_path=launch_relative)
 
 
 def run(cfg: DictConfig) -> dict:
     from rehabgp.sim.inputs import load_input, to_robot_recording
     from rehabgp.sim.replay import replay
-    from rehabgp.sim.report import summary_metrics
+    from rehabgp.io import check_output
+    from rehabgp.sim.report import summary_line, summary_metrics
     from rehabgp.tracking.mlflow_run import tracked_run
 
-    if cfg.get("input") in (None, "", "???"):
-        raise ConfigError("input=PATH is required (a Move JSON, a Poppy mov/exo, a .npz/.csv trajectory or "
-                          "a skeleton recording)")
+    src = input_file(cfg, "input", "file",
+                     "a Move JSON, a Poppy mov/exo, a .npz/.csv trajectory or a skeleton recording")
+    out = Path(str(cfg.get("output_dir") or output_dir(cfg)))
+    if out.exists() and not out.is_dir():
+        raise DataError("output_dir= names a file; expected a directory", out)
+    name = str(cfg.get("name") or src.stem)
+    overwrite = bool(cfg.get("overwrite", False))
+    outputs = [out / f"{name}_report.json"] + [out / f"{name}.{ext}" for ext in ("gif", "mp4") if cfg.get(ext, True)]
+    for path in outputs:
+        check_output(path, overwrite)
     spec = robot_from_config(cfg, lambda p: resolve_input(cfg, p))
-    src = resolve_input(cfg, cfg.input)
     recording = load_input(src, exo_fps=float(cfg.get("exo_fps", 30.0)))
     robot_rec, skeleton = to_robot_recording(recording, spec)
     if cfg.get("skeleton"):
@@ -67,10 +62,7 @@ def run(cfg: DictConfig) -> dict:
             raise DataError("skeleton= must be a skeleton recording", skel_path)
     if cfg.get("motors"):
         robot_rec = robot_rec.select(list(cfg.motors))
-    out = Path(str(cfg.get("output_dir") or output_dir(cfg)))
     out.mkdir(parents=True, exist_ok=True)
-    name = str(cfg.get("name") or src.stem)
-    overwrite = bool(cfg.get("overwrite", False))
     camera = dict(OmegaConf.to_container(cfg.get("camera") or {}, resolve=True))
     camera["width"], camera["height"] = int(cfg.get("width", 320)), int(cfg.get("height", 240))
     with tracked_run(cfg, run_name=f"replay {name}", base_dir=str(cfg.paths.launch_dir), output_dir=out) as log:
@@ -97,11 +89,8 @@ def run(cfg: DictConfig) -> dict:
         for path in (result.gif, result.mp4, result.report_path):
             if path is not None:
                 log.artifact(path)
-    ms = report.get("max_speed") or {}
-    print(f"{report['frames']} frames, {report['duration_s']:.1f} s; {report['limit_violation_count']} limit "
-          f"violation(s) on {report['motors_out_of_limits'] or 'no motor'}; {report['self_collision_count']} "
-          f"self-collision(s); max speed {ms.get('max_deg_s', 0):.0f} deg/s ({ms.get('motor')}); "
-          f"wrote {result.gif or ''} {result.mp4 or ''} {result.report_path}".rstrip(), file=sys.stderr)
+    written = " ".join(str(p) for p in (result.gif, result.mp4, result.report_path) if p is not None)
+    print(f"{summary_line(report)}; wrote {written}", file=sys.stderr)
     return summary_metrics(report)
 
 

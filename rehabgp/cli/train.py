@@ -8,9 +8,6 @@ from typing import Any
 from omegaconf import DictConfig
 
 from rehabgp.cli.app import hydra_command, launch_dir, output_dir
-from rehabgp.io import check_output
-from rehabgp.tracking import tracked_run
-from rehabgp.workflow import resolve_output, train
 
 __all__ = ["run", "main"]
 
@@ -19,6 +16,10 @@ log = logging.getLogger("rehabgp.train")
 
 def run(cfg: DictConfig) -> dict[str, Any]:
     """Train on ``cfg.data`` and save the model; returns the training metrics and the model path."""
+    from rehabgp.io import check_output
+    from rehabgp.tracking import tracked_run
+    from rehabgp.workflow import resolve_output, train
+
     out = resolve_output(cfg, cfg.get("output", "model.pt"))
     overwrite = bool(cfg.get("overwrite", False))
     check_output(out, overwrite)

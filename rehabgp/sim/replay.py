@@ -301,6 +301,12 @@ def replay(source: Recording | np.ndarray, motor_names: Sequence[str] | None = N
             write_png(img, fd / f"frame_{k:05d}.png", overwrite=overwrite)
     if gif_path is not None:
         result.gif = write_gif(frames, gif_path, render_fps, overwrite=overwrite)
+        from PIL import Image
+
+        with Image.open(result.gif) as gif:  # the encoder merges identical consecutive frames (durations added)
+            gif_frames = int(getattr(gif, "n_frames", 1))
+    else:
+        gif_frames = None
     mp4_note = None
     if mp4_path is not None:
         if mp4_available():
@@ -318,7 +324,8 @@ def replay(source: Recording | np.ndarray, motor_names: Sequence[str] | None = N
         "ignored_motors": ignored,
         "render": {"frames": len(frames), "fps": float(render_fps), "width": int(w), "height": int(h),
                    "renderer": world.renderer, "skeleton": None if track is None else skeleton_mode,
-                   "seconds": round(elapsed, 3)},
+                   "seconds": round(elapsed, 3), "gif_frames": gif_frames,
+                   "gif_merged_frames": None if gif_frames is None else len(frames) - gif_frames},
         "gif": None if result.gif is None else str(result.gif),
         "mp4": None if result.mp4 is None else str(result.mp4),
     })

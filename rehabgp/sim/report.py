@@ -7,7 +7,7 @@ import numpy as np
 
 from rehabgp.robots.spec import RobotSpec
 
-__all__ = ["motion_report", "collision_summary", "summary_metrics"]
+__all__ = ["motion_report", "collision_summary", "summary_metrics", "summary_line"]
 
 
 def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
@@ -131,4 +131,43 @@ def summary_metrics(report: Mapping) -> dict[str, float]:
         "replay.self_collision_frames": float(len({c["frame"] for c in report.get("self_collisions", [])})),
         "replay.max_speed_deg_s": float(ms.get("max_deg_s") or 0.0),
         "replay.max_speed_ratio": float(ms.get("ratio") or 0.0),
+        "replay.speed_violation_runs": float(len(report.get("speed_violations", []))),
+        "replay.speed_violation_motors": float(len({v["motor"] for v in report.get("speed_violations", [])})),
     }
+
+
+def summary_line(report: Mapping) -> str:
+    """One line naming each kind of violation with its count, the maxima beside the rated figures."""
+    runs = report.get("limit_violation_runs", [])
+    motors = report.get("motors_out_of_limits", [])
+    if runs:
+        worst = max(runs, key=lambda r: abs(r["worst"] - r["limit"]))
+        limits = (f"joint limits: {report['limit_violation_count']} angle(s) beyond, in {len(runs)} run(s) on "
+                  f"{len(motors)} motor(s) (worst {worst['motor']} {worst['worst']:.1f} deg, limit "
+                  f"{worst['limit']:.1f})")
+    else:
+        limits = "joint limits: none beyond"
+    sv = report.get("speed_violations", [])
+    ms = report.get("max_speed") or {}
+    if sv:
+        worst = max(sv, key=lambda v: v["max_deg_s"] / v["rated_deg_s"])
+        speed = (f"speed: {len(sv)} run(s) above the rated speed on {len({v['motor'] for v in sv})} motor(s) "
+                 f"(worst {worst['motor']} {worst['max_deg_s']:.0f} deg/s, rated {worst['rated_deg_s']:.0f})")
+    elif ms:
+        rated = f", rated {ms['rated_deg_s']:.0f}" if ms.get("rated_deg_s") else ", no rated speed"
+        speed = f"speed: none above rated (max {ms['motor']} {ms['max_deg_s']:.0f} deg/s{rated})"
+    else:
+        speed = "speed: one frame, none"
+    if not report.get("self_collisions_checked", True):
+        coll = "self-collisions: not checked"
+    else:
+        frames = len({c["frame"] for c in report.get("self_collisions", [])})
+        pairs = report.get("self_collision_pairs", {})
+        coll = f"self-collisions: {frames} frame(s)" + (f" on {len(pairs)} link pair(s)" if pairs else "")
+    render = report.get("render") or {}
+    gif = ""
+    if render.get("gif_merged_frames"):
+        gif = (f"; GIF: {render['gif_frames']} frames of {render['frames']} rendered at {render['fps']:g} fps "
+               "(identical consecutive frames merged, timing kept)")
+    return (f"{report['frames']} frames, {report['duration_s']:.1f} s at {report['fps']:g} Hz; {limits}; {speed}; "
+            f"{coll}{gif}")

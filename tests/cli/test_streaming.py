@@ -38,10 +38,14 @@ def setup(tmp_path_factory):
     kinect = root / "patient.txt"
     save_kinect(seq.human.slice(0, 40), kinect)
     lines = [ln for ln in kinect.read_text().splitlines() if ln.strip()]
-    reference = StreamingPredictor(load_trained(model), scale=0.5)  # the CLI below runs with scale=0.5
+    loaded = load_trained(model)
+    reference = StreamingPredictor(loaded, scale=0.5)  # the CLI below runs with scale=0.5
     from rehabgp.data.kinect import parse_kinect_frame
+    from rehabgp.robots.safety import StreamGuard
 
-    expected = np.array([reference.predict_frame(parse_kinect_frame(ln)) for ln in lines])
+    # the CLI sends each frame through the robot's joint and speed limits (30 Hz, rated speeds)
+    guard = StreamGuard(loaded.robot_space.spec, loaded.robot_space.motors, 30.0)
+    expected = np.array([guard(reference.predict_frame(parse_kinect_frame(ln))) for ln in lines])
     return {"root": root, "model": model, "kinect": kinect, "lines": lines, "expected": expected,
             "motors": list(trained.robot_space.motors)}
 

@@ -84,6 +84,7 @@ def test_errors(tmp_path):
         run(_cfg(tmp_path, "input=missing.json"))
     from rehabgp.errors import PluginError
 
+    (tmp_path / "x.json").write_text("{}")  # an input that exists: the robot is the error
     with pytest.raises(PluginError, match="not a file"):
         run(_cfg(tmp_path, "input=x.json", "robot.urdf=nowhere.urdf"))
 
@@ -95,4 +96,4 @@ def test_console_script(keraal, tmp_path):
                          "fps=5", "collisions=false"], cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert ok.returncode == 0, ok.stderr
     assert (tmp_path / "o" / "cacheTeteOuvreB.gif").is_file()
-    assert "limit violation" in ok.stderr          # the one-line summary
+    assert "joint limits: " in ok.stderr and "rated" in ok.stderr  # the one-line summary
