@@ -23,7 +23,7 @@ from rehabgp.data._common import read_bytes
 from rehabgp.data.filenames import parse_keraal_name
 from rehabgp.errors import DataError
 
-__all__ = ["AnvilElement", "AnvilAnnotation", "load_anvil", "parse_anvil"]
+__all__ = ["AnvilElement", "AnvilAnnotation", "load_anvil", "parse_anvil", "anvil_text", "save_anvil"]
 
 _DECLARATION = re.compile(r"^\s*<\?xml[^>]*\?>", re.DOTALL)
 _NO_ERROR = {"none", "", "no", "noerror", "correct"}
@@ -199,3 +199,38 @@ def load_anvil(path: str | os.PathLike) -> AnvilAnnotation:
         root or ``<body>``, a non-numeric or reversed time span.
     """
     return parse_anvil(_decode(read_bytes(path), path), path)
+
+
+def anvil_text(annotation: AnvilAnnotation) -> str:
+    """The Anvil XML text of an annotation (UTF-8): its head (video, specification, info) and tracks.
+
+    Tracks are written in the order of ``annotation.tracks`` (then any track only its elements
+    name), each element with its index, start and end (seconds) and attributes, so that
+    :func:`parse_anvil` reads the same annotation back.
+    """
+    root = ET.Element("annotation")
+    head = ET.SubElement(root, "head")
+    if annotation.specification is not None:
+        ET.SubElement(head, "specification", src=annotation.specification)
+    if annotation.video is not None:
+        ET.SubElement(head, "video", src=annotation.video)
+    for key, value in annotation.info.items():
+        ET.SubElement(head, "info", key=key).text = value
+    body = ET.SubElement(root, "body")
+    names = list(annotation.tracks) + [e.track for e in annotation.elements if e.track not in annotation.tracks]
+    for name in dict.fromkeys(names):
+        track = ET.SubElement(body, "track", name=name, type=annotation.tracks.get(name, "primary"))
+        for k, e in enumerate(el for el in annotation.elements if el.track == name):
+            node = ET.SubElement(track, "el", index=str(e.index if e.index is not None else k),
+                                 start=repr(float(e.start)), end=repr(float(e.end)))
+            for attr, value in e.attributes.items():
+                ET.SubElement(node, "attribute", name=attr).text = value
+    ET.indent(root)
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def save_anvil(annotation: AnvilAnnotation, path: str | os.PathLike, overwrite: bool = False) -> None:
+    """Write an annotation as an Anvil file (atomically; an existing file only with ``overwrite``)."""
+    from rehabgp.io import atomic_write_text
+
+    atomic_write_text(path, anvil_text(annotation), overwrite=overwrite)

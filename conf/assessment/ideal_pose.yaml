@@ -1,0 +1,18 @@
+# The default: rehabgp.assessment.Assessor over rehabgp.assessment.strategies.IdealPoseScore.
+# Each frame's pose against the human GP's prediction at the ideal latent point (the GMM/GMR of
+# the therapist's demonstrations in each part's latent space) of the matched time, on the part's
+# own joints, over the GP's predictive variance plus the demonstrations' spread about the ideal.
+_target_: rehabgp.assessment.Assessor
+strategy:
+  _target_: rehabgp.assessment.strategies.IdealPoseScore
+  alignment: dtw        # dtw | resample (time normalisation)
+  window: 0.15          # DTW band half-width, fraction of the length (wider bands absorb errors)
+  n_components: cv      # GMR components: an int, cv or bic
+  candidates: [2, 3, 4, 5, 6, 7, 8, 9, 10]
+  floor: 0.1            # added to the GMR covariance, fraction of each latent dimension's spread
+  spread: 1.0           # weight of the demonstrations' spread about the ideal pose in the variance
+  seed: 0
+false_alarm: 0.05       # rate of correct repetitions the threshold is set to flag
+smoothing_s: 0.5        # moving average of the frame scores, seconds
+merge_gap_s: 0.3        # out-of-bound runs closer than this are one segment
+min_spread: 0.15        # least log-spread of the left-out scores

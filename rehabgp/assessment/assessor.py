@@ -1,0 +1,201 @@
+"""The assessor: frame scores turned into a verdict, the part responsible, its time spans and the error.
+
+Scores are in *calibrated units*. Each part's frame scores (from the strategy) are smoothed
+over ``smoothing_s`` seconds and divided by the part's *scale*, the median over the
+demonstrations left out one at a time of the part's largest smoothed score (the reference
+refitted without the one scored). A repetition's part score is its largest calibrated frame
+score; its score, the largest part score. The threshold comes from the same left-out scores
+alone, no incorrect example: a log-normal law is fitted to the left-out repetition scores
+(their log standard deviation at least ``min_spread``: a single demonstration, scored against
+itself, has that spread) and the threshold is its ``1 - false_alarm`` quantile. With three
+demonstrations this plug-in quantile is itself uncertain (a Student-t prediction bound was
+tried: its factor of 3.4 standard deviations at n = 3 put the threshold above most errors).
+
+A repetition is incorrect exactly when its score exceeds the threshold; the part most
+responsible is the part of largest score; a part is out of bounds over the frames where its
+calibrated score exceeds the threshold (the segments, runs closer than ``merge_gap_s`` merged).
+
+Error recognition, where training holds labelled incorrect demonstrations: the strategy fits
+one reference per error kind, and over the flagged frames the repetition is compared with each
+(calibrated like the correct reference); the recognised error is the kind of lowest mean
+score, provided it is lower than the correct reference's there (else ``None``: an error the
+training data has no example of).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from rehabgp.assessment.strategies import ScoreStrategy
+from rehabgp.errors import ConfigError, DataError
+
+__all__ = ["Assessor", "Assessment", "smooth"]
+
+
+def smooth(values: np.ndarray, width: int) -> np.ndarray:
+    """Centred moving average over ``width`` frames (shorter at the ends)."""
+    if width <= 1 or values.shape[0] < 2:
+        return np.asarray(values, dtype=np.float64)
+    kernel = np.ones(int(width))
+    total = np.convolve(values, kernel, mode="same")
+    count = np.convolve(np.ones_like(values), kernel, mode="same")
+    return total / count
+
+
+def _runs(mask: np.ndarray, gap: int) -> list[tuple[int, int]]:
+    """``[(first, last)]`` frame runs of a bool mask, runs at most ``gap`` frames apart merged."""
+    idx = np.flatnonzero(mask)
+    if idx.size == 0:
+        return []
+    runs = [[int(idx[0]), int(idx[0])]]
+    for i in idx[1:]:
+        if i - runs[-1][1] <= gap + 1:
+            runs[-1][1] = int(i)
+        else:
+            runs.append([int(i), int(i)])
+    return [(a, b) for a, b in runs]
+
+
+@dataclass
+class Assessment:
+    """One repetition's assessment (the report's keys; :meth:`to_dict`)."""
+
+    exercise: str
+    fps: float
+    score: float
+    threshold: float
+    body_parts: dict[str, float]
+    body_part: str | None
+    error: str | None
+    segments: list[dict[str, Any]]
+    frame_scores: dict[str, np.ndarray] = field(repr=False)
+    input: str = ""
+    worst_frame: int = 0
+
+    @property
+    def label(self) -> str:
+        return "incorrect" if self.score > self.threshold else "correct"
+
+    def mask(self, n_frames: int | None = None) -> np.ndarray:
+        """``(T,)`` bool: the frames inside a segment of any part."""
+        T = n_frames or len(next(iter(self.frame_scores.values())))
+        out = np.zeros(T, dtype=bool)
+        for s in self.segments:
+            out[int(round(s["start_s"] * self.fps)):int(round(s["end_s"] * self.fps))] = True
+        return out
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"input": self.input, "exercise": self.exercise, "fps": float(self.fps), "label": self.label,
+                "score": float(self.score), "threshold": float(self.threshold),
+                "body_parts": {p: float(v) for p, v in self.body_parts.items()}, "body_part": self.body_part,
+                "error": self.error, "segments": [dict(s) for s in self.segments],
+                "frame_scores": {p: [round(float(v), 6) for v in s] for p, s in self.frame_scores.items()}}
+
+
+class Assessor:
+    """Calibrates a strategy on an exercise's demonstrations and assesses repetitions.
+
+    :param strategy: the frame scores (:mod:`rehabgp.assessment.strategies`).
+    :param false_alarm: the rate of correct repetitions the threshold is set to flag.
+    :param smoothing_s: the frame scores' moving-average window, seconds.
+    :param merge_gap_s: out-of-bound runs closer than this are one segment.
+    :param min_spread: the least standard deviation of the log left-out scores (one demonstration: the one used).
+    """
+
+    def __init__(self, strategy: ScoreStrategy, false_alarm: float = 0.05, smoothing_s: float = 0.5,
+                 merge_gap_s: float = 0.3, min_spread: float = 0.15):
+        if not 0.0 < float(false_alarm) < 0.5:
+            raise ConfigError(f"false_alarm must be in (0, 0.5), got {false_alarm!r}")
+        self.strategy = strategy
+        self.false_alarm = float(false_alarm)
+        self.smoothing_s = float(smoothing_s)
+        self.merge_gap_s = float(merge_gap_s)
+        self.min_spread = float(min_spread)
+        self.exercise = ""
+        self.fps = 30.0
+
+    # ------------------------------------------------------------------ calibration
+    def _smoothed(self, scores: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        width = max(1, int(round(self.smoothing_s * self.fps)))
+        return {p: smooth(np.asarray(s, dtype=np.float64), width) for p, s in scores.items()}
+
+    def fit(self, trained: Any, demonstrations: Sequence[np.ndarray], exercise: str = "", fps: float = 30.0,
+            errors: Mapping[str, Sequence[np.ndarray]] | None = None) -> "Assessor":
+        """Learn the references and calibrate on the correct demonstrations (human features, each ``(T_i, D)``).
+
+        :param errors: ``{error kind: [demonstrations]}`` labelled incorrect training examples, if any.
+        """
+        demos = [np.asarray(d, dtype=np.float64) for d in demonstrations]
+        if not demos:
+            raise DataError(f"no correct demonstrations of {exercise or 'the exercise'} to assess against")
+        self.trained, self.exercise, self.fps = trained, exercise, float(fps)
+        self.reference = self.strategy.fit(trained, demos)
+        left_out: list[dict[str, float]] = []
+        if len(demos) >= 2:
+            for i in range(len(demos)):
+                ref = self.strategy.fit(trained, [d for j, d in enumerate(demos) if j != i])
+                s = self._smoothed(self.strategy.frame_scores(ref, trained, demos[i]))
+                left_out.append({p: float(v.max()) for p, v in s.items()})
+        else:  # one demonstration: scored against itself, the spread floor makes up for it
+            s = self._smoothed(self.strategy.frame_scores(self.reference, trained, demos[0]))
+            left_out.append({p: float(v.max()) for p, v in s.items()})
+        parts = list(left_out[0])
+        self.scales = {p: max(float(np.median([lo[p] for lo in left_out])), 1e-9) for p in parts}
+        overall = np.log([max(max(lo[p] / self.scales[p] for p in parts), 1e-12) for lo in left_out])
+        self.left_out = [max(lo[p] / self.scales[p] for p in parts) for lo in left_out]
+        self.threshold = self._bound(overall)
+        self.error_references = {kind: self.strategy.fit(trained, [np.asarray(d, dtype=np.float64) for d in ds])
+                                 for kind, ds in (errors or {}).items() if len(ds)}
+        return self
+
+    def _bound(self, logs: np.ndarray) -> float:
+        from scipy import stats
+
+        spread = max(float(logs.std(ddof=1)) if logs.size > 1 else 0.0, self.min_spread)
+        return float(np.exp(logs.mean() + stats.norm.ppf(1.0 - self.false_alarm) * spread))
+
+    # ------------------------------------------------------------------ assessment
+    def calibrated(self, reference: Any, features: np.ndarray, role: str | None) -> dict[str, np.ndarray]:
+        """``{part: (T,)}`` smoothed frame scores against a reference, in calibrated units."""
+        raw = self._smoothed(self.strategy.frame_scores(reference, self.trained, features, role))
+        return {p: v / self.scales[p] for p, v in raw.items()}
+
+    def assess(self, features: np.ndarray, role: str | None = None, name: str = "") -> Assessment:
+        """Assess one repetition (human features ``(T, D)``, read through back constraint ``role``)."""
+        if not hasattr(self, "reference"):
+            raise ConfigError("the assessor is not fitted: call fit() first")
+        features = np.asarray(features, dtype=np.float64)
+        scores = self.calibrated(self.reference, features, role)
+        body_parts = {p: float(v.max()) for p, v in scores.items()}
+        score = max(body_parts.values())
+        flagged = score > self.threshold
+        part = max(body_parts, key=body_parts.get) if flagged else None
+        gap = int(round(self.merge_gap_s * self.fps))
+        segments = []
+        for p, v in scores.items():
+            for a, b in _runs(v > self.threshold, gap):
+                segments.append({"start_s": round(a / self.fps, 4), "end_s": round((b + 1) / self.fps, 4),
+                                 "body_part": p})
+        segments.sort(key=lambda s: (s["start_s"], s["body_part"]))
+        worst = int(np.argmax(scores[part] if part else np.max(np.stack(list(scores.values())), axis=0)))
+        result = Assessment(self.exercise, self.fps, score, self.threshold, body_parts, part, None, segments, scores,
+                            input=name, worst_frame=worst)
+        if flagged and self.error_references:
+            result.error = self.recognise(features, result, role)
+        return result
+
+    def recognise(self, features: np.ndarray, result: Assessment, role: str | None = None) -> str | None:
+        """The error kind whose reference is closest over the flagged frames, or ``None`` (closer to correct)."""
+        mask = result.mask(features.shape[0])
+        if not mask.any():
+            mask[:] = True
+
+        def distance(scores: Mapping[str, np.ndarray]) -> float:
+            return float(np.mean(np.sum([v[mask] for v in scores.values()], axis=0)))
+
+        correct = distance(result.frame_scores)
+        kinds = {k: distance(self.calibrated(ref, features, role)) for k, ref in self.error_references.items()}
+        best = min(kinds, key=kinds.get)
+        return best if kinds[best] < correct else None

@@ -1,0 +1,301 @@
+"""Frame scores: how far each frame of a repetition is from what the demonstrations taught, per body part.
+
+A strategy (Hydra group ``assessment``, ``conf/assessment/<name>.yaml``) learns a *reference*
+from demonstrations of one movement (:meth:`ScoreStrategy.fit`) and gives, for a repetition,
+one non-negative score per body part and frame (:meth:`ScoreStrategy.frame_scores`; larger is
+further away). Two read the model's own probabilistic structure:
+
+* ``latent`` (:class:`LatentGMRScore`): the repetition's latent trajectory (through the back
+  constraint of its role) against the exercise's ideal, the GMM/GMR of the demonstrations'
+  latent trajectories: the squared Mahalanobis distance of each latent point from the GMR mean
+  at the matched time, under the GMR covariance;
+* ``ideal_pose`` (:class:`IdealPoseScore`): the observed pose against the human GP's prediction
+  at the ideal latent point of the matched time, on each part's own joints, each feature's
+  residual divided by the GP's predictive variance (noise included).
+
+Two baselines work in the data space, on each part's own joints: ``data_gmm``
+(:class:`DataGMMScore`, KERAAL's: a GMM over time and pose features, the negative
+log-likelihood of each frame) and ``dtw_mean`` (:class:`DTWMeanScore`: the distance of each
+frame to the mean demonstration after DTW).
+
+Time alignment (``alignment``): ``dtw`` matches every frame of the repetition with the
+reference's timeline by DTW within a Sakoe-Chiba band of ``window`` (a fraction of the length),
+so that a slower or faster repetition is not an error; ``resample`` is time normalisation.
+"""
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Any, Sequence
+
+import numpy as np
+
+from rehabgp.errors import ConfigError, DataError
+
+__all__ = ["ScoreStrategy", "LatentGMRScore", "IdealPoseScore", "DataGMMScore", "DTWMeanScore", "align_index"]
+
+
+def align_index(reference: np.ndarray, sequence: np.ndarray, alignment: str = "dtw", window: float | None = 0.15
+                ) -> np.ndarray:
+    """``(T,)`` fractional index into ``reference`` ``(n, D)`` of each frame of ``sequence`` ``(T, D)``.
+
+    :param alignment: ``"dtw"`` (each frame gets the mean index of the reference frames DTW matches it
+        with) or ``"resample"`` (time normalisation).
+    :param window: DTW band half-width as a fraction of the longer length (``None``: no band).
+    """
+    from rehabgp.motion.alignment import dtw
+
+    n, T = reference.shape[0], sequence.shape[0]
+    if T < 2:
+        raise DataError(f"a repetition needs at least 2 frames, got {T}")
+    if alignment == "resample":
+        return np.linspace(0.0, n - 1.0, T)
+    if alignment != "dtw":
+        raise ConfigError(f"alignment must be 'dtw' or 'resample', got {alignment!r}")
+    band = None if window is None else max(1, int(round(float(window) * max(n, T))))
+    # the repetition is resampled to the reference's length first so that the band follows the diagonal
+    grid = np.linspace(0.0, T - 1.0, n)
+    lo = np.floor(grid).astype(int)
+    hi = np.minimum(lo + 1, T - 1)
+    resampled = sequence[lo] * (1 - (grid - lo))[:, None] + sequence[hi] * (grid - lo)[:, None]
+    _, path = dtw(resampled, reference, window=band)
+    index = np.bincount(path[:, 0], weights=path[:, 1].astype(float), minlength=n) / np.bincount(path[:, 0],
+                                                                                                 minlength=n)
+    return np.interp(np.arange(T), grid, index)
+
+
+def _at(values: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """``values`` (n, ...) linearly interpolated at fractional indices."""
+    lo = np.clip(np.floor(index).astype(int), 0, values.shape[0] - 1)
+    hi = np.minimum(lo + 1, values.shape[0] - 1)
+    w = (index - lo).reshape(-1, *([1] * (values.ndim - 1)))
+    return values[lo] * (1 - w) + values[hi] * w
+
+
+class ScoreStrategy(ABC):
+    """Learns a reference from demonstrations; scores each frame of a repetition per body part.
+
+    :param alignment: ``"dtw"`` or ``"resample"`` (see :func:`align_index`).
+    :param window: DTW band half-width, a fraction of the length.
+    """
+
+    name = "base"
+    #: whether the reference lives in the model's latent space (a patient role changes the reading)
+    latent = False
+
+    def __init__(self, alignment: str = "dtw", window: float | None = 0.15):
+        if alignment not in ("dtw", "resample"):
+            raise ConfigError(f"assessment.alignment must be 'dtw' or 'resample', got {alignment!r}")
+        self.alignment = alignment
+        self.window = window
+
+    def _mixture(self, n_components: int | str, candidates: Sequence[int], seed: int) -> None:
+        self.n_components = n_components
+        self.candidates = [int(c) for c in candidates]
+        self.seed = int(seed)
+
+    def parts(self, trained: Any) -> list[str]:
+        """The body parts scored: the model's."""
+        return list(trained.model.part_names)
+
+    def own_columns(self, trained: Any) -> dict[str, list[int]]:
+        """Each part's own human feature columns (the sensor's part map; all columns where it has none)."""
+        space = trained.human_space
+        joint_parts = getattr(space, "joint_parts", {}) or {}
+        return {p: space.columns(joint_parts[p]) if p in joint_parts else list(range(space.dim))
+                for p in self.parts(trained)}
+
+    @abstractmethod
+    def fit(self, trained: Any, demonstrations: Sequence[np.ndarray], role: str | None = None) -> Any:
+        """The reference learned from demonstrations (human features, each ``(T_i, D)``)."""
+
+    @abstractmethod
+    def frame_scores(self, reference: Any, trained: Any, features: np.ndarray, role: str | None = None
+                     ) -> dict[str, np.ndarray]:
+        """``{part: (T,)}`` non-negative scores of a repetition's frames."""
+
+    def ideal_features(self, reference: Any, trained: Any, features: np.ndarray, frame: int,
+                       role: str | None = None) -> np.ndarray | None:
+        """The ideal pose (human features ``(D,)``) matched with a frame, where the reference has one."""
+        return None
+
+
+class LatentGMRScore(ScoreStrategy):
+    """Mahalanobis distance of the latent trajectory from the exercise's GMR ideal, per part.
+
+    :param n_components: GMR components (an int, ``"cv"`` or ``"bic"``; see
+        :func:`~rehabgp.motion.gmr.fit_ideal_motion`).
+    :param candidates: component counts tried.
+    :param floor: added to the GMR covariance, as a fraction of each latent dimension's spread over
+        the demonstrations (squared): the GMR covariance of a few demonstrations is nearly singular.
+    """
+
+    name = "latent"
+    latent = True
+
+    def __init__(self, alignment: str = "dtw", window: float | None = 0.15, n_components: int | str = "cv",
+                 candidates: Sequence[int] = tuple(range(2, 11)), floor: float = 0.1, seed: int = 0):
+        super().__init__(alignment, window)
+        self._mixture(n_components, candidates, seed)
+        self.floor = float(floor)
+
+    def fit(self, trained: Any, demonstrations: Sequence[np.ndarray], role: str | None = None) -> dict[str, Any]:
+        from rehabgp.motion.gmr import fit_ideal_motion
+
+        model = trained.model
+        latents = [model.latent(d, role) for d in demonstrations]
+        ref: dict[str, Any] = {}
+        for part in self.parts(trained):
+            trajs = [lat[part] for lat in latents]
+            motion = fit_ideal_motion(trajs, n_components=self.n_components, candidates=self.candidates,
+                                      seed=self.seed)
+            spread = np.vstack(trajs).std(axis=0) + 1e-9
+            cov = motion.cov + np.diag((self.floor * spread) ** 2)[None]
+            ref[part] = {"mean": motion.mean, "precision": np.linalg.inv(cov), "spread": spread}
+        return ref
+
+    def aligned(self, reference: dict[str, Any], latents: dict[str, np.ndarray]) -> np.ndarray:
+        """Fractional ideal index of each frame (all parts aligned together, each scaled by its spread)."""
+        parts = list(reference)
+        ideal = np.concatenate([reference[p]["mean"] / reference[p]["spread"] for p in parts], axis=1)
+        own = np.concatenate([latents[p] / reference[p]["spread"] for p in parts], axis=1)
+        return align_index(ideal, own, self.alignment, self.window)
+
+    def frame_scores(self, reference: dict[str, Any], trained: Any, features: np.ndarray, role: str | None = None
+                     ) -> dict[str, np.ndarray]:
+        latents = trained.model.latent(features, role)
+        index = self.aligned(reference, latents)
+        return {part: self.part_scores(ref, latents[part], features, index) for part, ref in reference.items()}
+
+    def part_scores(self, ref: dict[str, Any], latent: np.ndarray, features: np.ndarray, index: np.ndarray
+                    ) -> np.ndarray:
+        """``(T,)`` scores of one part from its latent points and the matched ideal indices."""
+        r = latent - _at(ref["mean"], index)
+        return np.einsum("ti,tij,tj->t", r, _at(ref["precision"], index), r)
+
+
+    def ideal_features(self, reference: dict[str, Any], trained: Any, features: np.ndarray, frame: int,
+                       role: str | None = None) -> np.ndarray | None:
+        latents = trained.model.latent(features, role)
+        index = self.aligned(reference, latents)[int(frame)]
+        ideal = {p: _at(ref["mean"], np.array([index])) for p, ref in reference.items()}
+        return trained.model.predict_human(ideal)[0]
+
+
+class IdealPoseScore(LatentGMRScore):
+    """The observed pose against the human GP's prediction at the ideal latent point, on each part's joints.
+
+    Aligned as :class:`LatentGMRScore`; each of the part's own features contributes its squared
+    residual over the GP's predictive variance (noise included) at the matched ideal point;
+    the frame's score is their mean.
+    """
+
+    name = "ideal_pose"
+
+    def __init__(self, alignment: str = "dtw", window: float | None = 0.15, n_components: int | str = "cv",
+                 candidates: Sequence[int] = tuple(range(2, 11)), floor: float = 0.1, spread: float = 1.0,
+                 seed: int = 0):
+        super().__init__(alignment, window, n_components, candidates, floor, seed)
+        self.spread = float(spread)
+
+    def fit(self, trained: Any, demonstrations: Sequence[np.ndarray], role: str | None = None) -> dict[str, Any]:
+        ref = super().fit(trained, demonstrations, role)
+        model = trained.model
+        columns = self.own_columns(trained)
+        for part, entry in ref.items():
+            sub = model.parts[part]
+            mu, var = sub.predict(model.human_view, entry["mean"], include_noise=True)
+            cols = model.part_specs[part]["human"]
+            keep = [cols.index(c) for c in columns[part] if c in cols]
+            entry["pose"], entry["var"] = mu[:, keep], var[:, keep]
+            entry["columns"] = [cols[k] for k in keep]
+        if self.spread:
+            # the demonstrations' own spread about the ideal pose, pooled over time: the GP's variance
+            # is the sensor noise at a point, not how much correct repetitions differ from each other
+            residuals: dict[str, list[np.ndarray]] = {p: [] for p in ref}
+            for d in demonstrations:
+                latents = model.latent(d, role)
+                index = self.aligned(ref, latents)
+                for part, entry in ref.items():
+                    residuals[part].append(d[:, entry["columns"]] - _at(entry["pose"], index))
+            for part, entry in ref.items():
+                entry["var"] = entry["var"] + self.spread * np.vstack(residuals[part]).var(axis=0)[None]
+        return ref
+
+    def part_scores(self, ref: dict[str, Any], latent: np.ndarray, features: np.ndarray, index: np.ndarray
+                    ) -> np.ndarray:
+        r = features[:, ref["columns"]] - _at(ref["pose"], index)
+        return (r ** 2 / _at(ref["var"], index)).mean(axis=1)
+
+
+class DataGMMScore(ScoreStrategy):
+    """KERAAL's baseline: per part, a GMM over (normalised time, the part's own standardised features).
+
+    The frame score is the negative log-likelihood of the frame's row, shifted so that the
+    densest point of the mixture scores 0; time is normalised (``alignment`` is not used).
+
+    :param n_components: an int or ``"bic"``.
+    :param candidates: component counts tried by BIC.
+    """
+
+    name = "data_gmm"
+
+    def __init__(self, alignment: str = "resample", window: float | None = None, n_components: int | str = "bic",
+                 candidates: Sequence[int] = tuple(range(2, 11)), reg_covar: float = 1e-3, seed: int = 0):
+        super().__init__(alignment, window)
+        self._mixture(n_components, candidates, seed)
+        self.reg_covar = float(reg_covar)
+
+    def fit(self, trained: Any, demonstrations: Sequence[np.ndarray], role: str | None = None) -> dict[str, Any]:
+        from rehabgp.motion.gmm import GaussianMixture
+
+        ref: dict[str, Any] = {}
+        for part, cols in self.own_columns(trained).items():
+            pooled = np.vstack([d[:, cols] for d in demonstrations])
+            mean, std = pooled.mean(0), pooled.std(0) + 1e-6
+            rows = np.vstack([np.column_stack([np.linspace(0, 1, len(d)), (d[:, cols] - mean) / std])
+                              for d in demonstrations])
+            gmm = GaussianMixture(self.n_components, candidates=self.candidates, reg_covar=self.reg_covar,
+                                  seed=self.seed).fit(rows)
+            ref[part] = {"gmm": gmm, "columns": cols, "mean": mean, "std": std,
+                         "top": float(gmm.score_samples(rows).max())}
+        return ref
+
+    def frame_scores(self, reference: dict[str, Any], trained: Any, features: np.ndarray, role: str | None = None
+                     ) -> dict[str, np.ndarray]:
+        t = np.linspace(0, 1, features.shape[0])
+        out = {}
+        for part, ref in reference.items():
+            rows = np.column_stack([t, (features[:, ref["columns"]] - ref["mean"]) / ref["std"]])
+            out[part] = np.maximum(ref["top"] - ref["gmm"].score_samples(rows), 0.0)
+        return out
+
+
+class DTWMeanScore(ScoreStrategy):
+    """Baseline: per part, the distance of each frame to the time-normalised mean demonstration after DTW.
+
+    Features are standardised over the demonstrations; the frame score is the squared
+    Euclidean distance to the matched frame of the mean, per feature.
+    """
+
+    name = "dtw_mean"
+
+    def fit(self, trained: Any, demonstrations: Sequence[np.ndarray], role: str | None = None) -> dict[str, Any]:
+        from rehabgp.motion.alignment import resample
+
+        n = int(round(float(np.median([len(d) for d in demonstrations]))))
+        ref: dict[str, Any] = {}
+        for part, cols in self.own_columns(trained).items():
+            pooled = np.vstack([d[:, cols] for d in demonstrations])
+            mean, std = pooled.mean(0), pooled.std(0) + 1e-6
+            avg = np.mean([resample((d[:, cols] - mean) / std, n) for d in demonstrations], axis=0)
+            ref[part] = {"average": avg, "columns": cols, "mean": mean, "std": std}
+        return ref
+
+    def frame_scores(self, reference: dict[str, Any], trained: Any, features: np.ndarray, role: str | None = None
+                     ) -> dict[str, np.ndarray]:
+        out = {}
+        for part, ref in reference.items():
+            z = (features[:, ref["columns"]] - ref["mean"]) / ref["std"]
+            index = align_index(ref["average"], z, self.alignment, self.window)
+            out[part] = ((z - _at(ref["average"], index)) ** 2).mean(axis=1)
+        return out
