@@ -13,12 +13,15 @@ a frame takes is chosen for the whole trajectory at once (Viterbi over the two b
 each frame pays for its distance from a natural ``shoulder_y`` (-60: between forwards-down
 and overhead-sideways, the arm raised sideways and overhead on ``shoulder_x`` as the KERAAL
 programs do) weighted by how well the frame determines ``shoulder_y`` (``|cos shoulder_x|``),
-and each step pays for the motor motion it implies. The elbow only bends one way
+plus the degrees by which it exceeds a motor limit (what clipping will cost it), and each
+step pays for the motor motion it implies. The elbow only bends one way
 (``elbow_y <= 0``), which fixes the humeral rotation ``arm_z`` of each branch.
 
 **Continuity.** The closed-form solution of one frame is undetermined where the arm points
 sideways (``shoulder_y`` and ``arm_z`` turn about the same axis) or the elbow is straight
-(``arm_z`` turns the forearm about itself). The chosen path is therefore refined by
+(``arm_z`` turns the forearm about itself). Where the elbow is straight, ``arm_z`` comes
+from the thumb if the skeleton's hands are rigid on the forearms (the robot's own), else from
+the assumption of no humeral rotation beyond the arm's swing (:func:`untwisted_side`). The chosen path is therefore refined by
 Gauss-Newton over the whole trajectory: the directions' squared errors plus a small
 penalty ``smoothness * |q_t - q_(t-1)|^2`` (degrees), whose banded normal equations are
 solved at once. Where the data determine an angle the penalty is negligible (it is about
@@ -32,7 +35,7 @@ from typing import Sequence
 import numpy as np
 from scipy.linalg import solveh_banded
 
-__all__ = ["arm_forward", "arm_candidates", "choose_branches", "refine", "solve_arm", "solve_trunk",
+__all__ = ["arm_forward", "arm_candidates", "untwisted_side", "choose_branches", "refine", "solve_arm", "solve_trunk",
            "trunk_forward"]
 
 _DOWN = np.array([0.0, -1.0, 0.0])
@@ -94,6 +97,23 @@ def arm_candidates(d: np.ndarray, f: np.ndarray, h: np.ndarray | None = None) ->
     return np.stack(out), np.stack(bend)
 
 
+def untwisted_side(d: np.ndarray) -> np.ndarray:
+    """``(T, 3)``: the thumb side of an arm swung from hanging down to ``d`` by the shortest rotation.
+
+    Where the elbow is straight nothing in the arm's joints shows its humeral rotation; the
+    retargeting then assumes none beyond that swing (an arm raised sideways or forwards keeps
+    its thumb forwards or up, as the KERAAL programs hold straight arms).
+    """
+    a = np.broadcast_to(_DOWN, d.shape)
+    axis = np.cross(a, d)
+    sin = np.linalg.norm(axis, axis=1)
+    cos = np.sum(a * d, axis=1)
+    k = np.where(sin[:, None] > 1e-9, axis / np.maximum(sin, 1e-12)[:, None], np.array([1.0, 0.0, 0.0]))
+    v = np.broadcast_to(_FORWARD, d.shape)
+    kv = np.sum(k * v, axis=1)[:, None]
+    return v * cos[:, None] + np.cross(k, v) * sin[:, None] + k * kv * (1.0 - cos[:, None])
+
+
 def _into_limits(value: np.ndarray, lo: float, hi: float) -> np.ndarray:
     """The representation ``value + 360 k`` inside ``[lo, hi]`` nearest the middle, else ``value``."""
     mid = (lo + hi) / 2.0
@@ -111,7 +131,7 @@ def _excess(q: np.ndarray, lows: np.ndarray, highs: np.ndarray) -> np.ndarray:
 
 def choose_branches(cands: np.ndarray, bend: np.ndarray, lows: np.ndarray, highs: np.ndarray,
                     natural_shoulder_y: float = -60.0, natural_weight: float = 1.0,
-                    limit_weight: float = 10.0) -> np.ndarray:
+                    limit_weight: float = 1.0) -> np.ndarray:
     """The branch ``(T,)`` (0 or 1) of each frame minimising prior, limit and motion costs (Viterbi)."""
     n_branch, T, _ = cands.shape
     reps = cands.copy()
@@ -189,7 +209,7 @@ def refine(q0: np.ndarray, target: np.ndarray, forward, lows: np.ndarray, highs:
 
 def solve_arm(d: np.ndarray, f: np.ndarray, limits: Sequence[tuple[float, float]], h: np.ndarray | None = None,
               natural_shoulder_y: float = -60.0, natural_weight: float = 1.0, thumb_weight: float = 0.3,
-              smoothness: float = 3e-6, singular_cos: float = 0.1) -> np.ndarray:
+              twist_weight: float = 0.3, smoothness: float = 3e-6, singular_cos: float = 0.1) -> np.ndarray:
     """Left-arm motor angles ``(T, 4)`` (shoulder_y, shoulder_x, arm_z, elbow_y) for directions in the chest frame.
 
     :param d: upper-arm directions ``(T, 3)`` (shoulder -> elbow).
@@ -200,6 +220,8 @@ def solve_arm(d: np.ndarray, f: np.ndarray, limits: Sequence[tuple[float, float]
     :param natural_shoulder_y: the ``shoulder_y`` the choice of branch leans towards.
     :param natural_weight: its cost per degree away (times ``|cos shoulder_x|``).
     :param thumb_weight: the thumb side's weight against the arm directions' (1).
+    :param twist_weight: without a thumb, the weight of :func:`untwisted_side` (no humeral rotation
+        beyond the swing of the upper arm from hanging down) where the elbow is straight.
     :param smoothness: the trajectory penalty per squared degree of motion between frames.
     :param singular_cos: frames whose ``|cos shoulder_x|`` is below it (the arm sideways) take the
         branch and starting angles of their neighbours.
@@ -210,10 +232,12 @@ def solve_arm(d: np.ndarray, f: np.ndarray, limits: Sequence[tuple[float, float]
     f = f / np.maximum(np.linalg.norm(f, axis=1, keepdims=True), 1e-12)
     lows = np.array([lo for lo, _ in limits], dtype=np.float64)
     highs = np.array([hi for _, hi in limits], dtype=np.float64)
-    if h is not None:
-        h = np.asarray(h, dtype=np.float64)
-        h = h - np.sum(h * f, axis=1, keepdims=True) * f
-        h = h / np.maximum(np.linalg.norm(h, axis=1, keepdims=True), 1e-12)
+    if h is None:
+        h, weight = untwisted_side(d), twist_weight
+    else:
+        h, weight = np.asarray(h, dtype=np.float64), thumb_weight
+    h = h - np.sum(h * f, axis=1, keepdims=True) * f
+    h = h / np.maximum(np.linalg.norm(h, axis=1, keepdims=True), 1e-12)
     cands, bend = arm_candidates(d, f, h)
     # within about 6 degrees of pointing sideways, shoulder_y (and arm_z with it) is noise: such frames
     # neither choose the branch nor pay for motion; they start from their neighbours' solution
@@ -225,9 +249,9 @@ def solve_arm(d: np.ndarray, f: np.ndarray, limits: Sequence[tuple[float, float]
     q0 = np.stack([np.interp(np.arange(len(d)), kept, q_kept[:, j]) for j in range(4)], axis=1)
     # the thumb only speaks where the forearm cannot (a straight elbow): elsewhere a sensor's thumb,
     # placed by its own convention, would pull the arm away from the directions it measures
-    w_thumb = np.zeros(len(d)) if h is None else thumb_weight * np.clip(1.0 - bend[0] / 0.3, 0.0, 1.0)
-    w = np.concatenate([np.ones((len(d), 6)), np.repeat(w_thumb[:, None], 3, axis=1)], axis=1)
-    target = np.concatenate([d, f, np.zeros_like(d) if h is None else h], axis=1) * w
+    w_side = weight * np.clip(1.0 - bend[0] / 0.3, 0.0, 1.0)
+    w = np.concatenate([np.ones((len(d), 6)), np.repeat(w_side[:, None], 3, axis=1)], axis=1)
+    target = np.concatenate([d, f, h], axis=1) * w
     return refine(q0, target, lambda q: arm_forward(q) * w, lows, highs, smoothness=smoothness)
 
 
