@@ -17,7 +17,7 @@ from omegaconf import DictConfig, OmegaConf
 from rehabgp.data.datasets import PairedSource, select, training_arrays
 from rehabgp.errors import ConfigError, ModelFileError
 from rehabgp.models.body_parts import BodyPartModel, resolve_parts
-from rehabgp.robots.registry import load_robot
+from rehabgp.robots.registry import resolve_robot
 from rehabgp.spaces.base import ObservationSpace
 from rehabgp.spaces.robot import RobotJointSpace
 
@@ -87,11 +87,9 @@ def build_human_space(sensor_cfg: Any) -> ObservationSpace:
 
 def build_robot_space(robot_cfg: Any) -> RobotJointSpace:
     """The robot joint space from a ``robot`` config node (``name`` plus plugin arguments)."""
-    node = dict(container(robot_cfg) or {})
-    name = node.pop("name", "poppy_humanoid")
-    motors = node.pop("motors", None)
-    kwargs = {k: v for k, v in node.items() if v is not None and not k.startswith("_")}
-    return RobotJointSpace(load_robot(name, **kwargs), motors=motors)
+    node = container(robot_cfg)
+    motors = node.get("motors") if isinstance(node, dict) else None
+    return RobotJointSpace(resolve_robot(node), motors=motors)
 
 
 def build_source(data_cfg: Any) -> PairedSource:

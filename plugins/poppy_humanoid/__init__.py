@@ -78,7 +78,8 @@ def make_spec(head: bool = False, urdf: str | Path | None = None, **kwargs) -> R
     kwargs.pop("name", None)  # a robot config group may pass its own name along
     if kwargs:
         raise TypeError(f"make_spec() got unexpected arguments {sorted(kwargs)}")
-    from rehabgp_plugins.poppy_humanoid.conversion import from_sim, motor_limits, to_sim
+    from rehabgp_plugins.poppy_humanoid.conversion import from_sim, mirror_pose, motor_limits, to_sim
+    from rehabgp_plugins.poppy_humanoid.pose import POSE_MOTORS, pose_features
 
     table = _motor_table()
     motors_info = table["motors"]
@@ -110,4 +111,7 @@ def make_spec(head: bool = False, urdf: str | Path | None = None, **kwargs) -> R
         from_sim=from_sim,
         extra_motors=[] if head else list(HEAD_MOTORS),
         description="Poppy Humanoid (upper body), motor angles in degrees as pypot reports them",
+        mirror=mirror_pose,
+        pose_features=pose_features,
+        pose_motors=list(POSE_MOTORS),
     )

@@ -14,7 +14,7 @@ import numpy as np
 from rehabgp.errors import DataError, PluginError
 from rehabgp.robots.spec import RobotSpec
 
-__all__ = ["make_spec", "limits_deg", "to_sim", "from_sim", "BODY_PARTS"]
+__all__ = ["make_spec", "limits_deg", "to_sim", "from_sim", "mirror", "BODY_PARTS"]
 
 
 def _parts() -> dict[str, list[str]]:
@@ -54,6 +54,38 @@ def from_sim(joints: Mapping[str, np.ndarray], motor_names: Sequence[str]) -> np
                     axis=1)
 
 
+def _mirror_signs() -> dict[str, tuple[str, float]]:
+    """``{motor: (its mirror-image motor, sign)}`` from the joint axes.
+
+    The shoulders sit at +-x, so the mirror is the reflection ``x -> -x``. A rotation by ``q`` about
+    ``a`` is reflected into a rotation by ``-q`` about the reflected axis ``a'``: the other side's
+    joint of axis ``b`` turns by ``-q * (b . a')``.
+    """
+    from rehabgp_plugins.torso7.model import JOINTS
+
+    axes = {j.name: np.asarray(j.axis, dtype=np.float64) for j in JOINTS}
+    out = {}
+    for name, axis in axes.items():
+        other = {"l_": "r_", "r_": "l_"}.get(name[:2], "") + name[2:] if name[:2] in ("l_", "r_") else name
+        reflected = axis * np.array([-1.0, 1.0, 1.0])
+        out[name] = (other, float(-np.dot(axes[other], reflected)))
+    return out
+
+
+def mirror(angles_deg: np.ndarray, motor_names: Sequence[str]) -> np.ndarray:
+    """The left/right mirror image of motor angles ``(T, M)``: sides swapped, each sign from the joint axes."""
+    angles = np.asarray(angles_deg, dtype=np.float64)
+    names = list(motor_names)
+    signs = _mirror_signs()
+    out = np.empty_like(angles)
+    for i, m in enumerate(names):
+        other, sign = signs.get(m, (None, 0.0))
+        if other not in names:
+            raise DataError(f"torso7 mirror: {m!r} given without {other!r}" if other else f"torso7 has no motor {m!r}")
+        out[..., names.index(other)] = sign * angles[..., i]
+    return out
+
+
 def make_spec(urdf: str | Path | None = None, **kwargs) -> RobotSpec:
     """The torso7 spec: 15 motors (waist + 2 x 7), degrees.
 
@@ -88,4 +120,5 @@ def make_spec(urdf: str | Path | None = None, **kwargs) -> RobotSpec:
         to_sim=to_sim,
         from_sim=from_sim,
         description="torso7: a torso on a waist joint with two 7-DoF arms (rehabgp's second plugin example)",
+        mirror=mirror,
     )

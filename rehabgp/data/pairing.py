@@ -37,9 +37,7 @@ human with the left/right mirror image of the robot program (sides swapped, late
 motors negated), so that the human's left arm is paired with the robot's left arm as the
 body-part model needs; ``"auto"`` aligns both the program and its mirror image and keeps
 the one of lower DTW cost per path step; ``False`` never mirrors. Mirroring needs the
-robot plugin's mirror map (Poppy Humanoid's
-:func:`rehabgp_plugins.poppy_humanoid.conversion.mirror_pose`, or a ``mirror``
-attribute of the spec).
+robot plugin's mirror map (``RobotSpec.mirror``); pose features need its ``pose_features``.
 
 The returned recording's ``metadata["alignment"]`` records the method, the features,
 whether the program was mirrored, the DTW cost per path step and ``robot_times``: the
@@ -70,82 +68,28 @@ _FEATURES = ("angles", "pose")
 
 # --------------------------------------------------------------------------- robot hooks
 def resolve_robot(robot: Any = None) -> Any:
-    """A :class:`~rehabgp.robots.spec.RobotSpec` from ``None`` (Poppy Humanoid), a name, a config mapping
-    (``name`` plus plugin arguments, e.g. ``{"name": "poppy_humanoid", "head": false}``) or a spec."""
-    from rehabgp.robots.registry import load_robot
-    from rehabgp.robots.spec import RobotSpec
-
-    if isinstance(robot, RobotSpec):
-        return robot
+    """A :class:`~rehabgp.robots.spec.RobotSpec`, or ``None`` for no robot (see
+    :func:`rehabgp.robots.resolve_robot` for the forms accepted)."""
     if robot is None:
-        return load_robot("poppy_humanoid")
-    if isinstance(robot, str):
-        return load_robot(robot)
-    try:
-        from omegaconf import OmegaConf
+        return None
+    from rehabgp.robots.registry import resolve_robot as resolve
 
-        if OmegaConf.is_config(robot):
-            robot = OmegaConf.to_container(robot, resolve=True)
-    except ImportError:  # pragma: no cover - omegaconf is a dependency
-        pass
-    if isinstance(robot, Mapping):
-        node = dict(robot)
-        name = node.pop("name", "poppy_humanoid")
-        node.pop("motors", None)
-        kwargs = {k: v for k, v in node.items() if v is not None and not str(k).startswith("_")}
-        return load_robot(name, **kwargs)
-    raise ConfigError(f"robot must be a robot name, a config mapping or a RobotSpec, got {type(robot).__name__}")
+    return resolve(robot)
 
 
 def robot_mirror(spec: Any) -> Callable[[np.ndarray, Sequence[str]], np.ndarray] | None:
-    """The robot's left/right mirror map ``(angles (T, M), names) -> angles``, or ``None``.
-
-    A spec attribute ``mirror`` wins; Poppy Humanoid's comes from its plugin.
-    """
-    fn = getattr(spec, "mirror", None)
-    if callable(fn):
-        return fn
-    if getattr(spec, "name", None) == "poppy_humanoid":
-        from rehabgp_plugins.poppy_humanoid.conversion import mirror_pose
-
-        return mirror_pose
-    return None
-
-
-_POPPY_SPINE = ["abs_y", "abs_x", "abs_z", "bust_y", "bust_x"]
-_POPPY_ARM = ["shoulder_y", "shoulder_x", "arm_z", "elbow_y"]
-POPPY_POSE_MOTORS = _POPPY_SPINE + [f"{s}_{m}" for s in ("l", "r") for m in _POPPY_ARM]
-
-
-def _poppy_pose(angles: np.ndarray, names: Sequence[str]) -> np.ndarray:
-    from rehabgp_plugins.poppy_humanoid.retarget import arm_directions, chest_rotation
-
-    names = list(names)
-    missing = [m for m in POPPY_POSE_MOTORS if m not in names]
-    if missing:
-        raise DataError(f"pose features need the motors {missing}")
-    col = {m: angles[:, names.index(m)] for m in POPPY_POSE_MOTORS}
-    chest = chest_rotation(*(col[m] for m in _POPPY_SPINE))
-    parts = [chest[:, :, 1], chest[:, :, 2]]
-    for s, side in (("l", "left"), ("r", "right")):
-        d, f = arm_directions(*(col[f"{s}_{m}"] for m in _POPPY_ARM), chest=chest, side=side)
-        parts += [d, f]
-    return np.concatenate(parts, axis=1)
+    """The robot's left/right mirror map ``(angles (T, M), names) -> angles`` (``RobotSpec.mirror``), or ``None``."""
+    fn = getattr(spec, "mirror", None) if spec is not None else None
+    return fn if callable(fn) else None
 
 
 def robot_pose_features(spec: Any) -> tuple[Callable[[np.ndarray, Sequence[str]], np.ndarray], list[str]] | None:
-    """``(features, motors it reads)`` for ``features="pose"``, or ``None`` if the robot offers none.
-
-    A spec attribute ``pose_features`` (a callable) with ``pose_motors`` wins; Poppy Humanoid's
-    are the chest's up and forward directions and each arm's upper-arm and forearm directions,
-    all in the body frame, from the plugin's forward kinematics.
-    """
-    fn = getattr(spec, "pose_features", None)
-    if callable(fn):
-        return fn, list(getattr(spec, "pose_motors", None) or spec.motor_names)
-    if getattr(spec, "name", None) == "poppy_humanoid":
-        return _poppy_pose, list(POPPY_POSE_MOTORS)
-    return None
+    """``(features, motors it reads)`` for ``features="pose"`` (``RobotSpec.pose_features`` and
+    ``pose_motors``), or ``None`` if the robot offers none."""
+    fn = getattr(spec, "pose_features", None) if spec is not None else None
+    if not callable(fn):
+        return None
+    return fn, list(getattr(spec, "pose_motors", None) or spec.motor_names)
 
 
 # --------------------------------------------------------------------------- loading
@@ -351,7 +295,8 @@ class PairAligner:
     """:func:`align_pair` with fixed options, for the dataset sources.
 
     :param alignment: ``"resample"`` or ``"dtw"``.
-    :param robot: the robot (``None``, a name, a config mapping or a spec; see :func:`resolve_robot`).
+    :param robot: the robot (a name, a config mapping or a spec; see :func:`rehabgp.robots.resolve_robot`);
+        DTW needs one, for its retargeting.
     :param features: DTW features, ``"angles"`` or ``"pose"`` (``"pose"`` falls back to
         ``"angles"``, with a log message, for a robot that offers no pose features).
     :param mirror: ``False``, ``True`` or ``"auto"`` (DTW only: time normalisation never mirrors).
@@ -380,14 +325,21 @@ class PairAligner:
             self._spec = resolve_robot(self._robot_cfg)
         return self._spec
 
+    def _dtw_spec(self) -> Any:
+        spec = self.spec
+        if spec is None:
+            raise ConfigError("DTW pairing needs a robot (robot=<name>) for its retargeting; or alignment=resample")
+        return spec
+
     def __call__(self, human: Recording, robot: Recording) -> Recording:
         if self.alignment == "resample":
             return align_pair(human, robot, "resample")
+        spec = self._dtw_spec()
         features = self.features
-        if features == "pose" and robot_pose_features(self.spec) is None:
-            log.info("robot %s offers no pose features: DTW on motor angles", self.spec.name)
+        if features == "pose" and robot_pose_features(spec) is None:
+            log.info("robot %s offers no pose features: DTW on motor angles", spec.name)
             features = "angles"
-        return align_pair(human, robot, "dtw", self.spec, features=features, mirror=self.mirror, window=self.window,
+        return align_pair(human, robot, "dtw", spec, features=features, mirror=self.mirror, window=self.window,
                           space=self.sensor)
 
 

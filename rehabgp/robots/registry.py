@@ -11,10 +11,10 @@ import re
 from importlib import import_module, metadata
 from typing import Any, Callable
 
-from rehabgp.errors import PluginError
+from rehabgp.errors import ConfigError, PluginError
 from rehabgp.robots.spec import RobotSpec
 
-__all__ = ["ENTRY_POINT_GROUP", "register", "load_robot", "registered_robots", "check_robot"]
+__all__ = ["ENTRY_POINT_GROUP", "register", "load_robot", "resolve_robot", "registered_robots", "check_robot"]
 
 ENTRY_POINT_GROUP = "rehabgp.robots"
 
@@ -97,6 +97,37 @@ def load_robot(name: str, **kwargs: Any) -> RobotSpec:
     return spec
 
 
+def resolve_robot(robot: Any, resolve_path: Callable[[str], Any] | None = None) -> RobotSpec:
+    """The one way a robot given by a user becomes a :class:`RobotSpec`.
+
+    :param robot: a spec (returned as it is), a registered name (``"name"`` or ``"name-vN"``), or a
+        config node / mapping: ``name`` plus the plugin factory's own arguments (``None`` values are
+        left to the factory's defaults; ``motors`` selects the robot space's columns and is not the
+        factory's, so it is dropped here; keys starting with ``_`` are Hydra's).
+    :param resolve_path: maps a relative ``urdf`` argument to a path (e.g. from the launch directory).
+    """
+    if isinstance(robot, RobotSpec):
+        return robot
+    if isinstance(robot, str):
+        return load_robot(robot)
+    from omegaconf import OmegaConf
+
+    if OmegaConf.is_config(robot):
+        robot = OmegaConf.to_container(robot, resolve=True)
+    if not isinstance(robot, dict):
+        raise ConfigError(f"robot must be a registered name, a config mapping or a RobotSpec, got "
+                          f"{type(robot).__name__} (registered: {', '.join(registered_robots()) or 'none'})")
+    node = dict(robot)
+    name = node.pop("name", None)
+    if not name:
+        raise ConfigError(f"robot.name is missing (registered: {', '.join(registered_robots()) or 'none'})")
+    node.pop("motors", None)
+    kwargs = {k: v for k, v in node.items() if v is not None and not str(k).startswith("_")}
+    if kwargs.get("urdf") and resolve_path is not None:
+        kwargs["urdf"] = str(resolve_path(kwargs["urdf"]))
+    return load_robot(str(name), **kwargs)
+
+
 def check_robot(spec: RobotSpec) -> None:
     """Check that a spec is usable by rehabgp; raise :class:`PluginError` saying what is wrong."""
     problems = []
@@ -117,5 +148,11 @@ def check_robot(spec: RobotSpec) -> None:
         problems.append(f"URDF {spec.urdf_path} does not exist")
     if (spec.to_sim is None) != (spec.from_sim is None):
         problems.append("to_sim and from_sim must be given together")
+    for hook in ("retarget", "mirror", "pose_features"):
+        if getattr(spec, hook) is not None and not callable(getattr(spec, hook)):
+            problems.append(f"{hook} is not callable")
+    unknown_pose = [m for m in spec.pose_motors if m not in spec.motor_names and m not in spec.extra_motors]
+    if unknown_pose:
+        problems.append(f"pose_motors {unknown_pose} are not motors of the robot")
     if problems:
         raise PluginError(f"robot {spec.name!r}: " + "; ".join(problems))

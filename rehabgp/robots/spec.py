@@ -37,6 +37,14 @@ class RobotSpec:
     :param to_sim: motor angles ``(T, M)`` in degrees -> ``{joint: (T,) radians}`` for the URDF.
     :param from_sim: the inverse of ``to_sim``.
     :param extra_motors: motors the robot has but the default robot space leaves out (e.g. head).
+    :param mirror: the left/right mirror map ``(angles (T, M), motor names) -> (T, M)`` (sides
+        swapped, lateral motors negated), used when a participant imitates the robot as in a mirror
+        (DTW pairing with ``mirror=auto`` or ``true``). ``None``: the robot has no mirror map;
+        ``mirror=auto`` then never mirrors and ``mirror=true`` is refused.
+    :param pose_features: ``(angles (T, M), motor names) -> (T, F)`` body-frame features of the
+        robot's pose (e.g. limb directions from its forward kinematics), for DTW pairing with
+        ``dtw_features=pose``. ``None``: pairing falls back to motor angles.
+    :param pose_motors: the motors ``pose_features`` reads (default: ``motor_names``).
     """
 
     name: str
@@ -54,9 +62,13 @@ class RobotSpec:
     from_sim: Callable[[dict[str, np.ndarray], list[str]], np.ndarray] | None = None
     extra_motors: list[str] = field(default_factory=list)
     description: str = ""
+    mirror: Callable[[np.ndarray, list[str]], np.ndarray] | None = None
+    pose_features: Callable[[np.ndarray, list[str]], np.ndarray] | None = None
+    pose_motors: list[str] = field(default_factory=list)
 
     def __post_init__(self) -> None:
         self.motor_names = list(self.motor_names)
+        self.pose_motors = list(self.pose_motors) or (list(self.motor_names) if self.pose_features else [])
         missing = [m for m in self.motor_names if m not in self.limits]
         if missing:
             raise DataError(f"robot {self.name!r}: no limits for motors {missing}")

@@ -4,7 +4,7 @@
 one-call form the demo and the experiments use to attach the motion they generated to
 their MLflow runs::
 
-    report = replay_to_gif(recording, None, "poppy_humanoid", out_dir / "ideal.gif")
+    report = replay_to_gif(recording, None, "my_robot", out_dir / "ideal.gif")
     logger.artifact(out_dir / "ideal.gif")
 """
 from __future__ import annotations
@@ -21,7 +21,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from rehabgp.data.recording import Recording
-from rehabgp.errors import DataError, PluginError
+from rehabgp.errors import ConfigError, DataError, PluginError
 from rehabgp.io import atomic_write_text, check_output
 from rehabgp.robots.spec import RobotSpec
 from rehabgp.sim.camera import Camera
@@ -48,13 +48,16 @@ class ReplayResult:
     frames: list[np.ndarray] = field(default_factory=list)
 
 
-def resolve_robot(robot: RobotSpec | str | None, **kwargs: Any) -> RobotSpec:
-    """A :class:`RobotSpec` from a spec, a registered name (``kwargs`` go to its factory) or ``None`` (Poppy)."""
-    if isinstance(robot, RobotSpec):
-        return robot
+def resolve_robot(robot: Any, **kwargs: Any) -> RobotSpec:
+    """A :class:`RobotSpec` from a spec, a registered name (``kwargs`` go to its factory) or a config node."""
     from rehabgp.robots import load_robot
+    from rehabgp.robots import resolve_robot as resolve
 
-    return load_robot(robot or "poppy_humanoid", **kwargs)
+    if robot is None:
+        raise ConfigError("replay needs a robot: a RobotSpec or a registered robot name")
+    if isinstance(robot, str) and kwargs:
+        return load_robot(robot, **kwargs)
+    return resolve(robot)
 
 
 def trajectory(source: Recording | np.ndarray, motor_names: Sequence[str] | None, fps: float | None
@@ -140,7 +143,7 @@ def _progress(total: int, enabled: bool | None, desc: str):
 
 
 def replay(source: Recording | np.ndarray, motor_names: Sequence[str] | None = None,
-           robot: RobotSpec | str | None = "poppy_humanoid", *, fps: float | None = None,
+           robot: RobotSpec | str | None = None, *, fps: float | None = None,
            render_fps: float = DEFAULT_RENDER_FPS, camera: Camera | Mapping | None = None,
            skeleton: Recording | None = None, skeleton_mode: str = "side",
            skeleton_trunk_length: float | None = None, skeleton_origin: Sequence[float] | None = None,

@@ -21,7 +21,7 @@ class RobotJointSpace(ObservationSpace):
     :param motors: a subset of the robot's motors (default: all of its robot space).
     """
 
-    def __init__(self, robot: RobotSpec | str = "poppy_humanoid", motors: Sequence[str] | None = None):
+    def __init__(self, robot: RobotSpec | str, motors: Sequence[str] | None = None):
         self.spec = load_robot(robot) if isinstance(robot, str) else robot
         self.motors = list(self.spec.motor_names if motors is None else motors)
         unknown = [m for m in self.motors if m not in self.spec.limits]

@@ -11,5 +11,8 @@
 They need ``pytest`` (the ``dev`` extra); importing :mod:`rehabgp` does not import them.
 """
 from rehabgp.testing.retargeting import RetargetingRoundTripContract, round_trip, smooth_motion
+from rehabgp.testing.robot_contract import RobotPluginContract, synthetic_skeleton
+from rehabgp.testing.space_contract import ObservationSpaceContract
 
-__all__ = ["RetargetingRoundTripContract", "round_trip", "smooth_motion"]
+__all__ = ["RetargetingRoundTripContract", "round_trip", "smooth_motion", "RobotPluginContract",
+           "synthetic_skeleton", "ObservationSpaceContract"]

@@ -103,7 +103,7 @@ def test_root_errors(tmp_path):
 
 def test_shared_sample_by_dtw(keraal, caplog):
     caplog.set_level(logging.ERROR)
-    src = KeraalSource(keraal)
+    src = KeraalSource(keraal, robot="poppy_humanoid")
     seqs = {s.exercise: s for s in src.sequences()}
     assert sorted(seqs) == ["CTK", "ELK", "RTK"]
     for ex, s in seqs.items():

@@ -123,7 +123,7 @@ def test_dtw_manifest_on_the_keraal_sample(keraal, tmp_path, caplog):
     human = need(keraal / "group3" / "kinect" / "G3-Kinect-CTK-P1T1-Unknown-C-0.txt")
     exo = need(keraal / "poppyMovements" / "exo" / "cacheTeteKine.json")
     path = _write(tmp_path, HEADER + ",subject\n" + f"ctk,CTK,therapist,correct,{human},{exo},\n")
-    src = ManifestSource(path, alignment="dtw", mirror="auto")
+    src = ManifestSource(path, alignment="dtw", mirror="auto", robot="poppy_humanoid")
     (seq,) = src.sequences()
     assert seq.subject == "P1"
     assert seq.robot.n_frames == seq.human.n_frames == 197

@@ -111,7 +111,7 @@ def test_keraal_sample_pairs_with_its_program(keraal, caplog):
     human = load_kinect(need(keraal / "group3" / "kinect" / "G3-Kinect-CTK-P1T1-Unknown-C-0.txt"))
     program = load_robot_file(need(keraal / "poppyMovements" / "exo" / "cacheTeteKine.json"), robot_fps=30.0)
     assert program.fps == 30.0 and program.duration > 30
-    aligner = PairAligner("dtw", features="pose", mirror="auto")
+    aligner = PairAligner("dtw", robot="poppy_humanoid", features="pose", mirror="auto")
     out = aligner(human, program)
     assert out.n_frames == human.n_frames
     times = out.metadata["alignment"]["robot_times"]

@@ -10,7 +10,7 @@ import pytest
 from rehabgp.errors import PluginError
 from rehabgp.robots import registry
 from rehabgp.robots import load_robot, register, registered_robots
-from robot_contract import RobotPluginContract  # noqa: F401  (importable by plugin tests)
+from rehabgp.testing.robot_contract import RobotPluginContract  # noqa: F401  (the package ships it)
 
 
 @pytest.fixture

@@ -33,15 +33,3 @@ def robot_share(img: np.ndarray, background=None) -> float:
 @pytest.fixture(scope="session")
 def share():
     return robot_share
-
-
-def _robots_on_path() -> None:
-    """``robot_contract`` (tests/robots) gives the synthetic skeleton these tests use too."""
-    import sys
-
-    here = str(Path(__file__).resolve().parents[1] / "robots")
-    if here not in sys.path:
-        sys.path.insert(0, here)
-
-
-_robots_on_path()

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rehabgp.data.recording import Recording
-from rehabgp.errors import DataError
+from rehabgp.errors import ConfigError, DataError
 from rehabgp.robots import load_robot
 from rehabgp.sim.camera import Camera
 from rehabgp.sim.replay import replay, replay_to_gif
@@ -115,7 +115,7 @@ def test_every_violation_of_an_out_of_range_move_is_reported(poppy, tmp_path):
 
 
 def test_skeleton_beside_or_over_the_robot(poppy, share):
-    from robot_contract import synthetic_skeleton
+    from rehabgp.testing.robot_contract import synthetic_skeleton
 
     skel = synthetic_skeleton(20)
     spec = load_robot("poppy_humanoid")
@@ -138,18 +138,20 @@ def test_arrays_unknown_motors_and_bad_inputs(poppy, tmp_path):
     rep = replay_to_gif(np.zeros((3, 2)), ["l_elbow_y", "wings"], "poppy_humanoid", tmp_path / "a.gif", fps=10)
     assert rep["ignored_motors"] == ["wings"] and rep["motor_names"] == ["l_elbow_y"]
     with pytest.raises(DataError, match="motor_names"):
-        replay(np.zeros((3, 2)))
+        replay(np.zeros((3, 2)), None, poppy)
     with pytest.raises(DataError, match="none of the motors"):
-        replay(np.zeros((3, 1)), ["wings"])
+        replay(np.zeros((3, 1)), ["wings"], poppy)
     with pytest.raises(DataError, match="robot recording"):
-        replay(Recording(np.zeros((2, 1, 3)), 30, ["j"], kind="skeleton"))
+        replay(Recording(np.zeros((2, 1, 3)), 30, ["j"], kind="skeleton"), None, poppy)
     with pytest.raises(DataError, match="NaN"):
-        replay(np.full((2, 1), np.nan), ["abs_y"])
+        replay(np.full((2, 1), np.nan), ["abs_y"], poppy)
+    with pytest.raises(ConfigError, match="needs a robot"):
+        replay(np.zeros((3, 1)), ["abs_y"])
     # outputs are never overwritten unless asked
     from rehabgp.errors import OutputExistsError
 
     with pytest.raises(OutputExistsError):
-        replay(np.zeros((3, 1)), ["abs_y"], gif_path=tmp_path / "a.gif")
+        replay(np.zeros((3, 1)), ["abs_y"], poppy, gif_path=tmp_path / "a.gif")
 
 
 def test_gui_needs_a_display(poppy, monkeypatch):

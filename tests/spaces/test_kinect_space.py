@@ -5,7 +5,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from contract import ObservationSpaceContract
+from rehabgp.testing.space_contract import ObservationSpaceContract
 
 from rehabgp.data.recording import Recording
 from rehabgp.data.synthetic import REST, THERAPIST, Subject, exercise_angles, human_skeleton, _I

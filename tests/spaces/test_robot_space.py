@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from contract import ObservationSpaceContract
+from rehabgp.testing.space_contract import ObservationSpaceContract
 
 from rehabgp.data.recording import Recording
 from rehabgp.errors import DataError, PluginError

@@ -1,15 +1,9 @@
-"""Makes ``robot_contract`` (tests/robots) importable for this plugin's tests."""
-import sys
+"""Fixtures of the Poppy Humanoid plugin's tests: the shared reference data (read-only, never copied)."""
+import logging
 from pathlib import Path
 
-_ROBOTS = str(Path(__file__).resolve().parents[2] / "robots")
-if _ROBOTS not in sys.path:
-    sys.path.insert(0, _ROBOTS)
-
-import logging  # noqa: E402
-
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
+import numpy as np
+import pytest
 
 #: the read-only reference data (``<project>/../shared/data``), never copied into the project
 SHARED = Path(__file__).resolve().parents[3] / ".." / "shared" / "data"

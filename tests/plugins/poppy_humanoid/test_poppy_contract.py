@@ -1,5 +1,5 @@
 """The Poppy Humanoid plugin honours the robot-plugin contract (with and without the head)."""
-from robot_contract import RobotPluginContract
+from rehabgp.testing.robot_contract import RobotPluginContract
 
 from rehabgp_plugins.poppy_humanoid import UPPER_BODY_MOTORS
 

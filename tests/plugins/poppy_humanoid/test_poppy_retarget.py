@@ -115,7 +115,7 @@ def test_retargeting_a_posed_model_recovers_its_arm_directions():
 
 
 def test_retarget_respects_limits_and_order(poppy):
-    from robot_contract import synthetic_skeleton
+    from rehabgp.testing.robot_contract import synthetic_skeleton
 
     skel = synthetic_skeleton(30)
     A = retarget(skel)

@@ -3,9 +3,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from robot_contract import RobotPluginContract, synthetic_skeleton
 
 from rehabgp.data.recording import Recording
+from rehabgp.testing.robot_contract import RobotPluginContract, synthetic_skeleton
 
 FACTORY = "rehabgp_plugins.torso7:make_spec"
 
@@ -91,3 +91,33 @@ def test_shared_model_therapist_to_torso7_and_replay(tmp_path):
                     render_fps=10.0, progress=False)
     assert result.gif.is_file() and result.report["robot"] == "torso7"
     assert result.report["limit_violation_count"] == 0
+
+
+def test_mirror_is_the_reflected_pose():
+    """The mirror map's pose is the reflection x -> -x of the original pose (link positions in PyBullet)."""
+    import pybullet as pb
+
+    spec = _spec()
+    rng = np.random.default_rng(1)
+    low, high = spec.limit_arrays()
+    angles = rng.uniform(0.7 * low, 0.7 * high, size=(3, len(low)))
+    mirrored = spec.mirror(angles, spec.motor_names)
+    cid = pb.connect(pb.DIRECT)
+    try:
+        body = pb.loadURDF(str(spec.urdf_path), useFixedBase=True, physicsClientId=cid)
+        index = {pb.getJointInfo(body, i, physicsClientId=cid)[1].decode(): i
+                 for i in range(pb.getNumJoints(body, physicsClientId=cid))}
+        names = {pb.getJointInfo(body, i, physicsClientId=cid)[12].decode(): i for i in index.values()}
+
+        def links(frame):
+            for motor, value in spec.to_sim(frame[None], spec.motor_names).items():
+                pb.resetJointState(body, index[motor], float(value[0]), physicsClientId=cid)
+            return {name: np.array(pb.getLinkState(body, i, physicsClientId=cid)[4]) for name, i in names.items()}
+
+        for a, m in zip(angles, mirrored):
+            original, image = links(a), links(m)
+            for name, pos in original.items():
+                other = {"l_": "r_", "r_": "l_"}.get(name[:2], "") + name[2:] if name[:2] in ("l_", "r_") else name
+                np.testing.assert_allclose(image[other], pos * np.array([-1.0, 1.0, 1.0]), atol=1e-6)
+    finally:
+        pb.disconnect(cid)

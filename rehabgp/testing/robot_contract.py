@@ -1,8 +1,8 @@
-"""The contract every robot plugin's tests subclass.
+"""The contract every robot plugin's tests subclass (shipped in the package, as GPyTorch ships its base test cases).
 
 ::
 
-    from robot_contract import RobotPluginContract
+    from rehabgp.testing.robot_contract import RobotPluginContract
 
     class TestMyRobotContract(RobotPluginContract):
         robot_name = "my_robot"
@@ -12,7 +12,11 @@ The checks: the robot loads through the registry (also as ``name-v<version>``),
 ``check_robot`` passes, limits are ordered, the body parts cover the motors exactly,
 the URDF loads in PyBullet with a joint for every motor, ``to_sim``/``from_sim``
 round-trip, retargeting a synthetic skeleton gives ``(T, M)`` angles within the limits,
-and a short trajectory replays (a report, a GIF whose frames show the robot).
+a short trajectory replays (a report, a GIF whose frames show the robot), and the optional
+hooks hold when the plugin gives them: the mirror map is an involution that swaps the sides,
+the pose features are finite, read only ``pose_motors`` and tell poses apart.
+Each optional hook the plugin leaves out (``retarget``, ``mirror``, ``pose_features``, a URDF)
+skips its test with a reason.
 """
 from __future__ import annotations
 
@@ -102,7 +106,8 @@ class RobotPluginContract:
         np.testing.assert_allclose(back, angles, atol=1e-9)
 
     def test_retarget_shape_and_limits(self, spec):
-        assert spec.retarget is not None
+        if spec.retarget is None:
+            pytest.skip(f"{spec.name} has no retargeting (DTW pairing with it needs one)")
         skel = synthetic_skeleton()
         angles = np.asarray(spec.retarget(skel))
         assert angles.shape == (skel.n_frames, len(spec.motor_names))
@@ -131,3 +136,32 @@ class RobotPluginContract:
         # the robot is in the picture: a good share of the pixels differ from the background
         background = rgb[0, 0]
         assert np.mean(np.abs(rgb - background).sum(axis=2) > 60) > 0.02
+
+
+    def _random_angles(self, spec: RobotSpec, n: int = 20, seed: int = 0) -> np.ndarray:
+        low, high = spec.limit_arrays()
+        lo, hi = np.maximum(low, -0.3 * (high - low)), np.minimum(high, 0.3 * (high - low))
+        return np.random.default_rng(seed).uniform(lo, hi, size=(n, len(low)))
+
+    def test_mirror_is_an_involution_that_swaps_sides(self, spec):
+        if spec.mirror is None:
+            pytest.skip(f"{spec.name} has no mirror map (mirror=auto pairs without mirroring)")
+        angles = self._random_angles(spec)
+        once = np.asarray(spec.mirror(angles, spec.motor_names), dtype=np.float64)
+        assert once.shape == angles.shape and np.all(np.isfinite(once))
+        np.testing.assert_allclose(spec.mirror(once, spec.motor_names), angles, atol=1e-9)
+        assert not np.allclose(once, angles)  # something changes sides
+
+    def test_pose_features(self, spec):
+        if spec.pose_features is None:
+            pytest.skip(f"{spec.name} has no pose features (DTW pairing uses motor angles)")
+        motors = list(spec.pose_motors)
+        angles = self._random_angles(spec)[:, [spec.motor_names.index(m) for m in motors]]
+        feats = np.asarray(spec.pose_features(angles, motors), dtype=np.float64)
+        assert feats.ndim == 2 and feats.shape[0] == angles.shape[0] and np.all(np.isfinite(feats))
+        # only the pose motors are read, in any column order
+        order = motors[::-1]
+        again = np.asarray(spec.pose_features(angles[:, ::-1], order), dtype=np.float64)
+        np.testing.assert_allclose(again, feats, atol=1e-9)
+        # different poses give different features
+        assert np.ptp(feats, axis=0).max() > 1e-3

@@ -1,7 +1,0 @@
-"""Robot-plugin tests: ``robot_contract`` (the contract base class) is importable from here."""
-import sys
-from pathlib import Path
-
-_HERE = str(Path(__file__).resolve().parent)
-if _HERE not in sys.path:
-    sys.path.insert(0, _HERE)
