@@ -149,10 +149,32 @@ def _check_added(cfg: Any, key: str) -> None:
         _fail(f"+{key}: {target} takes no argument {leaf!r}{_closest(leaf, names)}; it takes {_choices(names)}")
 
 
-def _check(loader: Any, cfg: Any, parsed: list[Any]) -> None:
+def _searchpath_options(parsed: list[Any]) -> dict[str, set[str]]:
+    """``{group: options}`` found in the folders of a ``hydra.searchpath=[...]`` override (a user's own
+    configs, e.g. ``robot/my_robot.yaml`` for a robot plugin outside the project)."""
+    from pathlib import Path
+
+    found: dict[str, set[str]] = {}
+    for o in parsed:
+        if o.key_or_group != "hydra.searchpath":
+            continue
+        for entry in _values(o):
+            for item in entry if isinstance(entry, (list, tuple)) else [entry]:
+                text = str(item)
+                if text.startswith("pkg://"):
+                    continue
+                folder = Path(text[len("file://"):] if text.startswith("file://") else text)
+                for yaml in folder.glob("**/*.yaml") if folder.is_dir() else []:
+                    group = yaml.parent.relative_to(folder).as_posix()
+                    if group != ".":
+                        found.setdefault(group, set()).add(yaml.stem)
+    return found
+
+
+def _check(loader: Any, cfg: Any, parsed: list[Any], extra: dict[str, set[str]] | None = None) -> None:
     for o in parsed:
         key = o.key_or_group
-        options = loader.get_group_options(key)
+        options = sorted(set(loader.get_group_options(key)) | (extra or {}).get(key, set()))
         if options:  # a config group
             if o.is_delete():
                 continue
@@ -239,10 +261,12 @@ def prepare(config_name: str, argv: Sequence[str]) -> list[str]:
     try:
         with initialize_config_module(config_module=_CONFIG_MODULE, version_base="1.3"):
             loader = GlobalHydra.instance().config_loader()
-            groups = [o.input_line for o in parsed if loader.get_group_options(o.key_or_group)]
-            _check(loader, _compose(compose, config_name, []), [o for o in parsed if o.input_line in groups])
-            cfg = _compose(compose, config_name, _first_values([o for o in parsed if o.input_line in groups]))
-            _check(loader, cfg, [o for o in parsed if o.input_line not in groups])
+            extra = _searchpath_options(parsed)
+            search = _first_values([o for o in parsed if o.key_or_group == "hydra.searchpath"])
+            groups = [o.input_line for o in parsed if loader.get_group_options(o.key_or_group) or o.key_or_group in extra]
+            _check(loader, _compose(compose, config_name, search), [o for o in parsed if o.input_line in groups], extra)
+            cfg = _compose(compose, config_name, search + _first_values([o for o in parsed if o.input_line in groups]))
+            _check(loader, cfg, [o for o in parsed if o.input_line not in groups], extra)
             full = _compose(compose, config_name, _first_values(parsed), hydra=True)
     except (HydraException, OmegaConfBaseException, ValueError) as exc:
         if isinstance(exc, ConfigError):
