@@ -1,12 +1,11 @@
 """``rehabgp-demo``: the main job on the embedded default, end to end.
 
 Trains the three-part model on the therapist, then runs each experiment listed in
-``cfg.experiments`` (``rehabgp_experiments.<name>.evaluate``), prints their tables and
+``cfg.experiments`` (registered in :mod:`rehabgp.experiment_registry`), prints their tables and
 writes every result into ``results.json`` in the run directory, logged to MLflow.
 """
 from __future__ import annotations
 
-import importlib
 import json
 import time
 from typing import Any
@@ -14,7 +13,7 @@ from typing import Any
 from omegaconf import DictConfig
 
 from rehabgp.cli.app import hydra_command, launch_dir, output_dir
-from rehabgp.errors import ConfigError
+from rehabgp.experiment_registry import load_experiment
 
 __all__ = ["run", "main"]
 
@@ -26,6 +25,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     from rehabgp.tracking.mlflow_run import flatten_metrics
     from rehabgp.workflow import resolve_output, train
 
+    experiments = {name: load_experiment(name) for name in cfg.experiments}  # unknown names fail before training
     out_dir = output_dir(cfg)
     results_path = out_dir / "results.json"
     start = time.perf_counter()
@@ -35,12 +35,8 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         trained.save(model_path, overwrite=bool(cfg.get("overwrite", False)))
         logger.metrics({f"train.{k}": v for k, v in train_metrics.items()})
         results: dict[str, Any] = {"train": train_metrics}
-        for name in cfg.get("experiments", ["mapping"]):
-            try:
-                module = importlib.import_module(f"rehabgp_experiments.{name}")
-            except ImportError as exc:
-                raise ConfigError(f"unknown experiment {name!r} (no module rehabgp_experiments.{name})") from exc
-            part, table = module.evaluate(cfg, trained, source, logger=logger, out_dir=out_dir)
+        for evaluate in experiments.values():
+            part, table = evaluate(cfg, trained, source, logger=logger, out_dir=out_dir)
             results.update({k: v for k, v in part.items() if not k.startswith("_")})
             print(table)
             print()
