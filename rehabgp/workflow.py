@@ -198,7 +198,6 @@ def load_trained(path: str | os.PathLike) -> TrainedModel:
 
 def resolve_output(cfg: DictConfig, name: str) -> Path:
     """An output path: absolute, or relative to the run's output directory."""
-    from rehabgp.cli.app import output_dir
+    from rehabgp.cli.app import output_path
 
-    p = Path(os.path.expanduser(str(name)))
-    return p if p.is_absolute() else output_dir(cfg) / p
+    return output_path(cfg, name)

@@ -30,7 +30,7 @@ from typing import Any
 
 from omegaconf import DictConfig, ListConfig
 
-from rehabgp.cli.app import hydra_command, launch_dir, output_dir, resolve_input
+from rehabgp.cli.app import hydra_command, input_file, launch_dir, output_dir, output_path, resolve_input
 from rehabgp.errors import ConfigError, DataError
 
 __all__ = ["run", "main", "recording_paths", "therapist_demonstrations"]
@@ -87,20 +87,23 @@ def therapist_demonstrations(trained: Any, exercise: str) -> list[Any]:
 
 def run(cfg: DictConfig) -> dict[str, Any]:
     """Adapt the model at ``cfg.model_path`` to ``cfg.patient`` for ``cfg.exercise``; write ``cfg.output``."""
-    from rehabgp.adaptation import align_ideal, build_strategy, fit_ideal
-    from rehabgp.data.loaders import load_recording
     from rehabgp.io import check_output
-    from rehabgp.tracking import tracked_run
-    from rehabgp.workflow import configure_threads, container, load_trained, resolve_output
 
-    configure_threads(cfg)
-    model_path = resolve_input(cfg, str(_required(cfg, "model_path")))
+    _required(cfg, "model_path")
+    model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
     exercise = str(_required(cfg, "exercise"))
     patient_paths = recording_paths(cfg, _required(cfg, "patient"), "patient")
     role = str(cfg.get("role") or "patient")
-    out = resolve_output(cfg, cfg.get("output") or "adapted.pt")
+    out = output_path(cfg, cfg.get("output") or "adapted.pt")
     overwrite = bool(cfg.get("overwrite", False))
     check_output(out, overwrite)
+
+    from rehabgp.adaptation import align_ideal, build_strategy, fit_ideal
+    from rehabgp.data.loaders import load_recording
+    from rehabgp.tracking import tracked_run
+    from rehabgp.workflow import configure_threads, container, load_trained
+
+    configure_threads(cfg)
     strategy = build_strategy(cfg.get("adaptation"))
     ideal_cfg = dict(container(cfg.get("ideal")) or {})
     alignment = str(ideal_cfg.get("alignment") or "resample")
@@ -141,7 +144,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     for part, e in report["parts"].items():
         state = "adapted" if e["adapted"] else "kept"
         print(f"  {part}: {state}; discrepancy to the ideal {e['discrepancy_before']:.2f} -> "
-              f"{e['discrepancy_after']:.2f}")
+              f"{e['discrepancy_after']:.2f} (mean squared human-GP difference, in noise variances)")
     print(f"adapted model written to {out} (use it with rehabgp-predict role={role})")
     return {"model_path": os.fspath(out), "role": role, "exercise": exercise,
             **{k: v for k, v in metrics.items()}, "report": json.loads(json.dumps(report))}

@@ -10,6 +10,7 @@ and a run directory that holds nothing but Hydra's own files is removed; ``--deb
 """
 from __future__ import annotations
 
+import logging
 import os
 import sys
 from pathlib import Path
@@ -19,7 +20,7 @@ from omegaconf import DictConfig
 
 from rehabgp.errors import RehabgpError
 
-__all__ = ["hydra_command", "output_dir", "launch_dir", "resolve_input", "input_file"]
+__all__ = ["hydra_command", "output_dir", "output_path", "launch_dir", "resolve_input", "input_file"]
 
 CONFIG_PATH = "pkg://rehabgp_conf"
 
@@ -40,6 +41,12 @@ def resolve_input(cfg: DictConfig, path: str | os.PathLike) -> Path:
     """A user-given path, relative to the launch directory unless absolute."""
     p = Path(os.path.expanduser(str(path)))
     return p if p.is_absolute() else launch_dir(cfg) / p
+
+
+def output_path(cfg: DictConfig, name: str | os.PathLike) -> Path:
+    """An output path: absolute, or relative to the run's output directory."""
+    p = Path(os.path.expanduser(str(name)))
+    return p if p.is_absolute() else output_dir(cfg) / p
 
 
 def input_file(cfg: DictConfig, key: str, what: str = "file", expected: str | None = None) -> Path:
@@ -90,6 +97,40 @@ def _discard_run_dir(cfg: DictConfig) -> None:
             break
 
 
+class FoldRepeats(logging.Filter):
+    """Let the first warning of each kind through (same logger, same message template); count the others.
+
+    :meth:`summary` logs one line per folded kind: how many more there were.
+    """
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.counts: dict[tuple[str, Any], int] = {}
+        self.first: dict[tuple[str, Any], logging.LogRecord] = {}
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        decided = getattr(record, "_rehabgp_fold", None)
+        if decided is not None:  # the same record at the next handler (console, then log file)
+            return decided
+        if record.levelno < logging.WARNING or getattr(record, "folded", False):
+            return True
+        key = (record.name, record.msg)
+        self.counts[key] = self.counts.get(key, 0) + 1
+        self.first.setdefault(key, record)
+        record._rehabgp_fold = self.counts[key] == 1
+        return record._rehabgp_fold
+
+    def summary(self) -> None:
+        for key, n in self.counts.items():
+            if n > 1:
+                first = self.first[key]
+                text = first.getMessage()
+                text = text if len(text) <= 100 else text[:97] + "..."
+                logging.getLogger(first.name).log(first.levelno, "%d more warning(s) of the kind of: %s", n - 1,
+                                                  text, extra={"folded": True})
+        self.counts.clear()
+
+
 def hydra_command(config_name: str, run: Callable[[DictConfig], Any], prog: str | None = None) -> Callable[[], None]:
     """A console-script entry point that runs ``run(cfg)`` as a Hydra app.
 
@@ -118,14 +159,23 @@ def hydra_command(config_name: str, run: Callable[[DictConfig], Any], prog: str 
 
         @hydra.main(version_base="1.3", config_path=CONFIG_PATH, config_name=config_name)
         def _task(cfg: DictConfig) -> Any:
+            fold = FoldRepeats()
+            handlers = logging.getLogger().handlers
+            for handler in handlers:
+                handler.addFilter(fold)
             try:
-                return run(cfg)
+                result = run(cfg)
+                fold.summary()
+                return result
             except RehabgpError as exc:
                 if debug:
                     raise
                 _discard_run_dir(cfg)
                 print(f"{name}: error: {exc}", file=sys.stderr)
                 sys.exit(2)
+            finally:
+                for handler in handlers:
+                    handler.removeFilter(fold)
 
         _task()
 

@@ -64,14 +64,16 @@ def compare_runs(tracking_uri: str, experiment: str, metrics: list[str] | None =
 def pick_metrics(runs: Sequence[Any], headline: Mapping[str, Sequence[str]]) -> list[str]:
     """The columns for ``runs``: their commands' headline metrics they have, else their most common metrics."""
     have = Counter(k for r in runs for k in r.data.metrics)
+    commands = list(dict.fromkeys(_command(r.info.run_name) for r in runs))
+    each = max(2, MAX_AUTO_METRICS // max(len(commands), 1))  # every command listed gets columns
     picked: list[str] = []
-    for cmd in dict.fromkeys(_command(r.info.run_name) for r in runs):
+    for cmd in commands:
         named = [m for m in headline.get(cmd, []) if have[m]]
         if not named:
             mine = Counter(k for r in runs if _command(r.info.run_name) == cmd for k in r.data.metrics)
-            named = [m for m, _ in sorted(mine.items(), key=lambda kv: (-kv[1], kv[0]))][:4]
-        picked += [m for m in named if m not in picked]
-    return picked[:MAX_AUTO_METRICS]
+            named = [m for m, _ in sorted(mine.items(), key=lambda kv: (-kv[1], kv[0]))]
+        picked += [m for m in named if m not in picked][:each]
+    return picked
 
 
 def run(cfg: DictConfig) -> list[dict[str, Any]]:

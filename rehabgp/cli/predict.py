@@ -171,20 +171,21 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         return run_stream(cfg)
     import sys
 
-    import numpy as np
-
-    from rehabgp.data.loaders import load_recording
-    from rehabgp.data.move import save_move
     from rehabgp.io import check_output
-    from rehabgp.robots.safety import make_safe
-    from rehabgp.tracking import tracked_run
-    from rehabgp.workflow import configure_threads, load_trained
 
     out = resolve_input(cfg, _required(cfg, "output"))
     overwrite = bool(cfg.get("overwrite", False))
     check_output(out, overwrite)
     model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
     input_path = input_file(cfg, "input", "recording", "Kinect or Vicon .txt, BlazePose or OpenPose .json")
+
+    import numpy as np
+
+    from rehabgp.data.loaders import load_recording
+    from rehabgp.data.move import save_move
+    from rehabgp.robots.safety import make_safe
+    from rehabgp.tracking import tracked_run
+    from rehabgp.workflow import configure_threads, load_trained
     mode = str(cfg.get("safety", "limit"))
     configure_threads(cfg)
     trained = load_trained(model_path)

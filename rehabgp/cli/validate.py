@@ -12,6 +12,7 @@ It also returns the overrides that give every command the same layout, unless th
 config or the user set them:
 
 * ``hydra.run.dir=outputs/<command>/<date>/<time>`` and ``hydra.sweep.dir=multirun/<command>/<date>/<time>``;
+* the job named after the command (its log ``<command>.log``), the log file created only when written to;
 * with ``-m``: the joblib launcher (``hydra/launcher=local``, ``cores // n_jobs`` threads per job,
   see :func:`rehabgp.workflow.configure_threads`) and, for a command that tracks its runs, the
   callback that creates the MLflow store before parallel jobs race to it.
@@ -283,6 +284,11 @@ def _layout(config_name: str, cfg: Any, given: set[str], multirun: bool) -> list
     """Run and sweep directories per command, and the parallel launcher for sweeps."""
     hc = cfg.hydra
     extra = []
+    if "hydra.job.name" not in given:  # the log file is <command>.log (Hydra names the job after app.py)
+        extra.append(f"hydra.job.name={config_name}")
+    handlers = (hc.get("job_logging") or {}).get("handlers") or {}
+    if "file" in handlers and "delay" not in handlers["file"]:  # no empty log file where nothing was logged
+        extra.append("+hydra.job_logging.handlers.file.delay=true")
     if "hydra.run.dir" not in given and _HYDRA_DEFAULT_DIR.match(str(hc.run.dir)):
         extra.append(f"hydra.run.dir=outputs/{config_name}/{_DATE_TIME}")
     if "hydra.sweep.dir" not in given and _HYDRA_DEFAULT_DIR.match(str(hc.sweep.dir)):

@@ -232,8 +232,9 @@ class StreamGuard:
             for j, m in enumerate(self.motors):
                 r.max_speed[m] = max(r.max_speed.get(m, 0.0), float(abs(delta[j]) * self.fps))
             if (beyond.any() or over.any()) and self.mode == "strict":
+                index = r.frames
                 self._count(beyond, over)
-                raise SafetyError(f"frame {r.frames}: " + r.line())
+                raise SafetyError(f"frame {index}: " + r.line())
             out = self.previous + np.clip(delta, -self.step, self.step)
             for j, m in enumerate(self.motors):
                 r.max_speed_out[m] = max(r.max_speed_out.get(m, 0.0), float(abs(out[j] - self.previous[j]) * self.fps))

@@ -1,0 +1,90 @@
+"""Every command checks its command line before it starts: one line naming the key and what it takes, exit 2,
+no run directory; runs land in outputs/<command>/<date>/<time>; the commands import nothing heavy to answer."""
+from __future__ import annotations
+
+import subprocess
+import sys
+from importlib.metadata import entry_points
+
+import pytest
+from cli_helpers import assert_one_line_error, run_cli
+
+
+def commands() -> dict[str, str]:
+    """Every installed rehabgp command of the package's CLI layer (new ones included), name -> module."""
+    found = {ep.name: ep.value.split(":")[0] for ep in entry_points(group="console_scripts")
+             if ep.name.startswith("rehabgp-") and ep.value.startswith("rehabgp.cli.")}
+    assert {"rehabgp-train", "rehabgp-predict", "rehabgp-samples", "rehabgp-compare"} <= set(found)
+    return found
+
+
+COMMANDS = sorted(commands())
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_an_unknown_key_is_one_line_and_no_run_directory(command, tmp_path):
+    proc = run_cli(command, "nosuchkey=1", cwd=tmp_path, timeout=120)
+    assert_one_line_error(proc, command, "nosuchkey: unknown key", "the config has")
+    assert not (tmp_path / "outputs").exists() and not list(tmp_path.glob("*.log"))
+
+
+#: commands whose module still imports the models at import time (named in the closing note of issue 17)
+EAGER = {"rehabgp.cli.assess"}
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_help_answers_without_importing_the_models(command):
+    module = commands()[command]
+    if module in EAGER:
+        pytest.xfail(f"{module} imports torch when imported")
+    code = f"import sys, {module}; print(sorted(m for m in ('torch', 'mlflow', 'pybullet') if m in sys.modules))"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]", f"{module} imports {done.stdout.strip()} before it runs"
+    helped = run_cli(command, "--help", cwd=".", timeout=120)
+    assert helped.returncode == 0 and "Override anything in the config" in helped.stdout
+
+
+@pytest.mark.parametrize("args, words", [
+    (["model.latentdim=3"], ["model.latentdim: unknown key", "did you mean 'latent_dim'", "model has"]),
+    (["+model.latentdim=3"], ["SharedGPLVM takes no argument 'latentdim'", "did you mean 'latent_dim'"]),
+    (["kernel=matern"], ["kernel=matern: no such option of kernel", "choices: matern32, matern52, rbf, rq"]),
+    (["-m", "kernel=rbf,materne"], ["kernel=materne: no such option"]),
+    (["model.latent_dim=abc"], ["model.latent_dim=abc: expected a number (default 3)"]),
+    (["overwrite=7"], ["overwrite=7: expected a boolean"]),
+    (["model=nope"], ["model=nope: no such option of model", "shared_gplvm"]),
+    (["hydra/launcher=nope"], ["hydra/launcher=nope: no such option", "local"]),
+    (["model.max_iter=[1,2"], ["cannot read the overrides"]),
+])
+def test_config_mistakes_name_the_key_and_the_choices(args, words, tmp_path):
+    proc = run_cli("rehabgp-train", *args, cwd=tmp_path, timeout=120)
+    assert_one_line_error(proc, "rehabgp-train", *words)
+    assert not (tmp_path / "outputs").exists() and not (tmp_path / "multirun").exists()
+
+
+def test_inputs_are_checked_before_any_work(tmp_path):
+    (tmp_path / "model.pt").write_bytes(b"x")
+    (tmp_path / "taken.json").write_text("{}")
+    cases = [
+        ("rehabgp-predict", ["model_path=model.pt", f"input={tmp_path}", "output=a.json"], ["names a directory"]),
+        ("rehabgp-predict", ["model_path=nowhere.pt", "input=x.txt", "output=a.json"], ["no such model file"]),
+        ("rehabgp-predict", ["model_path=model.pt", "input=x.txt", "output=taken.json"], ["output exists"]),
+        ("rehabgp-replay", [f"input={tmp_path}"], ["names a directory"]),
+        ("rehabgp-replay", ["input=taken.json", f"output_dir={tmp_path}", "name=taken"], []),
+        ("rehabgp-imitate", ["exercise=CTK", "model_path=nowhere.pt"], ["no such model file"]),
+        ("rehabgp-adapt", ["model_path=nowhere.pt", "patient=x.txt", "exercise=CTK"], ["no such model file"]),
+        ("rehabgp-samples", ["output_dir=taken.json"], ["names a file"]),
+    ]
+    (tmp_path / "taken_report.json").write_text("{}")  # the replay's report exists: refused before any work
+    for command, args, words in cases:
+        proc = run_cli(command, *args, cwd=tmp_path, timeout=120)
+        assert_one_line_error(proc, command, *words)
+    assert not (tmp_path / "outputs").exists()
+
+
+def test_a_successful_run_leaves_one_run_directory_named_after_its_command(tmp_path):
+    done = run_cli("rehabgp-samples", "output_dir=s", "data.exercises=[CTK]", cwd=tmp_path, timeout=120)
+    assert done.returncode == 0, done.stderr
+    runs = list((tmp_path / "outputs").glob("*/*/*"))
+    assert [r.relative_to(tmp_path / "outputs").parts[0] for r in runs] == ["samples"]
+    assert (runs[0] / ".hydra" / "config.yaml").is_file()
