@@ -37,6 +37,10 @@ _LOG_2PI = math.log(2.0 * math.pi)
 WARM_START_MIN = 200
 #: the warm-start stage runs at most this fraction of the iterations
 WARM_ITER_FRACTION = 0.5
+#: most warm-start stages (each on half the frames of the next)
+WARM_LEVELS = 1
+#: iterations over which the objective's relative change is compared with ``tol`` (see ``SharedGPLVM``)
+STOP_WINDOW = 10
 #: default number of back-constraint centres of the sparse model (k-means of the back-view data)
 SPARSE_BACK_CENTRES = 256
 
@@ -170,9 +174,10 @@ class SharedGPLVM(ModelFile, Parameterized):
         ``torch_lbfgs`` (``torch.optim.LBFGS`` with a strong Wolfe line search) or ``adam``.
     :param max_iter: optimiser iterations.
     :param lr: learning rate (Adam) or initial step (``torch_lbfgs``).
-    :param tol: relative change of the objective, ``(f_k - f_k+1) / max(|f_k|, |f_k+1|, 1)``, under which
-        the optimiser stops (SciPy's ``ftol``); L-BFGS-B also stops when the largest gradient entry is
-        under ``1e-6``.
+    :param tol: the optimiser stops when the objective fell by at most ``tol x max(|f|, 1)`` per iteration on
+        average over the last :data:`STOP_WINDOW` iterations (L-BFGS-B: also when the largest gradient
+        entry is under ``1e-6``). A window, not one iteration: L-BFGS often makes one small step in a
+        long descent, and SciPy's one-step ``ftol`` stopped there, far from the optimum.
     :param init: latent initialisation: ``pca`` of the concatenated standardised views, or ``pca_back``.
     :param seed: random seed (used by initialisation tie-breaks and sampling).
     :param inducing: ``None`` for the exact model; an int ``M`` for the sparse variant: each view a
@@ -520,12 +525,12 @@ class SharedGPLVM(ModelFile, Parameterized):
         warm_evals = 0
         try:
             if self.optimizer == "lbfgs":
-                n_warm = self._warm_frames()
-                if n_warm:
-                    n = int(self._Yback.shape[0])
+                n = int(self._Yback.shape[0])
+                for n_warm in self._warm_stages():
                     idx = torch.linspace(0, n - 1, n_warm).round().long()
-                    _, warm_evals, _ = self._fit_lbfgsb(params, max(1, int(iters * WARM_ITER_FRACTION)), None,
-                                                        self._subset_objective(idx))
+                    _, stage_evals, _ = self._fit_lbfgsb(params, max(1, int(iters * WARM_ITER_FRACTION)), None,
+                                                         self._subset_objective(idx))
+                    warm_evals += stage_evals
                 n_iter, evaluations, converged = self._fit_lbfgsb(params, iters, report)
             elif self.optimizer == "torch_lbfgs":
                 opt = torch.optim.LBFGS(params, lr=self.lr, max_iter=iters, max_eval=int(iters * 1.5) + 10,
@@ -582,7 +587,7 @@ class SharedGPLVM(ModelFile, Parameterized):
         return n_iter, evaluations, converged, warm_evals
 
     def _warm_frames(self) -> int:
-        """Frames of the warm-start stage (0: none)."""
+        """Frames of the (last) warm-start stage (0: none)."""
         n = int(self._Yback.shape[0])
         ws = self.warm_start
         if ws is None or self.is_sparse:  # a sparse evaluation costs O(N) anyway
@@ -591,6 +596,15 @@ class SharedGPLVM(ModelFile, Parameterized):
         if isinstance(ws, float) and k < WARM_START_MIN:
             return 0
         return k if 2 <= k <= n // 2 else 0
+
+    def _warm_stages(self) -> list[int]:
+        """Frames of each warm-start stage, smallest first: the last one halved while at least
+        :data:`WARM_START_MIN` frames remain, up to ``WARM_LEVELS`` stages."""
+        k = self._warm_frames()
+        stages = [k] if k else []
+        while stages and len(stages) < WARM_LEVELS and stages[0] // 2 >= WARM_START_MIN:
+            stages.insert(0, stages[0] // 2)
+        return stages
 
     def _subset_objective(self, idx: torch.Tensor) -> Any:
         """The objective on the frames ``idx`` only (the back constraint keeps every centre)."""
@@ -646,20 +660,29 @@ class SharedGPLVM(ModelFile, Parameterized):
             last[0] = loss
             return loss, flat_grad.copy()
 
+        accepted: list[float] = []
+        stopped = [False]
+
         def callback(xk: np.ndarray) -> None:
-            if not trace:
-                return
-            self.history.append(last[0])
-            self.trace.append((time.perf_counter() - self._fit_start, count[0], last[0]))
-            if report is not None:
-                report(1, last[0])
+            accepted.append(last[0])
+            w = STOP_WINDOW
+            if len(accepted) > w and accepted[-w - 1] - accepted[-1] <= w * self.tol * max(abs(accepted[-1]), 1.0):
+                stopped[0] = True
+            if trace:
+                self.history.append(last[0])
+                self.trace.append((time.perf_counter() - self._fit_start, count[0], last[0]))
+                if report is not None:
+                    report(1, last[0])
+            if stopped[0]:
+                raise StopIteration
 
         res = minimize(fun, x0, jac=True, method="L-BFGS-B", callback=callback,
                        options={"maxiter": int(iters), "maxfun": int(iters * 1.5) + 10, "maxcor": 50,
-                                "ftol": float(self.tol), "gtol": 1e-6})
+                                "ftol": 0.0, "gtol": 1e-6})
         assign(np.asarray(res.x, dtype=np.float64))
-        self.fit_message = str(res.message)
-        return int(res.nit), count[0], bool(res.status == 0)
+        self.fit_message = (f"CONVERGENCE: objective changed by at most {STOP_WINDOW} x tol over the last "
+                            f"{STOP_WINDOW} iterations" if stopped[0] else str(res.message))
+        return int(res.nit), count[0], bool(res.status == 0 or stopped[0])
 
     def _condition(self) -> None:
         with torch.no_grad():

@@ -10,7 +10,6 @@ from typing import Iterable
 
 import numpy as np
 from scipy.linalg.lapack import dtrtri
-from scipy.special import logsumexp
 
 from rehabgp.errors import ConfigError, DataError, NumericalError
 
@@ -259,7 +258,7 @@ class GaussianMixture:
 
     def _e_step(self, X: np.ndarray, w: np.ndarray, mu: np.ndarray, chol: np.ndarray):
         weighted = _log_gauss(X, mu, chol) + np.log(w)
-        log_norm = logsumexp(weighted, axis=1)
+        log_norm = logsumexp_rows(weighted)
         return weighted - log_norm[:, None], float(log_norm.sum())
 
     # ------------------------------------------------------------------ queries
@@ -281,7 +280,7 @@ class GaussianMixture:
         :param X: (N, D).
         :return: (N,).
         """
-        return logsumexp(self._weighted_log_prob(self._check_fitted(X)), axis=1)
+        return logsumexp_rows(self._weighted_log_prob(self._check_fitted(X)))
 
     def log_likelihood(self, X: object) -> float:
         """Total log-likelihood of the points.
@@ -297,7 +296,7 @@ class GaussianMixture:
         :return: (N, K), rows summing to 1.
         """
         weighted = self._weighted_log_prob(self._check_fitted(X))
-        return np.exp(weighted - logsumexp(weighted, axis=1, keepdims=True))
+        return np.exp(weighted - logsumexp_rows(weighted, keepdims=True))
 
     @staticmethod
     def _bic(ll: float, n: int, k: int, d: int) -> float:
@@ -329,6 +328,27 @@ class GaussianMixture:
     def __repr__(self) -> str:
         fitted = f", n_components_={self.n_components_}" if hasattr(self, "means_") else ""
         return f"GaussianMixture(n_components={self.n_components!r}, init={self.init!r}{fitted})"
+
+
+def logsumexp_rows(a: np.ndarray, keepdims: bool = False) -> np.ndarray:
+    """``log(sum(exp(a), axis=1))`` of a real 2-D array, with SciPy's ``logsumexp`` arithmetic to the last bit.
+
+    The maxima of each row are taken out of the sum (``log1p`` of the rest over their count, plus the log of
+    the count, plus the maximum) exactly as ``scipy.special.logsumexp`` does since SciPy 1.15, without its
+    array-API dispatch, which cost ten times the arithmetic on the small arrays EM evaluates thousands of times.
+    """
+    a_max = a.max(axis=1, keepdims=True)
+    at_max = a == a_max
+    m = at_max.sum(axis=1, keepdims=True, dtype=a.dtype)
+    with np.errstate(invalid="ignore"):  # rows whose maximum is infinite: replaced below, as SciPy does
+        s = np.exp(np.where(at_max, -np.inf, a) - a_max).sum(axis=1, keepdims=True, dtype=a.dtype)
+    s = np.where(s == 0, s, s / m)
+    out = np.log1p(s) + np.log(m) + a_max
+    bad = ~np.isfinite(out)
+    if bad.any():
+        with np.errstate(divide="ignore", over="ignore"):
+            out = np.where(bad, np.log(np.exp(a).sum(axis=1, keepdims=True)), out)
+    return out if keepdims else out[:, 0]
 
 
 def _inverse_factor(chol: np.ndarray) -> np.ndarray:

@@ -10,11 +10,10 @@ import math
 from typing import Iterable, Sequence
 
 import numpy as np
-from scipy.special import logsumexp
 
 from rehabgp.errors import ConfigError, DataError
 from rehabgp.motion.alignment import ALIGNMENT_METHODS, _as_trajectories, align_demonstrations
-from rehabgp.motion.gmm import GaussianMixture, _inverse_factor
+from rehabgp.motion.gmm import GaussianMixture, _inverse_factor, logsumexp_rows
 
 __all__ = ["GaussianMixtureRegression", "gmr", "IdealMotion", "fit_ideal_motion", "cross_validated_components",
            "COMPONENT_CHOICES"]
@@ -104,7 +103,7 @@ class GaussianMixtureRegression:
             z = diff @ self._inv_chol_in[j].T
             log_h[:, j] = self._log_w[j] - 0.5 * np.einsum("ij,ij->i", z, z) - self._half_logdet[j] - 0.5 * din * _LOG_2PI
             mus[j] = self._mu_out[j] + diff @ self._gain[j].T
-        h = np.exp(log_h - logsumexp(log_h, axis=1, keepdims=True))
+        h = np.exp(log_h - logsumexp_rows(log_h, keepdims=True))
         mean = np.einsum("tk,ktd->td", h, mus)
         dev = mus - mean[None]
         cov = np.einsum("tk,kde->tde", h, self._cond_cov) + np.einsum("tk,ktd,kte->tde", h, dev, dev)
@@ -163,6 +162,10 @@ class IdealMotion:
         return f"IdealMotion(T={self.times.shape[0]}, Q={self.mean.shape[1]}, K={self.gmm.n_components_})"
 
 
+#: frames per demonstration in the folds of :func:`cross_validated_components` (longer ones are subsampled)
+CV_MAX_FRAMES = 300
+
+
 def _time_rows(trajectory: np.ndarray) -> np.ndarray:
     """``(T, 1 + Q)`` rows ``(t, x)`` of a demonstration, ``t`` its normalised time."""
     return np.column_stack([np.linspace(0.0, 1.0, trajectory.shape[0]), trajectory])
@@ -175,6 +178,7 @@ def cross_validated_components(
     max_iter: int = 200,
     reg_covar: float = 1e-6,
     seed: int = 0,
+    max_frames: int | None = CV_MAX_FRAMES,
 ) -> tuple[int, dict[int, float]]:
     """The number of components whose GMR best predicts a left-out demonstration.
 
@@ -187,6 +191,9 @@ def cross_validated_components(
 
     :param trajectories: at least two aligned demonstrations, each ``(T_i, Q)``.
     :param candidates: the component counts tried (counts above a fit's number of rows are skipped).
+    :param max_frames: a longer demonstration is represented by this many evenly spaced frames (its
+        normalised times kept) in every fold, as a fitted and as a left-out one: 30 Hz demonstrations are
+        smooth, and a fold's EM costs in proportion to its rows. ``None``: every frame.
     :return: ``(the count of lowest score, the smaller on a tie; {count: score})``.
     """
     trajs = [np.asarray(t, dtype=np.float64) for t in trajectories]
@@ -196,6 +203,11 @@ def cross_validated_components(
     spread = np.vstack(trajs).std(axis=0)
     spread = np.where(spread > 0, spread, 1.0)
     rows = [_time_rows(t) for t in trajs]
+    if max_frames is not None:
+        keep = [np.linspace(0, len(r) - 1, int(max_frames)).round().astype(int) if len(r) > max_frames
+                else np.arange(len(r)) for r in rows]
+        rows = [r[k] for r, k in zip(rows, keep)]
+        trajs = [t[k] for t, k in zip(trajs, keep)]
     scores: dict[int, float] = {}
     for k in sorted({int(c) for c in candidates}):
         errors = []

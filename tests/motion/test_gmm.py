@@ -214,3 +214,19 @@ def test_bad_options_raise_config_error():
 def test_unfitted_model_refuses_queries():
     with pytest.raises(RuntimeError):
         GaussianMixture(2).score_samples(np.zeros((2, 2)))
+
+
+def test_logsumexp_rows_is_scipys_to_the_last_bit():
+    from scipy.special import logsumexp
+
+    from rehabgp.motion.gmm import logsumexp_rows
+
+    rng = np.random.default_rng(3)
+    for shape in [(200, 5), (40, 1), (9, 20)]:
+        for scale in (1.0, 60.0, 900.0):
+            a = rng.normal(size=shape) * scale
+            a[::5, 0] = a[::5].max(axis=1)  # ties at the maximum
+            a[::7, -1] = -np.inf
+            a[::11] = -np.inf  # a whole row of zero probability
+            assert np.array_equal(logsumexp_rows(a), logsumexp(a, axis=1))
+            assert np.array_equal(logsumexp_rows(a, keepdims=True), logsumexp(a, axis=1, keepdims=True))

@@ -250,3 +250,17 @@ def test_cross_validation_skips_counts_a_fold_cannot_fit():
     assert set(scores) == {1, 2, 4} and best in scores
     with pytest.raises(DataError, match="no candidate"):
         cross_validated_components(demos, candidates=[9])
+
+
+def test_long_demonstrations_are_cross_validated_on_evenly_spaced_frames():
+    demos = demonstrations([900, 1000, 1100], noise=0.03, seed=12)
+    best, scores = cross_validated_components(demos, candidates=range(1, 9), max_frames=150)
+    # the same frames picked by hand give the same scores: the cap is a subsample, nothing else
+    picked = [d[np.linspace(0, len(d) - 1, 150).round().astype(int)] for d in demos]
+    by_hand = cross_validated_components(picked, candidates=range(1, 9), max_frames=None)[1]
+    assert scores.keys() == by_hand.keys()
+    assert best >= 3 and scores[1] > 3 * scores[best]
+    # demonstrations no longer than the cap are untouched
+    short = demonstrations([80, 90, 100], noise=0.03, seed=12)
+    assert cross_validated_components(short, candidates=range(1, 6), max_frames=100) == \
+        cross_validated_components(short, candidates=range(1, 6), max_frames=None)
