@@ -92,22 +92,39 @@ def build_robot_space(robot_cfg: Any) -> RobotJointSpace:
     return RobotJointSpace(resolve_robot(node), motors=motors)
 
 
-def build_source(data_cfg: Any) -> PairedSource:
-    """The paired dataset from a ``data`` config node (``_target_`` + arguments)."""
-    from hydra.utils import instantiate
+def build_source(data_cfg: Any, sensor: ObservationSpace | None = None, robot: Any = None) -> PairedSource:
+    """The paired dataset from a ``data`` config node (``_target_`` + arguments).
 
+    :param sensor: the human space already built, given to a source that takes a ``sensor`` instead of
+        its config node (so the space is built once).
+    :param robot: likewise the robot spec, for a source that takes a ``robot``.
+    """
     node = {k: v for k, v in dict(container(data_cfg)).items() if k not in ("stride", "name")}
-    return _instantiate(node)
+    built = {}
+    for key, obj in (("sensor", sensor), ("robot", robot)):
+        if obj is not None and key in node:
+            node.pop(key)
+            built[key] = obj
+    return _instantiate(node, **built)
 
 
-def _instantiate(node: Any) -> Any:
-    """``hydra.utils.instantiate`` that lets the project's own errors through unwrapped."""
+def _instantiate(node: Any, **objects: Any) -> Any:
+    """``hydra.utils.instantiate`` that lets the project's own errors through unwrapped.
+
+    :param objects: arguments that are built objects, not config nodes.
+    """
     from hydra.errors import InstantiationException
     from hydra.utils import instantiate
 
     from rehabgp.errors import RehabgpError
 
     try:
+        if objects:  # built objects stay out of OmegaConf (it would turn a dataclass spec into a config)
+            build = instantiate({**node, "_partial_": True})
+            try:
+                return build(**objects)
+            except TypeError as exc:
+                raise ConfigError(f"cannot build {node.get('_target_')!r} from the config: {exc}") from exc
         return instantiate(node)
     except InstantiationException as exc:
         cause = exc.__cause__
@@ -152,7 +169,7 @@ def train(cfg: DictConfig, source: PairedSource | None = None, progress: bool | 
     torch.manual_seed(int(cfg.get("seed", 0)))
     human_space = build_human_space(cfg.sensor)
     robot_space = build_robot_space(cfg.robot)
-    source = source or build_source(cfg.data)
+    source = source or build_source(cfg.data, sensor=human_space, robot=robot_space.spec)
     role = str(cfg.get("human_role", "therapist"))
     train_seqs = select(source.sequences(), role=role, split="train")
     stride = int(cfg.data.get("stride", 1) or 1)
