@@ -10,6 +10,7 @@ defaults:
   - model: shared_gplvm
   - imitation: gmr
   - adaptation: paper
+  - assessment: ideal_pose
   - override hydra/launcher: local
   - _self_
 
@@ -19,7 +20,7 @@ output: model.pt
 overwrite: false
 progress: true
 threads: null
-experiments: [mapping, imitation, transfer]
+experiments: [mapping, imitation, transfer, assessment]
 
 hydra:
   job:

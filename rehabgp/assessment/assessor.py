@@ -16,10 +16,10 @@ responsible is the part of largest score; a part is out of bounds over the frame
 calibrated score exceeds the threshold (the segments, runs closer than ``merge_gap_s`` merged).
 
 Error recognition, where training holds labelled incorrect demonstrations: the strategy fits
-one reference per error kind, and over the flagged frames the repetition is compared with each
-(calibrated like the correct reference); the recognised error is the kind of lowest mean
-score, provided it is lower than the correct reference's there (else ``None``: an error the
-training data has no example of).
+one reference per error kind, and on the out-of-bound parts and frames (the segments) the
+repetition is compared with each (calibrated like the correct reference); the recognised error
+is the kind of lowest mean score there, provided it is lower than the correct reference's (else
+``None``: an error the training data has no example of).
 """
 from __future__ import annotations
 
@@ -187,13 +187,17 @@ class Assessor:
         return result
 
     def recognise(self, features: np.ndarray, result: Assessment, role: str | None = None) -> str | None:
-        """The error kind whose reference is closest over the flagged frames, or ``None`` (closer to correct)."""
-        mask = result.mask(features.shape[0])
-        if not mask.any():
-            mask[:] = True
+        """The error kind whose reference is closest on the out-of-bound parts and frames, or ``None`` (closer to correct)."""
+        T = features.shape[0]
+        masks: dict[str, np.ndarray] = {}
+        for s in result.segments:
+            m = masks.setdefault(s["body_part"], np.zeros(T, dtype=bool))
+            m[int(round(s["start_s"] * self.fps)):int(round(s["end_s"] * self.fps))] = True
+        if not masks:
+            masks = {p: np.ones(T, dtype=bool) for p in result.frame_scores}
 
         def distance(scores: Mapping[str, np.ndarray]) -> float:
-            return float(np.mean(np.sum([v[mask] for v in scores.values()], axis=0)))
+            return float(np.mean(np.concatenate([scores[p][m] for p, m in masks.items()])))
 
         correct = distance(result.frame_scores)
         kinds = {k: distance(self.calibrated(ref, features, role)) for k, ref in self.error_references.items()}

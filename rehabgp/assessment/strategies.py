@@ -185,8 +185,13 @@ class IdealPoseScore(LatentGMRScore):
     """The observed pose against the human GP's prediction at the ideal latent point, on each part's joints.
 
     Aligned as :class:`LatentGMRScore`; each of the part's own features contributes its squared
-    residual over the GP's predictive variance (noise included) at the matched ideal point;
-    the frame's score is their mean.
+    residual over the GP's predictive variance (noise included) at the matched ideal point plus
+    ``spread`` times the demonstrations' variance about the ideal pose; the frame's score is their mean.
+
+    Read through another back constraint than the therapist's (a patient's, after adaptation),
+    the observed pose is first moved by what that constraint changes in the model's reading of
+    it, ``mu_Y(h_P(y)) - mu_Y(h_T(y))`` (the human GP's mean at the two latent points): a pose
+    the adaptation maps onto the ideal is judged as the ideal, one it leaves alone is judged as is.
     """
 
     name = "ideal_pose"
@@ -207,7 +212,7 @@ class IdealPoseScore(LatentGMRScore):
             cols = model.part_specs[part]["human"]
             keep = [cols.index(c) for c in columns[part] if c in cols]
             entry["pose"], entry["var"] = mu[:, keep], var[:, keep]
-            entry["columns"] = [cols[k] for k in keep]
+            entry["columns"], entry["keep"] = [cols[k] for k in keep], keep
         if self.spread:
             # the demonstrations' own spread about the ideal pose, pooled over time: the GP's variance
             # is the sensor noise at a point, not how much correct repetitions differ from each other
@@ -221,10 +226,23 @@ class IdealPoseScore(LatentGMRScore):
                 entry["var"] = entry["var"] + self.spread * np.vstack(residuals[part]).var(axis=0)[None]
         return ref
 
-    def part_scores(self, ref: dict[str, Any], latent: np.ndarray, features: np.ndarray, index: np.ndarray
-                    ) -> np.ndarray:
-        r = features[:, ref["columns"]] - _at(ref["pose"], index)
-        return (r ** 2 / _at(ref["var"], index)).mean(axis=1)
+    def frame_scores(self, reference: dict[str, Any], trained: Any, features: np.ndarray, role: str | None = None
+                     ) -> dict[str, np.ndarray]:
+        model = trained.model
+        latents = model.latent(features, role)
+        index = self.aligned(reference, latents)
+        other = role not in (None, model.human_view)
+        own = model.latent(features) if other else latents
+        out = {}
+        for part, ref in reference.items():
+            y = features[:, ref["columns"]]
+            if other:
+                reading = [model.parts[part].predict(model.human_view, x)[0][:, ref["keep"]]
+                           for x in (latents[part], own[part])]
+                y = y + reading[0] - reading[1]
+            r = y - _at(ref["pose"], index)
+            out[part] = (r ** 2 / _at(ref["var"], index)).mean(axis=1)
+        return out
 
 
 class DataGMMScore(ScoreStrategy):

@@ -1,0 +1,166 @@
+"""``rehabgp-assess``: judge repetitions of an exercise against what the model learned from the therapist.
+
+    rehabgp-assess model_path=model.pt exercise=CTK input=rec.txt output=rec.json [role=patient]
+    rehabgp-assess model_path=model.pt exercise=CTK input=recordings/ output=assessed/
+
+``input`` is a recording (any format :func:`~rehabgp.data.loaders.load_recording` reads), a
+directory of them or a glob. One input: ``output`` is its JSON report, with the Anvil annotation
+(``.anvil``) and the figure (``.png``) beside it under the same stem. Several: ``output`` is a
+folder of ``<stem>.json``, ``<stem>.anvil`` and ``<stem>.png`` per recording, ``summary.csv`` and
+``report.html``. Every recording is read and assessed before anything is written, and the
+outputs are moved into place at the end, so a bad input leaves nothing behind.
+
+The assessor (``assessment``, default ``ideal_pose``) is calibrated on the therapist's correct
+demonstrations of the exercise: ``demonstrations=`` (recordings) or else the training data the
+model file records (the embedded synthetic default is regenerated from its seed), whose
+labelled incorrect sequences give the error kinds it can recognise.
+"""
+from __future__ import annotations
+
+import glob
+import json
+import logging
+import os
+import shutil
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from omegaconf import DictConfig
+
+from rehabgp.cli.app import hydra_command, launch_dir, output_dir, resolve_input
+from rehabgp.errors import ConfigError, DataError, OutputExistsError
+from rehabgp.tracking import tracked_run
+from rehabgp.workflow import configure_threads, load_trained
+
+__all__ = ["run", "main", "input_paths"]
+
+log = logging.getLogger("rehabgp.assess")
+
+_SUFFIXES = (".txt", ".json", ".csv", ".c3d", ".npy", ".npz")
+
+
+def _required(cfg: DictConfig, key: str) -> str:
+    value = cfg.get(key)
+    if value in (None, "", "???"):
+        raise ConfigError(f"{key}=... is required (e.g. rehabgp-assess model_path=model.pt exercise=CTK "
+                          "input=rec.txt output=rec.json)")
+    return str(value)
+
+
+def input_paths(cfg: DictConfig, value: str) -> tuple[list[Path], bool]:
+    """The recordings ``input`` names and whether it names several (a directory or a glob)."""
+    if any(ch in value for ch in "*?["):
+        pattern = str(resolve_input(cfg, value))
+        found = sorted(Path(p) for p in glob.glob(pattern) if Path(p).is_file())
+        if not found:
+            raise DataError(f"input={value}: the pattern matches no file")
+        return found, True
+    path = resolve_input(cfg, value)
+    if path.is_dir():
+        found = sorted(p for p in path.iterdir() if p.is_file() and p.suffix.lower() in _SUFFIXES)
+        if not found:
+            raise DataError(f"directory {path} holds no recordings ({', '.join(_SUFFIXES)})")
+        return found, True
+    if not path.is_file():
+        raise DataError("no such recording (input=)", path)
+    return [path], False
+
+
+def _write(result: Any, figure: Any, stem: Path, duration_s: float, video: str) -> list[Path]:
+    from rehabgp.assessment.report import to_anvil
+    from rehabgp.data.anvil import save_anvil
+
+    paths = [stem.with_suffix(".json"), stem.with_suffix(".anvil")]
+    paths[0].write_text(json.dumps(result.to_dict(), indent=1), encoding="utf-8")
+    save_anvil(to_anvil(result, duration_s, video=video), paths[1], overwrite=True)
+    if figure is not None:
+        paths.append(stem.with_suffix(".png"))
+        figure.savefig(paths[-1], dpi=90)
+    return paths
+
+
+def run(cfg: DictConfig) -> dict[str, Any]:
+    """Assess ``cfg.input`` with the model at ``cfg.model_path`` for ``cfg.exercise``; write ``cfg.output``."""
+    from rehabgp.assessment import fitted_assessor, training_examples
+    from rehabgp.assessment.report import figure, html_page, write_summary
+    from rehabgp.cli.adapt import recording_paths
+    from rehabgp.data.loaders import load_recording
+
+    configure_threads(cfg)
+    model_path = resolve_input(cfg, _required(cfg, "model_path"))
+    exercise = _required(cfg, "exercise")
+    inputs, several = input_paths(cfg, _required(cfg, "input"))
+    out = resolve_input(cfg, _required(cfg, "output"))
+    overwrite = bool(cfg.get("overwrite", False))
+    if not several and out.suffix.lower() != ".json":
+        raise ConfigError(f"output={out.name}: one input writes a JSON report (name it <something>.json)")
+    targets = [out] if several else [out.with_suffix(s) for s in (".json", ".anvil", ".png")]
+    for target in targets:
+        if target.exists() and not overwrite:
+            raise OutputExistsError(f"{target} exists; pass overwrite=true to replace it")
+    trained = load_trained(model_path)
+    role = cfg.get("role") or None
+    if role is not None and role not in trained.model.roles:
+        raise ConfigError(f"role {role!r} is not in the model at {model_path} (it has {trained.model.roles}); "
+                          "adapt the model with rehabgp-adapt first")
+    recordings = [load_recording(p) for p in inputs]  # every input is read before anything is written
+    if cfg.get("demonstrations"):
+        demos = [trained.human_space.encode(load_recording(p))
+                 for p in recording_paths(cfg, cfg.demonstrations, "demonstrations")]
+        errors, fps = {}, float(recordings[0].fps)
+    else:
+        demos, errors, fps = training_examples(trained, exercise)
+    assessor = fitted_assessor(trained, exercise, cfg.get("assessment"), demonstrations=demos, errors=errors, fps=fps)
+    draw = bool(cfg.get("figures", True))
+    results, figures = [], []
+    with tracked_run(cfg, run_name="assess", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
+        from tqdm import tqdm
+
+        show = several and bool(cfg.get("progress", True))
+        for path, rec in tqdm(list(zip(inputs, recordings)), desc="assess", disable=not show, unit="rep"):
+            assessor.fps = float(rec.fps)
+            features = trained.human_space.encode(rec)
+            result = assessor.assess(features, role=role, name=str(path))
+            ideal = assessor.strategy.ideal_features(assessor.reference, trained, features, result.worst_frame, role)
+            results.append(result)
+            figures.append(figure(result, rec, ideal, trained.human_space) if draw else None)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+        try:
+            for path, rec, result, fig in zip(inputs, recordings, results, figures):
+                stem = staging / (path.stem if several else out.stem)
+                _write(result, fig, stem, rec.n_frames / rec.fps, str(path))
+            if several:
+                write_summary(results, staging / "summary.csv")
+                (staging / "report.html").write_text(html_page(results, figures, f"Assessment of {exercise}"),
+                                                     encoding="utf-8")
+            for fig in figures:
+                if fig is not None:
+                    import matplotlib.pyplot as plt
+
+                    plt.close(fig)
+            if several:
+                if out.exists():
+                    shutil.rmtree(out) if out.is_dir() else out.unlink()
+                os.replace(staging, out)
+            else:
+                for f in staging.iterdir():
+                    os.replace(f, out.parent / f.name)
+        finally:
+            shutil.rmtree(staging, ignore_errors=True)
+        flagged = [r.label == "incorrect" for r in results]
+        metrics = {"inputs": float(len(results)), "incorrect": float(sum(flagged)),
+                   "mean_score": float(np.mean([r.score for r in results])), "threshold": float(assessor.threshold)}
+        logger.metrics(metrics)
+        for f in sorted(out.iterdir()) if several else [t for t in targets if t.exists()]:
+            logger.artifact(f, artifact_path="assessment")
+    for r in results:
+        verdict = r.label + (f" ({r.body_part}" + (f", {r.error}" if r.error else "") + ")" if r.body_part else "")
+        print(f"{Path(r.input).name}: {verdict}, score {r.score:.2f} (threshold {r.threshold:.2f})")
+    print(f"{len(results)} repetition(s) of {exercise} assessed, {sum(flagged)} incorrect; written to {out}")
+    return {"output": str(out), **metrics}
+
+
+main = hydra_command("assess", run, prog="rehabgp-assess")

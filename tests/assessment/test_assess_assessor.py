@@ -1,0 +1,111 @@
+"""The assessor on a shrunk model: calibration on the demonstrations alone, verdicts, parts, spans, errors."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rehabgp.assessment import (Assessor, DataGMMScore, DTWMeanScore, IdealPoseScore, LatentGMRScore, align_index,
+                                assess, build_assessor, smooth)
+from rehabgp.assessment.assessor import _runs
+from rehabgp.data.synthetic_assessment import error_repetitions, generate_assessment_set
+from rehabgp.errors import ConfigError, DataError
+
+
+def test_smoothing_runs_and_alignment():
+    np.testing.assert_allclose(smooth(np.array([0.0, 3.0, 0.0, 0.0]), 3), [1.5, 1.0, 1.0, 0.0])
+    assert _runs(np.array([1, 1, 0, 0, 1, 0, 0, 0, 1], bool), gap=2) == [(0, 4), (8, 8)]
+    ref = np.sin(np.linspace(0, 3, 60))[:, None]
+    slow = np.sin(np.linspace(0, 3, 90))[:, None]
+    index = align_index(ref, slow, "dtw", window=0.2)
+    assert index.shape == (90,) and index[0] == 0 and index[-1] == 59 and np.all(np.diff(index) >= 0)
+    np.testing.assert_allclose(align_index(ref, slow, "resample"), np.linspace(0, 59, 90))
+    with pytest.raises(ConfigError):
+        align_index(ref, slow, "euclid")
+    with pytest.raises(ConfigError):
+        Assessor(IdealPoseScore(), false_alarm=0.7)
+
+
+def test_calibrated_on_the_demonstrations_left_out(fitted):
+    assert set(fitted.scales) == {"left_arm", "right_arm", "spine"}
+    # each part's median left-out ratio is 1, so at least half the repetitions score 1 or more
+    assert len(fitted.left_out) == 3 and np.median(fitted.left_out) >= 1.0 - 1e-9
+    assert fitted.threshold > max(1.0, np.exp(np.mean(np.log(fitted.left_out))))
+    assert set(fitted.error_references) == {"arms_not_raised"}
+
+
+def test_verdicts_parts_spans_and_errors(shrunk, fitted):
+    _, trained, _, _ = shrunk
+    encode = trained.human_space.encode
+    cases = generate_assessment_set(seed=5, n_correct=3, severities=(1.0,), exercises=["CTK"], extra_errors=False)
+    results = {c.name: (c, fitted.assess(encode(c.human), name=c.name)) for c in cases}
+    for c, r in results.values():
+        assert (r.label == "incorrect") == (r.score > r.threshold)
+        assert r.score == pytest.approx(max(r.body_parts.values()))
+        assert set(r.frame_scores) == set(r.body_parts) and all(len(v) == c.human.n_frames
+                                                                for v in r.frame_scores.values())
+    correct = [r for c, r in results.values() if c.label == "correct"]
+    assert sum(r.label == "correct" for r in correct) >= 2
+    assert all(r.body_part is None and r.error is None and not r.segments for r in correct if r.label == "correct")
+    whole = [(c, r) for c, r in results.values() if c.label != "correct" and c.window == (0.0, 1.0)]
+    assert whole and all(r.label == "incorrect" for _, r in whole)
+    for c, r in whole:
+        assert r.body_part in c.parts
+        overlap = (r.mask(c.human.n_frames) & c.mask).sum() / c.mask.sum()
+        assert overlap > 0.5, (c.name, overlap)
+    assert any(r.error == "arms_not_raised" for _, r in whole)
+    report = whole[0][1].to_dict()
+    assert set(report) == {"input", "exercise", "fps", "label", "score", "threshold", "body_parts", "body_part",
+                           "error", "segments", "frame_scores"}
+    assert all(set(s) == {"start_s", "end_s", "body_part"} and s["end_s"] > s["start_s"] for s in report["segments"])
+
+
+@pytest.mark.parametrize("strategy", [LatentGMRScore(candidates=[2, 3]), DataGMMScore(candidates=[2, 3]),
+                                      DTWMeanScore()], ids=lambda s: s.name)
+def test_every_strategy_scores_every_part(shrunk, strategy):
+    cfg, trained, source, _ = shrunk
+    from rehabgp.assessment import training_examples
+
+    demos, errors, fps = training_examples(trained, "CTK", source)
+    assessor = Assessor(strategy).fit(trained, demos, "CTK", fps=fps)
+    wrong = error_repetitions("CTK", "arms_not_raised", 1, seed=2)[0]
+    result = assessor.assess(trained.human_space.encode(wrong.human))
+    assert set(result.frame_scores) == set(trained.model.part_names)
+    assert all(np.all(v >= 0) and np.all(np.isfinite(v)) for v in result.frame_scores.values())
+    assert result.score > np.median(assessor.left_out)
+
+
+def test_a_patient_role_equal_to_the_therapist_judges_the_same(shrunk, fitted):
+    from rehabgp.adaptation import NoAdaptation
+    from rehabgp.workflow import TrainedModel
+
+    _, trained, _, _ = shrunk
+    rep = error_repetitions("CTK", "arms_not_raised", 1, seed=4)[0]
+    features = trained.human_space.encode(rep.human)
+    same = NoAdaptation().adapt(trained.model, [features], [trained.model.latent(features)], role="patient")
+    patient = TrainedModel(same, trained.human_space, trained.robot_space, trained.metadata)
+    fitted_patient = build_assessor(fitted).fit(patient, *_examples(shrunk))
+    a = fitted_patient.assess(features)
+    b = fitted_patient.assess(features, role="patient")
+    for part in a.frame_scores:
+        np.testing.assert_allclose(a.frame_scores[part], b.frame_scores[part], rtol=1e-6, atol=1e-9)
+
+
+def _examples(shrunk):
+    from rehabgp.assessment import training_examples
+
+    _, trained, source, _ = shrunk
+    demos, errors, fps = training_examples(trained, "CTK", source)
+    return demos, "CTK", fps, errors
+
+
+def test_the_python_api(shrunk):
+    _, trained, source, path = shrunk
+    rep = error_repetitions("CTK", "arms_not_raised", 1, seed=7)[0]
+    result = assess(str(path), "CTK", rep.human, source=source)
+    assert result.label == "incorrect" and result.exercise == "CTK"
+    with pytest.raises(ConfigError, match="role 'patient'"):
+        assess(trained, "CTK", rep.human, role="patient", source=source)
+    with pytest.raises(ConfigError, match="not in the model's data"):
+        assess(trained, "ELK", rep.human, source=source)
+    with pytest.raises(DataError, match="no correct demonstrations"):
+        Assessor(IdealPoseScore()).fit(trained, [], "CTK")

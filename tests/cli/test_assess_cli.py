@@ -1,0 +1,88 @@
+"""``rehabgp-assess`` end to end: one recording, a folder, a glob, bad input, the MLflow run."""
+from __future__ import annotations
+
+import csv
+import json
+
+import pytest
+from cli_helpers import artifact_paths, assert_one_line_error, mlflow_client, run_cli, runs_named
+
+from rehabgp.data.anvil import load_anvil
+from rehabgp.data.kinect import save_kinect
+from rehabgp.data.synthetic_assessment import error_repetitions
+
+#: a model with three correct CTK demonstrations (calibration leaves one out) and one labelled error
+JOB = ["model.max_iter=20", "data.stride=8", "data.n_train_reps=3", "data.n_error_reps=1", "data.exercises=[CTK]",
+       "progress=false", "threads=1"]
+
+
+@pytest.fixture(scope="module")
+def setup(launch_dir):
+    run_dir = launch_dir / "assess_train"
+    proc = run_cli("rehabgp-train", *JOB, f"hydra.run.dir={run_dir}", cwd=launch_dir)
+    assert proc.returncode == 0, proc.stderr
+    recs = launch_dir / "assess_recs"
+    recs.mkdir()
+    save_kinect(error_repetitions("CTK", "correct", 1, seed=1)[0].human, recs / "good.txt")
+    save_kinect(error_repetitions("CTK", "arms_not_raised", 1, seed=1)[0].human, recs / "bad.txt")
+    return run_dir / "model.pt", recs
+
+
+def test_one_recording(setup, launch_dir):
+    model, recs = setup
+    out = launch_dir / "bad_report.json"
+    proc = run_cli("rehabgp-assess", f"model_path={model}", "exercise=CTK", f"input={recs / 'bad.txt'}",
+                   f"output={out}", "threads=1", "assessment.strategy.candidates=[2,3,4]", cwd=launch_dir)
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads(out.read_text())
+    assert report["label"] == "incorrect" and report["score"] > report["threshold"]
+    assert report["body_part"] in ("left_arm", "right_arm") and report["segments"]
+    assert set(report["frame_scores"]) == {"left_arm", "right_arm", "spine"}
+    annotation = load_anvil(out.with_suffix(".anvil"))
+    assert annotation.evaluation == "Incorrect" and annotation.spans("Global error") == \
+        [(s["start_s"], s["end_s"]) for s in report["segments"]]
+    assert out.with_suffix(".png").stat().st_size > 5000
+    assert "bad.txt: incorrect" in proc.stdout
+    run = runs_named(launch_dir, "assess")[-1]
+    assert run.info.status == "FINISHED" and run.data.metrics["incorrect"] == 1.0
+    assert {"assessment/bad_report.json", "assessment/bad_report.anvil"} <= \
+        artifact_paths(mlflow_client(launch_dir), run.info.run_id)
+    again = run_cli("rehabgp-assess", f"model_path={model}", "exercise=CTK", f"input={recs / 'bad.txt'}",
+                    f"output={out}", cwd=launch_dir)
+    assert_one_line_error(again, "rehabgp-assess", "exists")
+
+
+@pytest.mark.parametrize("pattern", ["folder", "glob"])
+def test_several_recordings(setup, launch_dir, pattern):
+    model, recs = setup
+    out = launch_dir / f"assessed_{pattern}"
+    source = recs if pattern == "folder" else recs / "*.txt"
+    proc = run_cli("rehabgp-assess", f"model_path={model}", "exercise=CTK", f"input={source}", f"output={out}",
+                   "threads=1", "assessment.strategy.candidates=[2,3,4]", cwd=launch_dir)
+    assert proc.returncode == 0, proc.stderr
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["bad.anvil", "bad.json", "bad.png", "good.anvil", "good.json", "good.png", "report.html",
+                     "summary.csv"]
+    rows = {r["input"].split("/")[-1]: r for r in csv.DictReader(open(out / "summary.csv", encoding="utf-8"))}
+    assert list(next(iter(rows.values()))) == ["input", "label", "score", "threshold", "body_part", "error",
+                                               "start_s", "end_s"]
+    assert rows["bad.txt"]["label"] == "incorrect" and rows["good.txt"]["label"] == "correct"
+    assert json.loads((out / "good.json").read_text())["label"] == "correct"
+    assert (out / "report.html").read_text().count("<section") == 2
+
+
+def test_bad_input_writes_nothing(setup, launch_dir):
+    model, recs = setup
+    broken = launch_dir / "assess_broken"
+    broken.mkdir()
+    (broken / "a.txt").write_text((recs / "good.txt").read_text())
+    (broken / "b.txt").write_text("not a skeleton\n")
+    out = launch_dir / "assessed_broken"
+    proc = run_cli("rehabgp-assess", f"model_path={model}", "exercise=CTK", f"input={broken}", f"output={out}",
+                   cwd=launch_dir)
+    assert_one_line_error(proc, "rehabgp-assess", "b.txt")
+    assert not out.exists() and not list(launch_dir.glob(".assessed_broken*"))
+    proc = run_cli("rehabgp-assess", f"model_path={model}", "exercise=XYZ", f"input={recs}", f"output={out}",
+                   cwd=launch_dir)
+    assert_one_line_error(proc, "rehabgp-assess", "XYZ")
+    assert not out.exists()
