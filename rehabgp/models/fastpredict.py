@@ -21,6 +21,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from rehabgp.errors import ConfigError, DataError
+from rehabgp.models.fused import kernel_vector as _kernel_vector
 
 __all__ = ["StreamingPredictor", "PartPredictor"]
 
@@ -33,17 +34,6 @@ def _kernel_numpy(view: Any) -> tuple[str, float, float]:
         raise ConfigError(f"view {view.name!r}: the single-frame path supports isotropic rbf/matern32/matern52 "
                           f"kernels, not {type(view.kernel).__name__} (use TrainedModel.map_recording)")
     return kind, float(view.kernel.variance.detach()), float(view.kernel.lengthscale.detach().reshape(-1)[0])
-
-
-def _kernel_vector(kind: str, r2: np.ndarray, variance: float, lengthscale: float) -> np.ndarray:
-    if kind == "rbf":
-        return variance * np.exp((-0.5 / lengthscale ** 2) * r2)
-    r = np.sqrt(r2 / lengthscale ** 2 + 1e-12)
-    if kind == "matern32":
-        s = math.sqrt(3.0) * r
-        return variance * (1.0 + s) * np.exp(-s)
-    s = math.sqrt(5.0) * r
-    return variance * (1.0 + s + (5.0 / 3.0) * r * r) * np.exp(-s)
 
 
 class PartPredictor:

@@ -17,13 +17,14 @@ from __future__ import annotations
 import math
 from typing import Any, Sequence
 
+import numpy as np
 import torch
 from pyro.contrib.gp import kernels as gpk
 
 from rehabgp.models.kernels import reads_all_inputs
 from rehabgp.models.linalg import cholesky_with_jitter
 
-__all__ = ["fused_kind", "kernel_from_r2", "square_distances", "fused_log_marginal"]
+__all__ = ["fused_kind", "kernel_from_r2", "kernel_vector", "square_distances", "fused_log_marginal"]
 
 _LOG_2PI = math.log(2.0 * math.pi)
 _SQRT3 = math.sqrt(3.0)
@@ -90,6 +91,18 @@ def kernel_from_r2(kind: str, r2: torch.Tensor, variance: torch.Tensor, lengthsc
         ldl = pe * s2 * (5.0 * v / 3.0)
         return K, dr2, ldl
     raise ValueError(f"no fused kernel {kind!r}")
+
+
+def kernel_vector(kind: str, r2: np.ndarray, variance: float, lengthscale: float) -> np.ndarray:
+    """The kernel of :func:`kernel_from_r2` in numpy (values only), for predictions at a few points."""
+    if kind == "rbf":
+        return variance * np.exp((-0.5 / lengthscale ** 2) * r2)
+    r = np.sqrt(r2 / lengthscale ** 2 + _EPS)
+    if kind == "matern32":
+        s = _SQRT3 * r
+        return variance * (1.0 + s) * np.exp(-s)
+    s = _SQRT5 * r
+    return variance * (1.0 + s + (5.0 / 3.0) * r * r) * np.exp(-s)
 
 
 def _factor(K: torch.Tensor, name: str) -> torch.Tensor:

@@ -22,7 +22,7 @@ from torch.distributions import constraints
 
 from rehabgp.errors import ConfigError, DataError, NumericalError
 from rehabgp.models.backconstraint import RBFBackConstraint, median_bandwidth
-from rehabgp.models.fused import fused_kind, fused_log_marginal
+from rehabgp.models.fused import fused_kind, fused_log_marginal, kernel_vector
 from rehabgp.models.kernels import hyper_log_prior, kernel_spec, make_kernel, make_prior, prior_spec
 from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal, guarded_loss
 from rehabgp.models.persistence import ModelFile
@@ -41,6 +41,8 @@ WARM_ITER_FRACTION = 0.5
 WARM_LEVELS = 1
 #: iterations over which the objective's relative change is compared with ``tol`` (see ``SharedGPLVM``)
 STOP_WINDOW = 10
+#: ``latent`` and ``predict`` take a numpy path (no torch call, cached factors) for at most this many points
+SMALL_BATCH = 32
 #: default number of back-constraint centres of the sparse model (k-means of the back-view data)
 SPARSE_BACK_CENTRES = 256
 
@@ -113,6 +115,36 @@ class GPView(Parameterized):
             L, _ = cholesky_with_jitter(self.covariance(X), self.name)
             alpha = torch.cholesky_solve(self.Y, L)
         self._cache = (X.detach(), L, alpha)
+        self._small = None
+
+    def _small_batch_arrays(self) -> dict[str, Any] | None:
+        """Numpy copies of what a prediction at a few points needs (``K^-1`` for the variance), made on first use;
+        ``None`` where the kernel is not one the numpy path evaluates."""
+        if getattr(self, "_small", None) is None:
+            kind = fused_kind(self.kernel)
+            if kind is None or self._cache is None:
+                return None
+            X, L, alpha = self._cache
+            with torch.no_grad():
+                Kinv = torch.cholesky_inverse(L)
+                self._small = {"kind": kind, "X": X.numpy().copy(), "x2": (X * X).sum(1).numpy(),
+                               "alpha": alpha.numpy().copy(), "Kinv": Kinv.numpy().copy(),
+                               "variance": float(self.kernel.variance.detach()),
+                               "lengthscale": float(self.kernel.lengthscale.detach().reshape(-1)[0]),
+                               "noise": float(self.noise.detach())}
+        return self._small
+
+    def predict_small(self, Xs: np.ndarray, include_noise: bool = False) -> tuple[np.ndarray, np.ndarray] | None:
+        """:meth:`predict` (mean and variance, standardised units) in numpy, for a few points: no torch call;
+        ``None`` where the kernel is not covered."""
+        arrays = self._small_batch_arrays()
+        if arrays is None:
+            return None
+        r2 = np.maximum(arrays["x2"][None, :] - 2.0 * Xs @ arrays["X"].T + (Xs * Xs).sum(1, keepdims=True), 0.0)
+        Ks = kernel_vector(arrays["kind"], r2, arrays["variance"], arrays["lengthscale"])
+        mean = Ks @ arrays["alpha"]
+        var = np.maximum(arrays["variance"] - ((Ks @ arrays["Kinv"]) * Ks).sum(1), 0.0)
+        return mean, var + arrays["noise"] if include_noise else var
 
     def mean_support(self) -> tuple[torch.Tensor, torch.Tensor]:
         """``(X, alpha)``: the posterior mean is ``k(x, X) alpha`` (standardised units)."""
@@ -422,6 +454,7 @@ class SharedGPLVM(ModelFile, Parameterized):
         self.back_view = back_view
         self._means = {k: v.mean(0) for k, v in data.items()}
         self._stds = {}
+        self._small_std, self._small_bc = {}, {}  # numpy copies for small batches (see latent, predict)
         for k, v in data.items():
             std = v.std(0)
             if self.standardise == "view":
@@ -717,9 +750,28 @@ class SharedGPLVM(ModelFile, Parameterized):
         expected = self.views[data_view].dim
         if arr.ndim != 2 or arr.shape[1] != expected:
             raise DataError(f"view {name!r}: expected (M, {expected}) features, got shape {arr.shape}")
+        bc = self.back_constraints[name]
+        if arr.shape[0] <= SMALL_BATCH:
+            C, c2, W, b, mean, std = self._small_back_constraint(name, data_view)
+            Y = (arr - mean) / std
+            r2 = np.maximum(c2[None, :] - 2.0 * Y @ C.T + (Y * Y).sum(1, keepdims=True), 0.0)
+            return np.exp((-0.5 / bc.bandwidth ** 2) * r2) @ W + b
         Yt = self._standardise(data_view, torch.as_tensor(arr))
         with torch.no_grad():
-            return self.back_constraints[name](Yt).numpy()
+            return bc(Yt).numpy()
+
+    def _small_back_constraint(self, name: str, data_view: str) -> tuple[np.ndarray, ...]:
+        """Numpy copies of a back constraint (centres, their squared norms, weights, bias) and of its data
+        view's standardisation, remade whenever the weights change (adaptation optimises them in place)."""
+        bc = self.back_constraints[name]
+        key = (id(bc), bc.weights._version, bc.bias._version, id(bc.weights), id(bc.bias))
+        cache = self.__dict__.setdefault("_small_bc", {})
+        if name not in cache or cache[name][0] != key:
+            with torch.no_grad():
+                cache[name] = (key, (bc.centres.numpy().copy(), bc._c2.numpy().copy(), bc.weights.numpy().copy(),
+                                     bc.bias.numpy().copy(), self._means[data_view].numpy().copy(),
+                                     self._stds[data_view].numpy().copy()))
+        return cache[name][1]
 
     def back_data_view(self, name: str) -> str:
         """The observation view whose standardisation a back constraint reads (patient -> therapist)."""
@@ -752,14 +804,26 @@ class SharedGPLVM(ModelFile, Parameterized):
         self._check_fitted()
         if view not in self.views:
             raise ConfigError(f"no view {view!r}; have {self.view_names}")
-        Xt = _as_tensor(X)
-        if Xt.ndim != 2 or Xt.shape[1] != self.latent_dim:
-            raise DataError(f"latent points must be (M, {self.latent_dim}), got {tuple(Xt.shape)}")
-        mean, var = self.views[view].predict(Xt, full_cov=full_cov, include_noise=include_noise)
+        Xn = np.asarray(X, dtype=np.float64)
+        if Xn.ndim != 2 or Xn.shape[1] != self.latent_dim:
+            raise DataError(f"latent points must be (M, {self.latent_dim}), got {tuple(Xn.shape)}")
+        gp = self.views[view]
+        if not full_cov and Xn.shape[0] <= SMALL_BATCH and type(gp) is GPView:
+            small = gp.predict_small(Xn, include_noise=include_noise)
+            if small is not None:
+                std, mu = self._small_standardisation(view)
+                return small[0] * std + mu, small[1][:, None] * std ** 2
+        mean, var = gp.predict(_as_tensor(Xn), full_cov=full_cov, include_noise=include_noise)
         mean = mean * self._stds[view] + self._means[view]
         if full_cov:
             return mean.numpy(), var.numpy()
         return mean.numpy(), (var[:, None] * self._stds[view] ** 2).numpy()
+
+    def _small_standardisation(self, view: str) -> tuple[np.ndarray, np.ndarray]:
+        cache = self.__dict__.setdefault("_small_std", {})
+        if view not in cache:
+            cache[view] = (self._stds[view].numpy().copy(), self._means[view].numpy().copy())
+        return cache[view]
 
     def predict_expected(self, view: str, mean: Any, cov: Any, n_samples: int = 64, seed: int | None = None
                          ) -> np.ndarray:
