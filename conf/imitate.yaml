@@ -19,6 +19,7 @@ threads: null
 experiments: [imitation]
 exercise: null
 model_path: null
+demos: null          # new demonstrations: a recording, a folder of recordings or a glob (human only)
 rate: 30.0
 output: null
 safety: limit         # limit: clip to the joint limits and slow what is above max_speed; strict: refuse

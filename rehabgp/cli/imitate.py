@@ -1,4 +1,10 @@
-"""``rehabgp-imitate exercise=... output=...``: the ideal robot motion of an exercise as a pypot Move JSON."""
+"""``rehabgp-imitate exercise=... output=...``: the ideal robot motion of an exercise as a pypot Move JSON.
+
+With ``demos=PATH`` (a recording, a folder of recordings or a glob; human recordings only, in any
+format :func:`rehabgp.data.loaders.load_recording` reads) the motion is learned from those new
+demonstrations through the trained model, and the run directory gets its figures (each part's
+latent space with the demonstrations and the GMR path, the robot motion with its 2-sigma band).
+"""
 from __future__ import annotations
 
 from typing import Any
@@ -12,13 +18,15 @@ __all__ = ["run", "main"]
 
 
 def run(cfg: DictConfig) -> dict[str, Any]:
-    """Train (or load ``model_path``), learn the GMM/GMR ideal motion of ``exercise``, write it."""
+    """Train (or load ``model_path``), learn the GMM/GMR ideal motion of ``exercise`` (from ``demos`` if
+    given, else from the training data's demonstrations), write it."""
     import sys
 
     import numpy as np
     from rehabgp_experiments.imitation import imitation_settings
 
     from rehabgp.data.datasets import select
+    from rehabgp.data.loaders import load_recordings
     from rehabgp.data.move import save_move
     from rehabgp.io import check_output
     from rehabgp.motion import ideal_robot_motion
@@ -32,6 +40,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     out = resolve_input(cfg, cfg.get("output") or f"ideal_{exercise}.json")
     overwrite = bool(cfg.get("overwrite", False))
     check_output(out, overwrite)
+    recordings = load_recordings(resolve_input(cfg, cfg.demos)) if cfg.get("demos") else None
     model_path = None
     if cfg.get("model_path"):
         model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
@@ -40,24 +49,29 @@ def run(cfg: DictConfig) -> dict[str, Any]:
               "to reuse)", file=sys.stderr)
     configure_threads(cfg)
     with tracked_run(cfg, run_name="imitate", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
-        if cfg.get("model_path"):
-            trained = load_trained(model_path)
-            data_cfg = trained.metadata.get("config", {}).get("data")
-            if not data_cfg:
-                raise ConfigError(f"{cfg.model_path}: the model file does not say which data it was trained on")
-            source = build_source(data_cfg)
-        else:
+        if not cfg.get("model_path"):
             trained, _, source = train(cfg)
-        if exercise not in source.exercises:
-            raise ConfigError(f"exercise {exercise!r} is not in the data (it has {source.exercises})")
-        demos = [trained.human_space.encode(s.human) for s in
-                 select(source.sequences(), role=trained.model.human_view, exercise=exercise, label="correct",
-                        split="train")]
-        if not demos:
-            raise ConfigError(f"no correct {trained.model.human_view} demonstrations of {exercise} to learn from")
+        else:
+            trained = load_trained(model_path)
+            if recordings is None:  # the demonstrations are the training data's
+                data_cfg = trained.metadata.get("config", {}).get("data")
+                if not data_cfg:
+                    raise ConfigError(f"{cfg.model_path}: the model file does not say which data it was trained on")
+                source = build_source(data_cfg)
+        if recordings is not None:
+            demos = [trained.human_space.encode(r) for r in recordings]
+            seconds = float(np.median([(r.n_frames - 1) / r.fps for r in recordings]))
+        else:
+            if exercise not in source.exercises:
+                raise ConfigError(f"exercise {exercise!r} is not in the data (it has {source.exercises})")
+            demos = [trained.human_space.encode(s.human) for s in
+                     select(source.sequences(), role=trained.model.human_view, exercise=exercise, label="correct",
+                            split="train")]
+            if not demos:
+                raise ConfigError(f"no correct {trained.model.human_view} demonstrations of {exercise} to learn from")
+            fps = source.sequences()[0].human.fps
+            seconds = float(np.median([(len(d) - 1) / fps for d in demos]))
         rate = float(cfg.get("rate", 30.0))
-        fps = source.sequences()[0].human.fps
-        seconds = float(np.median([(len(d) - 1) / fps for d in demos]))
         st = imitation_settings(cfg)
         ideal = ideal_robot_motion(trained.model, demos, n_out=int(round(seconds * rate)) + 1, exercise=exercise,
                                    n_components=st["n_components"], init=st["init"], alignment=st["alignment"],
@@ -69,11 +83,25 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         print(safety.line(), file=sys.stderr)
         save_move(angles, trained.robot_space.motors, out, fps=rate, overwrite=overwrite)
         logger.artifact(out)
-        metrics = {"frames": float(len(angles)), "seconds": seconds,
+        if recordings is not None:
+            _figures(trained, ideal, demos, output_dir(cfg), logger)
+        metrics = {"frames": float(len(angles)), "seconds": seconds, "demonstrations": float(len(demos)),
                    "mean_std_deg": float(np.sqrt(ideal.robot_var).mean()), **safety.metrics()}
         logger.metrics(metrics)
     print(f"ideal {exercise} motion: {len(angles)} frames at {rate:g} Hz written to {out}")
     return {"output": str(out), **metrics}
+
+
+def _figures(trained: Any, ideal: Any, demos: list, out_dir: Any, logger: Any) -> None:
+    """The imitation's figures, beside each demonstration mapped frame by frame (time-normalised, dashed)."""
+    from rehabgp.evaluation import resample_to
+    from rehabgp.plots import imitation_figures
+
+    n = ideal.robot_mean.shape[0]
+    others = {f"demo {k + 1} frame-wise": resample_to(trained.model.map_to_robot(d)[0], n)
+              for k, d in enumerate(demos[:3])}
+    for path in imitation_figures(trained.model, trained.robot_space.motors, ideal, out_dir, others=others):
+        logger.artifact(path, "figures")
 
 
 main = hydra_command("imitate", run, prog="rehabgp-imitate")

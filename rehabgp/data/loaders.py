@@ -24,7 +24,8 @@ from rehabgp.data.recording import Recording
 from rehabgp.data.vicon import load_vicon
 from rehabgp.errors import DataError
 
-__all__ = ["MODALITY_LOADERS", "load_recording", "detect_modality"]
+__all__ = ["MODALITY_LOADERS", "RECORDING_SUFFIXES", "load_recording", "detect_modality", "recording_paths",
+           "load_recordings"]
 
 #: loader of each modality name :func:`load_recording` accepts
 MODALITY_LOADERS: dict[str, Callable[..., Recording]] = {
@@ -125,3 +126,47 @@ def load_recording(path: str | os.PathLike, modality: str | None = None, **kwarg
     if doc is not None:
         return _FROM_JSON[key](doc, path, **kwargs)
     return MODALITY_LOADERS[key](path, **kwargs)
+
+
+#: the file types :func:`load_recordings` reads from a folder
+RECORDING_SUFFIXES = (".txt", ".json")
+
+
+def recording_paths(spec: str | os.PathLike) -> list[Path]:
+    """The files a recording argument names: one file, every recording file under a folder, or a glob.
+
+    :raises DataError: nothing matches (the message says what was looked for).
+    """
+    import glob
+
+    text = os.path.expanduser(str(spec))
+    p = Path(text)
+    if p.is_file():
+        return [p]
+    if p.is_dir():
+        found = sorted(f for f in p.rglob("*") if f.is_file() and f.suffix.lower() in RECORDING_SUFFIXES)
+        if not found:
+            raise DataError(f"no recording files ({', '.join(RECORDING_SUFFIXES)}) in this folder", p)
+        return found
+    if glob.has_magic(text):
+        found = sorted(Path(f) for f in glob.glob(text, recursive=True) if Path(f).is_file())
+        if not found:
+            raise DataError("no file matches this pattern", text)
+        return found
+    raise DataError("no such file or folder (expected a recording, a folder of recordings or a glob)", text)
+
+
+def load_recordings(spec: str | os.PathLike, kind: str | None = "skeleton", **kwargs: Any) -> list[Recording]:
+    """Every recording :func:`recording_paths` finds, each loaded by :func:`load_recording`.
+
+    :param kind: the kind each must be (``"skeleton"``: human recordings; ``None``: any).
+    :raises DataError: naming the first file that does not load or is of another kind.
+    """
+    out = []
+    for path in recording_paths(spec):
+        rec = load_recording(path, **kwargs)
+        if kind is not None and rec.kind != kind:
+            what = "a human skeleton recording" if kind == "skeleton" else f"a {kind} recording"
+            raise DataError(f"expected {what}, got a {rec.kind} recording", path)
+        out.append(rec)
+    return out

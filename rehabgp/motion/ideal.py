@@ -53,11 +53,13 @@ def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: 
                        exercise: str = "", n_components: int | str = "cv", init: str = "time",
                        alignment: str = "resample", candidates: Sequence[int] = range(2, 21), role: str | None = None,
                        variance_samples: int = 32, seed: int = 0, reg_covar: float = 1e-4,
-                       latent_uncertainty: str = "standard_error") -> IdealRobotMotion:
+                       latent_uncertainty: str = "standard_error", space: Any = None) -> IdealRobotMotion:
     """GMM/GMR over the latent projections of ``demonstrations`` and its projection to the robot.
 
     :param model: a fitted :class:`~rehabgp.models.body_parts.BodyPartModel`.
-    :param demonstrations: human feature sequences ``(T_i, D_h)`` of one exercise.
+    :param demonstrations: human feature sequences ``(T_i, D_h)`` of one exercise, or human
+        :class:`~rehabgp.data.recording.Recording` s (new demonstrations, no robot side needed),
+        encoded by ``space``.
     :param n_out: frames of the output (default: the median demonstration length).
     :param n_components: GMM components, ``"cv"`` (cross-validated over the demonstrations) or ``"bic"``
         (see :func:`~rehabgp.motion.gmr.fit_ideal_motion`).
@@ -72,9 +74,11 @@ def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: 
         standard error of their mean: in the fast stages, where demonstrations spread, this averages
         the robot GP over the spread instead of reading it at one point between the demonstrations;
         from a single demonstration, as ``"none"``); ``"spread"``, the same with the full GMR covariance.
+    :param space: the model's human space (``TrainedModel.human_space``), for recordings.
     """
     if not demonstrations:
         raise DataError(f"exercise {exercise!r}: no demonstrations to learn an ideal motion from")
+    demonstrations = [_features(d, space) for d in demonstrations]
     if latent_uncertainty not in LATENT_UNCERTAINTY:
         raise ConfigError(f"latent_uncertainty must be one of {list(LATENT_UNCERTAINTY)}, got {latent_uncertainty!r}")
     projected: dict[str, list[np.ndarray]] = {p: [] for p in model.part_names}
@@ -108,3 +112,13 @@ def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: 
             variances.append(v)
         var = np.mean(variances, axis=0) + np.var(means, axis=0)
     return IdealRobotMotion(exercise, times, latents, covs, mean, var, motions, projected)
+
+
+def _features(demo: Any, space: Any) -> np.ndarray:
+    from rehabgp.data.recording import Recording
+
+    if not isinstance(demo, Recording):
+        return np.asarray(demo, dtype=np.float64)
+    if space is None:
+        raise ConfigError("demonstrations given as recordings need the model's human space (space=...)")
+    return space.encode(demo)

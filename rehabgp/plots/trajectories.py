@@ -15,39 +15,42 @@ from rehabgp.errors import DataError  # noqa: E402
 __all__ = ["plot_robot_motion"]
 
 
-def plot_robot_motion(motor_names: Sequence[str], truth: np.ndarray, prediction: np.ndarray,
+def plot_robot_motion(motor_names: Sequence[str], truth: np.ndarray | None, prediction: np.ndarray,
                       variance: np.ndarray | None = None, others: Mapping[str, np.ndarray] | None = None,
                       title: str = "", label: str = "model", columns: int = 4) -> Any:
     """One panel per motor: the ground truth, the prediction (with a 2-sigma band) and other motions.
 
     :param motor_names: the ``M`` motor names, in column order.
-    :param truth: ``(T, M)`` ground-truth angles in degrees.
+    :param truth: ``(T, M)`` ground-truth angles in degrees, or ``None`` (new demonstrations have none).
     :param prediction: ``(T, M)`` the generated motion.
     :param variance: optional ``(T, M)`` predictive variance of ``prediction``.
     :param others: ``{name: (T, M)}`` further motions drawn dashed (e.g. baselines).
     :param label: legend name of ``prediction``.
     :param columns: panels per row.
     """
-    truth, prediction = np.asarray(truth, dtype=float), np.asarray(prediction, dtype=float)
+    prediction = np.asarray(prediction, dtype=float)
+    truth = None if truth is None else np.asarray(truth, dtype=float)
     variance = None if variance is None else np.asarray(variance, dtype=float)
     others = {name: np.asarray(other, dtype=float) for name, other in (others or {}).items()}
     m = len(motor_names)
-    checked = [("truth", truth), (label, prediction), *others.items()]
+    checked = [("truth", truth)] if truth is not None else []
+    checked += [(label, prediction), *others.items()]
     if variance is not None:
         checked.append(("variance", variance))
     for name, array in checked:
-        if array.shape != (truth.shape[0], m):
-            raise DataError(f"plot_robot_motion: {name} must be ({truth.shape[0]}, {m}) like the truth, "
+        if array.shape != (prediction.shape[0], m):
+            raise DataError(f"plot_robot_motion: {name} must be ({prediction.shape[0]}, {m}) like the prediction, "
                             f"got {array.shape}")
     cols = max(1, min(int(columns), m))
     rows = math.ceil(m / cols)
     fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.3 * rows), squeeze=False, sharex=True)
-    t = np.arange(truth.shape[0])
+    t = np.arange(prediction.shape[0])
     for j, ax in enumerate(axes.flat):
         if j >= m:
             ax.axis("off")
             continue
-        ax.plot(t, truth[:, j], color="black", linewidth=1.0, label="truth")
+        if truth is not None:
+            ax.plot(t, truth[:, j], color="black", linewidth=1.0, label="truth")
         if variance is not None:
             sd = 2.0 * np.sqrt(np.clip(variance[:, j], 0.0, None))
             ax.fill_between(t, prediction[:, j] - sd, prediction[:, j] + sd, color="tab:red", alpha=0.2,
