@@ -181,7 +181,7 @@ def generate_assessment_set(seed: int = 0, n_correct: int = 4, severities: Seque
             tag = "all" if parts is None else "+".join(parts)
             meta = {"exercise": ex, "label": label, "role": subject.name, "subject": subject.name,
                     "source": f"assess:{subject.name}:{ex}:{label}:{severity:g}:{tag}:{window[0]:g}-{window[1]:g}:{k}",
-                    "severity": severity, "parts": affected}
+                    "severity": severity, "parts": affected, "amplitude": amplitude}
             human = Recording(frames, fps, KINECT_V2_JOINTS, kind="skeleton", metadata=meta)
             if label != "correct" and not affected:
                 continue  # this window of the movement does not deviate (e.g. a rest phase)
