@@ -180,7 +180,8 @@ def train(cfg: DictConfig, source: PairedSource | None = None, progress: bool | 
     model.fit(H, R, progress=show)
     seconds = time.perf_counter() - start
     metrics: dict[str, float] = {"train_frames": float(H.shape[0]), "train_seconds": seconds,
-                                 "log_likelihood": model.log_likelihood()}
+                                 "log_likelihood": model.log_likelihood(), "threads": float(torch.get_num_threads()),
+                                 "fit_workers": float(model.fit_workers), "fit_threads": float(model.fit_threads)}
     for name, part in model.parts.items():
         fr = part.fit_result
         metrics[f"{name}.log_likelihood"] = fr.log_likelihood

@@ -133,6 +133,8 @@ class BodyPartModel(ModelFile, nn.Module):
         names = list(self.part_specs)
         budget = [self.parts[n].max_iter if max_iter is None else int(max_iter) for n in names]
         bar = FitProgress(names, budget) if progress else None
+        #: how the last fit ran: parts at once, and torch threads per part
+        self.fit_workers, self.fit_threads = workers, threads if workers == 1 else max(1, threads // workers)
 
         def fit_part(name: str, part_threads: int | None) -> None:
             if part_threads is not None:  # per thread: OpenMP's team size is a property of the calling thread

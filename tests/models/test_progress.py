@@ -65,6 +65,7 @@ def test_concurrent_parts_fit_exactly_as_one_after_the_other():
                                   human_dim=6, robot_names=["a", "b", "c", "d"])
             model.fit(human, robot, workers=workers)
             assert torch.get_num_threads() == threads  # restored after the concurrent fit
+            assert (model.fit_workers, model.fit_threads) == (workers, 1)
             states.append(model.state_dict())
     finally:
         torch.set_num_threads(before)
