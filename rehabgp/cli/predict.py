@@ -196,8 +196,8 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     recording = load_recording(input_path)
     features = trained.human_space.encode(recording)
     warning = familiarity_warning(trained, features, str(input_path))
-    if warning:
-        log.warning(warning)
+    if warning:  # on standard error beside the safety line (Hydra's log goes to standard output)
+        print(f"warning: {warning}", file=sys.stderr)
     mean, var = trained.model.map_to_robot(features, role)
     fps = float(cfg.get("fps") or recording.fps)
     spec = trained.robot_space.spec
