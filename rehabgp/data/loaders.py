@@ -1,11 +1,12 @@
-"""One entry point for every recording file: the loader is chosen by modality, name or content.
+"""One entry point for every recording file: the loader is chosen by modality, content or name.
 
-``.txt``: Kinect (175 or 75 values a line) or Vicon (119), by the name's modality
-(``-Kinect-``, ``-Vicon-``) or else the first line's width. ``.json``: BlazePose or
-OpenPose (by the name's ``-BP-``/``-OP-`` or else the schema: 3 or 2 coordinates
-per joint), a pypot Move (``framerate`` + ``positions``), a Poppy exo
-(``fichierN``/``nb_fichiers``) or mov (keyframes ``"1".."N"``). Anvil files are
-annotations, not recordings: :func:`rehabgp.data.anvil.load_anvil` reads them.
+The content decides, whatever the extension: a text table is Kinect (175 or 75 values a
+line) or Vicon (119), by the name's modality (``-Kinect-``, ``-Vicon-``) or else the first
+line's width; a JSON document is BlazePose or OpenPose (by the name's ``-BP-``/``-OP-`` or
+else the schema: 3 or 2 coordinates per joint, frame keys ``"1"`` or ``"1.0"``), a pypot
+Move (``framerate`` + ``positions``), a Poppy exo (``fichierN``/``nb_fichiers``) or mov
+(keyframes ``"1".."N"``). Anything else is refused in one message saying what was expected.
+Anvil files are annotations, not recordings: :func:`rehabgp.data.anvil.load_anvil` reads them.
 """
 from __future__ import annotations
 
@@ -24,7 +25,7 @@ from rehabgp.data.recording import Recording
 from rehabgp.data.vicon import load_vicon
 from rehabgp.errors import DataError
 
-__all__ = ["MODALITY_LOADERS", "RECORDING_SUFFIXES", "load_recording", "detect_modality", "recording_paths",
+__all__ = ["MODALITY_LOADERS", "EXPECTED_FORMATS", "RECORDING_SUFFIXES", "load_recording", "detect_modality", "recording_paths",
            "load_recordings"]
 
 #: loader of each modality name :func:`load_recording` accepts
@@ -74,32 +75,43 @@ def detect_modality(path: str | os.PathLike) -> str:
     return _detect(path)[0]
 
 
+#: what :func:`load_recording` reads, for the message when a file is none of it
+EXPECTED_FORMATS = ("Kinect v2 text (175 or 75 values a line), Vicon text (119 values a line) or JSON "
+                    "(BlazePose or OpenPose 'positions', a pypot Move, a Poppy mov or exo)")
+
+
 def _detect(path: str | os.PathLike) -> tuple[str, Any]:
+    """``(modality, parsed JSON or None)``: from the content, the file's name breaking ties.
+
+    The content decides between a JSON document and a text table whatever the extension (a
+    BlazePose file saved as ``.txt`` is still BlazePose); within a kind, the KERAAL name's
+    modality (``-Kinect-``, ``-Vicon-``, ``-BP-``, ``-OP-``) is trusted, else the content's shape.
+    """
     p = Path(path)
-    ext = p.suffix.lower()
-    named = _NAME_MODALITY.get(parse_keraal_name(p).get("modality") or "")
-    if ext == ".anvil":
+    if p.suffix.lower() == ".anvil":
         raise DataError("an Anvil file is an annotation, not a recording: use rehabgp.data.load_anvil", path)
-    if ext == ".txt":
-        if named in ("kinect", "vicon"):
-            return named, None
-        lines = read_text(path).splitlines()
-        first = next((line for line in lines if line.strip()), None)
-        if first is None:
-            raise DataError("empty file: expected one line per frame", path)
-        width = len(first.split())
-        if width in (175, 75):
-            return "kinect", None
-        if width == 119:
-            return "vicon", None
-        raise DataError(f"expected 175 or 75 values a line (Kinect v2) or 119 (Vicon), got {width}", path, "line 1")
-    if ext == ".json":
+    text = read_text(path)
+    head = text.lstrip()[:1]
+    if not head:
+        raise DataError(f"empty file: expected {EXPECTED_FORMATS}", path)
+    named = _NAME_MODALITY.get(parse_keraal_name(p).get("modality") or "")
+    if head in "{[":
         doc = read_json(path)
         if named in ("blazepose", "openpose"):
             return named, doc
         return _json_modality(doc, path), doc
-    raise DataError(f"unknown recording file type {ext or '(no extension)'!r}: expected .txt (Kinect, Vicon) "
-                    f"or .json (BlazePose, OpenPose, pypot Move, Poppy mov/exo)", path)
+    if head == "<":
+        raise DataError(f"an XML document (an Anvil annotation?) is no recording: expected {EXPECTED_FORMATS}", path)
+    if named in ("kinect", "vicon"):
+        return named, None
+    first = next(line for line in text.splitlines() if line.strip())
+    width = len(first.split())
+    if width in (175, 75):
+        return "kinect", None
+    if width == 119:
+        return "vicon", None
+    raise DataError(f"a text line of {width} values is no recording format rehabgp knows: expected "
+                    f"{EXPECTED_FORMATS}", path, "line 1")
 
 
 _FROM_JSON: dict[str, Callable[..., Recording]] = {

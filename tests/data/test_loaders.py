@@ -62,10 +62,14 @@ def test_forced_modality_and_kwargs(keraal):
 def test_refusals(tmp_path, keraal):
     with pytest.raises(DataError, match="annotation, not a recording"):
         load_recording(need(KERAAL / "group1A" / "annotator" / "G1A-CTK-R1-Brest-022.anvil"))
-    with pytest.raises(DataError, match="unknown recording file type '.csv'"):
+    with pytest.raises(DataError, match=r"x.csv:line 1: a text line of 1 values .* expected Kinect v2 text"):
         load_recording(write_file(tmp_path, "x.csv", "1,2"))
-    with pytest.raises(DataError, match="got 4"):
+    with pytest.raises(DataError, match="a text line of 4 values"):
         load_recording(write_file(tmp_path, "x.txt", "1 2 3 4\n"))
+    with pytest.raises(DataError, match="XML document"):
+        load_recording(write_file(tmp_path, "x.txt", "<?xml version='1.0'?><annotation/>"))
+    with pytest.raises(DataError, match="empty file: expected Kinect v2 text"):
+        load_recording(write_file(tmp_path, "empty.json", "  \n"))
     with pytest.raises(DataError, match="no recording format"):
         load_recording(write_file(tmp_path, "x.json", json.dumps({"hello": 1})))
     with pytest.raises(DataError, match="neither BlazePose"):
@@ -79,3 +83,26 @@ def test_random_bytes(scratch, data, name):
         load_recording(write_file(scratch, name, data))
     except DataError:
         pass
+
+
+def test_the_content_decides_whatever_the_extension(tmp_path, keraal):
+    """A JSON skeleton saved as .txt, a Kinect text as .json or without extension, a KERAAL name that lies."""
+    bp = need(KERAAL / "group3" / "blazepose" / "G3-BP-CTK-P1T1-Unknown-C-0.json")
+    kinect = need(KERAAL / "group3" / "kinect" / "G3-Kinect-CTK-P1T1-Unknown-C-0.txt")
+    reference = {"blazepose": load_recording(bp), "kinect": load_recording(kinect)}
+    cases = [("skeleton.txt", bp, "blazepose"), ("G3-Kinect-CTK-P1T1-Unknown-C-0.txt", bp, "blazepose"),
+             ("recording", bp, "blazepose"), ("kinect.json", kinect, "kinect"), ("kinect", kinect, "kinect"),
+             ("G3-BP-CTK-P1T1-Unknown-C-0.json", kinect, "kinect")]
+    for name, source, modality in cases:
+        path = write_file(tmp_path, name, source.read_bytes())
+        assert detect_modality(path) == modality, name
+        rec = load_recording(path)
+        np.testing.assert_array_equal(rec.frames, reference[modality].frames)
+
+
+@pytest.mark.parametrize("key", ["{}", "{}.0"])
+def test_frame_keys_as_integers_or_floats(tmp_path, key):
+    frames = {key.format(k + 1): {"Nose": [0.5, 0.01 * k, 0.0], "Left_hip": [0.6, 0.5, 0.0]} for k in range(12)}
+    path = write_file(tmp_path, "pose.txt", json.dumps({"positions": frames}))
+    assert detect_modality(path) == "blazepose"
+    assert load_recording(path).n_frames == 12
