@@ -169,5 +169,5 @@ def summary_line(report: Mapping) -> str:
     if render.get("gif_merged_frames"):
         gif = (f"; GIF: {render['gif_frames']} frames of {render['frames']} rendered at {render['fps']:g} fps "
                "(identical consecutive frames merged, timing kept)")
-    return (f"{report['frames']} frames, {report['duration_s']:.1f} s at {report['fps']:g} Hz; {limits}; {speed}; "
+    return (f"{report['frames']} frames, {report['duration_s']:.1f} s at {report['fps']:.4g} Hz; {limits}; {speed}; "
             f"{coll}{gif}")
