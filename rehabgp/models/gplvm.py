@@ -35,10 +35,6 @@ __all__ = ["GPView", "SparseGPView", "SharedGPLVM", "FitResult"]
 _LOG_2PI = math.log(2.0 * math.pi)
 #: a fractional warm start is skipped below this many frames (small fits are cheap anyway)
 WARM_START_MIN = 200
-#: the warm-start stage runs at most this fraction of the iterations
-WARM_ITER_FRACTION = 0.5
-#: most warm-start stages (each on half the frames of the next)
-WARM_LEVELS = 1
 #: iterations over which the objective's relative change is compared with ``tol`` (see ``SharedGPLVM``)
 STOP_WINDOW = 10
 #: ``latent`` and ``predict`` take a numpy path (no torch call, cached factors) for at most this many points
@@ -225,6 +221,9 @@ class SharedGPLVM(ModelFile, Parameterized):
         there. A float in ``(0, 1)`` is the fraction of the frames (default ``0.5``; only where that is at
         least :data:`WARM_START_MIN` frames), an int a number of frames (at most ``N / 2``), ``None`` none.
         On the benchmark data it reaches a given objective in about half the full evaluations.
+    :param warm_levels: warm-start stages: the last on ``warm_start``'s frames, each earlier one on half the frames
+        of the next (while at least :data:`WARM_START_MIN`), smallest first.
+    :param warm_iters: each warm-start stage's iteration budget, as a fraction of ``max_iter``.
     :param standardise: ``"view"``: centre each column and divide a whole view by one scale (its
         columns keep their relative sizes, so low-motion, noise-dominated columns are not blown up);
         ``"column"``: divide each column by its own standard deviation.
@@ -244,7 +243,7 @@ class SharedGPLVM(ModelFile, Parameterized):
                  max_iter: int = 500, lr: float = 1.0, tol: float = 1e-7, init: str = "pca", seed: int = 0,
                  inducing: int | None = None, standardise: str = "view", back_centres: int | None = None,
                  warm_start: int | float | None = 0.5, view_weights: Mapping[str, float] | None = None,
-                 restarts: int = 1, restart_scale: float = 0.5):
+                 restarts: int = 1, restart_scale: float = 0.5, warm_levels: int = 1, warm_iters: float = 0.5):
         super().__init__()
         if int(latent_dim) < 1:
             raise ConfigError(f"latent_dim must be >= 1, got {latent_dim}")
@@ -281,6 +280,11 @@ class SharedGPLVM(ModelFile, Parameterized):
                 raise ConfigError(f"warm_start must be null, a fraction in (0, 1) or a number of frames >= 2, "
                                   f"got {warm_start!r}")
         self.warm_start = warm_start
+        if isinstance(warm_levels, bool) or not isinstance(warm_levels, int) or warm_levels < 1:
+            raise ConfigError(f"warm_levels must be a positive int, got {warm_levels!r}")
+        if not 0.0 < float(warm_iters) <= 1.0:
+            raise ConfigError(f"warm_iters must be a fraction in (0, 1], got {warm_iters!r}")
+        self.warm_levels, self.warm_iters = int(warm_levels), float(warm_iters)
         self.view_weights = _check_view_weights(view_weights)
         if isinstance(restarts, bool) or not isinstance(restarts, int) or restarts < 1:
             raise ConfigError(f"restarts must be a positive int, got {restarts!r}")
@@ -308,7 +312,8 @@ class SharedGPLVM(ModelFile, Parameterized):
                 "bandwidth_scale": self.bandwidth_scale, "optimizer": self.optimizer, "max_iter": self.max_iter,
                 "lr": self.lr, "tol": self.tol, "init": self.init, "seed": self.seed, "inducing": self.inducing,
                 "standardise": self.standardise, "back_centres": self.back_centres,
-                "warm_start": self.warm_start, "view_weights": dict(self.view_weights), "restarts": self.restarts,
+                "warm_start": self.warm_start, "warm_levels": self.warm_levels, "warm_iters": self.warm_iters,
+                "view_weights": dict(self.view_weights), "restarts": self.restarts,
                 "restart_scale": self.restart_scale}
 
     @property
@@ -561,7 +566,7 @@ class SharedGPLVM(ModelFile, Parameterized):
                 n = int(self._Yback.shape[0])
                 for n_warm in self._warm_stages():
                     idx = torch.linspace(0, n - 1, n_warm).round().long()
-                    _, stage_evals, _ = self._fit_lbfgsb(params, max(1, int(iters * WARM_ITER_FRACTION)), None,
+                    _, stage_evals, _ = self._fit_lbfgsb(params, max(1, int(iters * self.warm_iters)), None,
                                                          self._subset_objective(idx))
                     warm_evals += stage_evals
                 n_iter, evaluations, converged = self._fit_lbfgsb(params, iters, report)
@@ -632,10 +637,10 @@ class SharedGPLVM(ModelFile, Parameterized):
 
     def _warm_stages(self) -> list[int]:
         """Frames of each warm-start stage, smallest first: the last one halved while at least
-        :data:`WARM_START_MIN` frames remain, up to ``WARM_LEVELS`` stages."""
+        :data:`WARM_START_MIN` frames remain, up to ``warm_levels`` stages."""
         k = self._warm_frames()
         stages = [k] if k else []
-        while stages and len(stages) < WARM_LEVELS and stages[0] // 2 >= WARM_START_MIN:
+        while stages and len(stages) < self.warm_levels and stages[0] // 2 >= WARM_START_MIN:
             stages.insert(0, stages[0] // 2)
         return stages
 
