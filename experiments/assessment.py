@@ -17,6 +17,16 @@ and of another one (``other``) are assessed through the therapist's and through 
 back constraint: the flag rates before and after.
 
 Results: ``{"assessment": {"tables": {method: {exercise: metrics}}, "patient": {...}, ...}}``.
+
+Recorded data (a KERAAL folder, ``data=keraal``): no labelled test set can be generated, so the
+source's incorrect recordings that training did not read (train with ``data.labels=[correct]``)
+are assessed against its correct ones (the correct recordings are assessed too, in-sample), and
+the doctors' Anvil annotations found under the folder are parsed into the report's format:
+``{"assessment": {"recordings": {name: report}, "annotations": {name: {...}}}}``::
+
+    python experiments/assessment.py data=keraal data.root=../shared/data/keraal data.modality=vicon \
+        sensor=vicon data.alignment=resample "data.labels=[correct]"
+
 Run alone: ``python experiments/assessment.py`` (trains, then this experiment only). Settings
 (``cfg.assessment_eval``, all optional; :data:`DEFAULTS`).
 """
@@ -24,6 +34,7 @@ from __future__ import annotations
 
 import logging
 from importlib import resources
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -112,6 +123,8 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
     from rehabgp.data.synthetic_assessment import generate_assessment_set
 
     st = settings(cfg)
+    if not hasattr(source, "dataset"):  # recorded data: no generator to draw a labelled set from
+        return _recorded(cfg, trained, source, logger)
     methods = _methods(cfg, st)
     exercises = [ex for ex in source.exercises]
     cases = generate_assessment_set(seed=int(cfg.get("seed", 0)) + int(st["seed"]), n_correct=int(st["n_correct"]),
@@ -157,6 +170,43 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
         flat.update({f"assessment.patient.{k}": v for k, v in patient.items() if isinstance(v, float)})
         logger.metrics(flat)
     return results_out, table
+
+
+def _recorded(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any) -> tuple[dict[str, Any], str]:
+    """A KERAAL folder: its recordings of every exercise assessed, its doctors' annotations parsed."""
+    from rehabgp.assessment.report import from_anvil
+    from rehabgp.data.anvil import load_anvil
+    from rehabgp.data.keraal import index_keraal
+    from rehabgp.data.loaders import load_recording
+
+    root = source.path
+    trained_on = {Path(str(s.human.metadata.get("source", ""))).name for s in source.sequences()}
+    reports: dict[str, Any] = {}
+    rows = []
+    for ex in source.exercises:
+        entries = index_keraal(root, source.modality, source.groups, [ex], None)
+        demos, errors, fps = training_examples(trained, ex, source)
+        assessor = build_assessor(cfg.get("assessment")).fit(trained, demos, exercise=ex, fps=fps, errors=errors)
+        for entry in entries:
+            rec = load_recording(entry.path)
+            assessor.fps = float(rec.fps)
+            r = assessor.assess(trained.human_space.encode(rec), name=entry.path.name).to_dict()
+            r.pop("frame_scores")
+            r.update({"truth": entry.label, "in_training": entry.path.name in trained_on})
+            reports[entry.path.name] = r
+            spans = ", ".join(f"{s['start_s']:.1f}-{s['end_s']:.1f}" for s in r["segments"][:3])
+            rows.append([entry.path.name, entry.label, "yes" if r["in_training"] else "no", f"{r['score']:.2f}",
+                         f"{r['threshold']:.2f}", r["label"], r["body_part"] or "-", spans or "-"])
+    annotations = {f.name: from_anvil(load_anvil(f)) for f in sorted(root.glob("group*/annotator*/*.anvil"))}
+    table = format_table(["recording", "truth", "trained on", "score", "threshold", "verdict", "part", "spans (s)"],
+                         rows, title="Assessment of the recorded data (thresholds from the correct recordings)")
+    if annotations:
+        table += "\ndoctors' annotations: " + "; ".join(
+            f"{n}: {a['label']}" + (f" {a['error']} {a['body_part']}" if a["error"] else "")
+            for n, a in annotations.items())
+    if logger is not None:
+        logger.metrics({f"assessment.{n}.score": r["score"] for n, r in reports.items()})
+    return {"assessment": {"recordings": reports, "annotations": annotations}}, table
 
 
 def run(cfg: DictConfig) -> dict[str, Any]:

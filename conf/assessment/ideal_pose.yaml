@@ -16,3 +16,4 @@ false_alarm: 0.05       # rate of correct repetitions the threshold is set to fl
 smoothing_s: 0.5        # moving average of the frame scores, seconds
 merge_gap_s: 0.3        # out-of-bound runs closer than this are one segment
 min_spread: 0.15        # least log-spread of the left-out scores
+calibration: parts     # parts: a threshold per part (scores in its units: 1 is the threshold) | overall

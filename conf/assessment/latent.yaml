@@ -13,3 +13,4 @@ false_alarm: 0.05
 smoothing_s: 0.5
 merge_gap_s: 0.3
 min_spread: 0.15
+calibration: parts

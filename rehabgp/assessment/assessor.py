@@ -102,12 +102,18 @@ class Assessor:
     :param smoothing_s: the frame scores' moving-average window, seconds.
     :param merge_gap_s: out-of-bound runs closer than this are one segment.
     :param min_spread: the least standard deviation of the log left-out scores (one demonstration: the one used).
+    :param calibration: ``"parts"``: each part's own threshold from its left-out scores, at
+        ``false_alarm`` over the number of parts, scores in units of it (the threshold is 1);
+        ``"overall"``: scores in units of each part's median left-out score, one threshold on their maximum.
     """
 
     def __init__(self, strategy: ScoreStrategy, false_alarm: float = 0.05, smoothing_s: float = 0.5,
-                 merge_gap_s: float = 0.3, min_spread: float = 0.15):
+                 merge_gap_s: float = 0.3, min_spread: float = 0.15, calibration: str = "parts"):
         if not 0.0 < float(false_alarm) < 0.5:
             raise ConfigError(f"false_alarm must be in (0, 0.5), got {false_alarm!r}")
+        if calibration not in ("parts", "overall"):
+            raise ConfigError(f"calibration must be 'parts' or 'overall', got {calibration!r}")
+        self.calibration = calibration
         self.strategy = strategy
         self.false_alarm = float(false_alarm)
         self.smoothing_s = float(smoothing_s)
@@ -142,19 +148,26 @@ class Assessor:
             s = self._smoothed(self.strategy.frame_scores(self.reference, trained, demos[0]))
             left_out.append({p: float(v.max()) for p, v in s.items()})
         parts = list(left_out[0])
-        self.scales = {p: max(float(np.median([lo[p] for lo in left_out])), 1e-9) for p in parts}
-        overall = np.log([max(max(lo[p] / self.scales[p] for p in parts), 1e-12) for lo in left_out])
+        self.left_out_raw = left_out
+        if self.calibration == "parts":
+            # each part its own threshold, at false_alarm / parts so that the repetition's rate stays false_alarm
+            rate = self.false_alarm / len(parts)
+            self.scales = {p: self._bound(np.log([max(lo[p], 1e-12) for lo in left_out]), rate) for p in parts}
+            self.threshold = 1.0
+        else:
+            self.scales = {p: max(float(np.median([lo[p] for lo in left_out])), 1e-9) for p in parts}
+            overall = np.log([max(max(lo[p] / self.scales[p] for p in parts), 1e-12) for lo in left_out])
+            self.threshold = self._bound(overall, self.false_alarm)
         self.left_out = [max(lo[p] / self.scales[p] for p in parts) for lo in left_out]
-        self.threshold = self._bound(overall)
         self.error_references = {kind: self.strategy.fit(trained, [np.asarray(d, dtype=np.float64) for d in ds])
                                  for kind, ds in (errors or {}).items() if len(ds)}
         return self
 
-    def _bound(self, logs: np.ndarray) -> float:
+    def _bound(self, logs: np.ndarray, rate: float) -> float:
         from scipy import stats
 
         spread = max(float(logs.std(ddof=1)) if logs.size > 1 else 0.0, self.min_spread)
-        return float(np.exp(logs.mean() + stats.norm.ppf(1.0 - self.false_alarm) * spread))
+        return float(np.exp(logs.mean() + stats.norm.ppf(1.0 - rate) * spread))
 
     # ------------------------------------------------------------------ assessment
     def calibrated(self, reference: Any, features: np.ndarray, role: str | None) -> dict[str, np.ndarray]:

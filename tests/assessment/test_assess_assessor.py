@@ -25,12 +25,29 @@ def test_smoothing_runs_and_alignment():
         Assessor(IdealPoseScore(), false_alarm=0.7)
 
 
-def test_calibrated_on_the_demonstrations_left_out(fitted):
-    assert set(fitted.scales) == {"left_arm", "right_arm", "spine"}
-    # each part's median left-out ratio is 1, so at least half the repetitions score 1 or more
-    assert len(fitted.left_out) == 3 and np.median(fitted.left_out) >= 1.0 - 1e-9
-    assert fitted.threshold > max(1.0, np.exp(np.mean(np.log(fitted.left_out))))
+def test_calibrated_on_the_demonstrations_left_out(fitted, shrunk):
+    assert set(fitted.scales) == {"left_arm", "right_arm", "spine"} and fitted.threshold == 1.0
+    assert len(fitted.left_out_raw) == 3  # one score per demonstration left out
+    for part, scale in fitted.scales.items():
+        raw = np.log([lo[part] for lo in fitted.left_out_raw])
+        assert scale > np.exp(raw.mean())  # a part's threshold lies above its left-out scores' geometric mean
+    assert max(fitted.left_out) < 3.0
     assert set(fitted.error_references) == {"arms_not_raised"}
+    # one threshold over the parts' maximum instead: scores in units of each part's median left-out score
+    from rehabgp.assessment import Assessor, IdealPoseScore
+
+    overall = Assessor(IdealPoseScore(candidates=[2, 3, 4]), calibration="overall").fit(*_trained(shrunk))
+    assert np.median(overall.left_out) >= 1.0 - 1e-9 and overall.threshold > 1.0
+    with pytest.raises(ConfigError, match="calibration"):
+        Assessor(IdealPoseScore(), calibration="pooled")
+
+
+def _trained(shrunk):
+    from rehabgp.assessment import training_examples
+
+    _, trained, source, _ = shrunk
+    demos, _, fps = training_examples(trained, "CTK", source)
+    return trained, demos, "CTK", fps
 
 
 def test_verdicts_parts_spans_and_errors(shrunk, fitted):
