@@ -301,10 +301,16 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
         _motion_figures(trained, ideals, truths, predictions, out_dir, logger)
         for ex in exercises:
             from rehabgp.data.move import save_move
+            from rehabgp.robots.safety import make_safe
 
             path = out_dir / f"ideal_{ex}.json"
-            save_move(ideals[ex].robot_mean, trained.robot_space.motors, path, fps=source.ideal_robot(ex).fps,
-                      overwrite=True)
+            fps = source.ideal_robot(ex).fps  # the file a robot plays keeps to its limits; the table scores the raw
+            angles, safety = make_safe(ideals[ex].robot_mean, trained.robot_space.motors, trained.robot_space.spec,
+                                       fps)
+            if safety.violations:
+                log.info("ideal_%s.json: %s", ex, safety.line())
+            logger and logger.metrics(safety.metrics(prefix=f"ideal_{ex}.safety."))
+            save_move(angles, trained.robot_space.motors, path, fps=fps, overwrite=True)
             logger and logger.artifact(path, "ideal_motions")
             if st["replay"]:
                 _replay_gif(trained, ideals[ex].robot_mean, out_dir / f"ideal_{ex}.gif", logger)
