@@ -95,24 +95,24 @@ def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.where(n < 1e-12, 1.0, n)
 
 
-def _positions(recording: Recording, joints: Mapping[str, str], space=None) -> dict[str, np.ndarray]:
+def _positions(recording: Recording, roles: dict[str, str], space) -> dict[str, np.ndarray]:
     if recording.kind != "skeleton":
         raise DataError("retargeting needs a skeleton recording", recording.metadata.get("source"))
-    joints = {k: n for k, n in joints.items() if k not in _OPTIONAL_ROLES or n in recording.names}
     if not recording.metadata.get("rigid_hands"):
         # a human turns the hand on the forearm (pronation), which Poppy cannot: the thumb then says
         # nothing about arm_z. Only a skeleton whose hands are rigid on the forearms (the robot's own,
         # kinematics.pose_skeleton) lends its thumbs to the humeral rotation of straight arms
-        joints = {k: n for k, n in joints.items() if not k.startswith("thumb_")}
-    missing = [n for n in joints.values() if n not in recording.names]
-    if missing:
-        raise DataError(f"retargeting needs the joints {missing}", recording.metadata.get("source"))
-    if space is None:
-        from rehabgp.spaces.kinect import KinectV2Space
-
-        space = KinectV2Space()
-    pos = space.body_positions(recording)
-    return {key: pos[:, recording.names.index(name)] for key, name in joints.items()}
+        roles = {k: n for k, n in roles.items() if not k.startswith("thumb_")}
+    need = {"root", "spine_top", "shoulder_left", "elbow_left", "wrist_left", "shoulder_right", "elbow_right",
+            "wrist_right"}
+    if not need <= set(roles):
+        raise DataError(f"retargeting joint map lacks roles {sorted(need - set(roles))}")
+    roles = {k: n for k, n in roles.items() if k in need or k in _OPTIONAL_ROLES}
+    try:
+        return space.role_positions(recording, roles, optional=sorted(_OPTIONAL_ROLES))
+    except DataError as exc:
+        raise DataError(f"retargeting needs the joints {exc.reason.split('the joints ')[-1]}",
+                        recording.metadata.get("source")) from None
 
 
 def retarget_positions(P: Mapping[str, np.ndarray], motor_names: Sequence[str],
@@ -165,25 +165,24 @@ def retarget(recording: Recording, motor_names: Sequence[str] | None = None,
              space=None) -> np.ndarray:
     """Poppy motor angles ``(T, M)`` in degrees imitating a skeleton recording.
 
-    :param recording: a skeleton recording (Kinect v2 joint names by default).
+    :param recording: a skeleton recording (the joints the space's ``joint_roles`` name; Kinect v2's by default).
     :param motor_names: the output columns (default: the 13 upper-body motors); head
         motors get ``head_y`` from the neck -> head direction and ``head_z = 0``.
     :param limits: motor limits (default: the plugin's).
-    :param joints: ``{role: joint name}`` for another skeleton (roles of :data:`KINECT_JOINTS`).
-    :param space: the skeleton space giving body-frame positions (default: Kinect v2).
+    :param joints: ``{role: joint name}`` overriding the space's ``joint_roles`` (roles of :data:`KINECT_JOINTS`).
+    :param space: the skeleton space giving body-frame positions and the joint roles (default: Kinect v2).
     """
     from rehabgp_plugins.poppy_humanoid import UPPER_BODY_MOTORS
     from rehabgp_plugins.poppy_humanoid.conversion import motor_limits
 
     motor_names = list(UPPER_BODY_MOTORS if motor_names is None else motor_names)
     limits = motor_limits() if limits is None else limits
-    roles = dict(KINECT_JOINTS if joints is None else joints)
-    need = {"root", "spine_top", "shoulder_left", "elbow_left", "wrist_left", "shoulder_right", "elbow_right",
-            "wrist_right"}
-    if not need <= set(roles):
-        raise DataError(f"retargeting joint map lacks roles {sorted(need - set(roles))}")
+    if space is None:
+        from rehabgp.spaces.kinect import KinectV2Space
+
+        space = KinectV2Space()
+    roles = dict(joints or getattr(space, "joint_roles", None) or KINECT_JOINTS)
     if not any(m.startswith("head") for m in motor_names):
-        roles.pop("head", None)
-        roles.pop("neck", None)
+        roles = {k: n for k, n in roles.items() if k not in ("head", "neck")}
     P = _positions(recording, roles, space)
     return retarget_positions(P, motor_names, limits)

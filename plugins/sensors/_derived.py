@@ -38,6 +38,9 @@ class MidpointSkeletonSpace(SkeletonSpace):
         super().__init__(**kwargs)
         self.midpoints = dict(midpoints)
 
+    def with_derived(self, recording: Recording) -> Recording:
+        return with_midpoints(recording, self.midpoints)
+
     def body_positions(self, recording: Recording, scale: float | None = None) -> np.ndarray:
         return super().body_positions(with_midpoints(recording, self.midpoints), scale)
 

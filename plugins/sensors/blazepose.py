@@ -38,6 +38,12 @@ class BlazePoseSpace(MidpointSkeletonSpace):
         36 features; the face landmarks other than the nose are left out).
     """
 
+    joint_roles = {
+        "root": "Mid_hip", "spine_top": "Mid_shoulder", "head": "Nose",
+        **{f"{role}_{side.lower()}": f"{side}_{joint}" for side in ("Left", "Right")
+           for role, joint in (("shoulder", "shoulder"), ("elbow", "elbow"), ("wrist", "wrist"), ("hand", "index"))},
+    }
+
     def __init__(self, feature_joints: list[str] | None = None, name: str = "blazepose", **kwargs):
         super().__init__(
             midpoints=BLAZEPOSE_MIDPOINTS,

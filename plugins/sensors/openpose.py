@@ -38,6 +38,12 @@ class OpenPoseSpace(MidpointSkeletonSpace):
         30 features; eyes and ears are often lost).
     """
 
+    joint_roles = {
+        "root": "MidHip", "spine_top": "Neck", "head": "Nose",
+        **{f"{role}_{side}": f"{side[0]}{joint}" for side in ("left", "right")
+           for role, joint in (("shoulder", "Shoulder"), ("elbow", "Elbow"), ("wrist", "Wrist"))},
+    }
+
     def __init__(self, feature_joints: list[str] | None = None, name: str = "openpose", **kwargs):
         super().__init__(
             midpoints=OPENPOSE_MIDPOINTS,

@@ -38,6 +38,14 @@ class ViconSpace(SkeletonSpace):
         thighs, 12 targets, 36 features; the feet and tibias of a seated subject barely move).
     """
 
+    joint_roles = {
+        # targets sit on the segments: the arm target mid-humerus, the forearm target mid-forearm; the
+        # shoulder -> forearm and forearm -> hand directions stand for the upper arm and the forearm
+        "root": "Hips", "spine_top": "Chest", "head": "Head",
+        **{f"{role}_{side.lower()}": f"{side}{target}" for side in ("Left", "Right")
+           for role, target in (("shoulder", "Shoulder"), ("elbow", "Forearm"), ("wrist", "Hand"))},
+    }
+
     def __init__(self, feature_joints: list[str] | None = None, name: str = "vicon", **kwargs):
         super().__init__(
             name=name,

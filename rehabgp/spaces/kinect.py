@@ -45,6 +45,13 @@ class KinectV2Space(SkeletonSpace):
     :param arm_frame: ``"chest"`` or ``"body"``.
     """
 
+    joint_roles = {
+        "root": "SpineBase", "spine_mid": "SpineMid", "spine_top": "SpineShoulder", "neck": "Neck", "head": "Head",
+        **{f"{role}_{side.lower()}": f"{joint}{side}" for side in ("Left", "Right")
+           for role, joint in (("shoulder", "Shoulder"), ("elbow", "Elbow"), ("wrist", "Wrist"), ("hand", "Hand"),
+                               ("thumb", "Thumb"))},
+    }
+
     def __init__(self, feature_joints: list[str] | None = None, name: str = "kinect_v2", arm_frame: str = "chest",
                  **kwargs):
         if arm_frame not in ("chest", "body"):

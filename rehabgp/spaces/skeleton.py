@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
@@ -130,6 +130,32 @@ class SkeletonSpace(ObservationSpace):
             # only the limb joints that are features are re-expressed in the chest frame
             roots = {j: r for j, r in self.limb_frame["roots"].items() if j in self.feature_joints}
             self.limb_frame = dict(self.limb_frame, roots=roots) if roots else None
+
+    #: the sensor's joint for each anatomical role a robot plugin's retargeting reads: ``root``,
+    #: ``spine_mid``, ``spine_top``, ``neck``, ``head`` and ``shoulder_``/``elbow_``/``wrist_``/``hand_``/
+    #: ``thumb_`` + ``left``/``right``; a sensor lists those it has (see ``docs/robot_plugins.md``)
+    joint_roles: dict[str, str] = {}
+
+    def with_derived(self, recording: Recording) -> Recording:
+        """The recording with the joints this space derives from others (none here) appended."""
+        return recording
+
+    def role_positions(self, recording: Recording, roles: Mapping[str, str] | None = None,
+                       optional: Sequence[str] = ()) -> dict[str, np.ndarray]:
+        """Body-frame positions ``{role: (T, 3)}`` of the joints ``roles`` names (default: :attr:`joint_roles`).
+
+        :param optional: roles left out, rather than refused, where the recording lacks their joint.
+        :raises DataError: a required role's joint is missing (the joints named).
+        """
+        roles = dict(self.joint_roles if roles is None else roles)
+        recording = self.with_derived(recording)
+        roles = {r: j for r, j in roles.items() if r not in optional or j in recording.names}
+        missing = sorted({j for j in roles.values() if j not in recording.names})
+        if missing:
+            raise DataError(f"space {self.name!r}: the recording lacks the joints {missing}",
+                            recording.metadata.get("source"))
+        pos = self.body_positions(recording)
+        return {r: pos[:, recording.names.index(j)] for r, j in roles.items()}
 
     @property
     def items(self) -> list[str]:
