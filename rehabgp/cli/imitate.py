@@ -30,7 +30,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     from rehabgp.data.move import save_move
     from rehabgp.io import check_output
     from rehabgp.motion import ideal_robot_motion
-    from rehabgp.robots.safety import make_safe
+    from rehabgp.robots.safety import check_mode, make_safe
     from rehabgp.tracking import tracked_run
     from rehabgp.workflow import build_source, configure_threads, container, load_trained, train
 
@@ -40,6 +40,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     out = resolve_input(cfg, cfg.get("output") or f"ideal_{exercise}.json")
     overwrite = bool(cfg.get("overwrite", False))
     check_output(out, overwrite)
+    mode = check_mode(str(cfg.get("safety", "limit")))
     recordings = load_recordings(resolve_input(cfg, cfg.demos)) if cfg.get("demos") else None
     model_path = None
     if cfg.get("model_path"):

@@ -98,7 +98,7 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
     from rehabgp.data.kinect import KINECT_FPS, parse_kinect_frame
     from rehabgp.io import check_output
     from rehabgp.models.fastpredict import StreamingPredictor
-    from rehabgp.robots.safety import StreamGuard
+    from rehabgp.robots.safety import StreamGuard, check_mode
     from rehabgp.workflow import configure_threads, load_trained
 
     if not configure_threads(cfg):  # one frame is a few small products: BLAS threads only add latency
@@ -113,6 +113,7 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
     source = _required(cfg, "input")
     if source != "-":
         input_file(cfg, "input", "recording", "Kinect text, one frame per line")
+    mode = check_mode(str(cfg.get("safety", "limit")))
     follow = bool(cfg.get("follow", False))
     idle_timeout = float(cfg.get("idle_timeout", 2.0) or 0.0)
     trained = load_trained(model_path)
@@ -124,8 +125,7 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
                                    calibration_frames=int(cfg.get("calibration_frames", 30) or 1),
                                    clip_to_limits=False)
     fps = float(cfg.get("fps") or KINECT_FPS)
-    guard = StreamGuard(trained.robot_space.spec, trained.robot_space.motors, fps, _max_speed(cfg),
-                        str(cfg.get("safety", "limit")))
+    guard = StreamGuard(trained.robot_space.spec, trained.robot_space.motors, fps, _max_speed(cfg), mode)
     if source == "-":
         handle, name = sys.stdin, "<stdin>"
     else:
@@ -178,6 +178,9 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     check_output(out, overwrite)
     model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
     input_path = input_file(cfg, "input", "recording", "Kinect or Vicon .txt, BlazePose or OpenPose .json")
+    from rehabgp.robots.safety import check_mode
+
+    mode = check_mode(str(cfg.get("safety", "limit")))
 
     import numpy as np
 
@@ -186,7 +189,6 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     from rehabgp.robots.safety import make_safe
     from rehabgp.tracking import tracked_run
     from rehabgp.workflow import configure_threads, load_trained
-    mode = str(cfg.get("safety", "limit"))
     configure_threads(cfg)
     trained = load_trained(model_path)
     role = cfg.get("role") or trained.model.human_view

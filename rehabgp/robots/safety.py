@@ -27,8 +27,8 @@ import numpy as np
 from rehabgp.errors import RehabgpError
 from rehabgp.robots.spec import RobotSpec
 
-__all__ = ["SafetyError", "SafetyReport", "speed_limits", "check_motion", "limit_speed", "make_safe",
-           "StreamGuard", "MODES"]
+__all__ = ["SafetyError", "SafetyReport", "check_mode", "speed_limits", "check_motion", "limit_speed",
+           "make_safe", "StreamGuard", "MODES"]
 
 MODES = ("limit", "strict")
 _MARGIN = 1.0 - 1e-9  # the limiter stays a hair under the limit so that a check with '>' passes
@@ -95,6 +95,15 @@ class SafetyReport:
                 "speed_frames": self.speed_frames, "max_speed_deg_s": self.max_speed,
                 "speed_limit_deg_s": self.speed_limit, "max_speed_out_deg_s": self.max_speed_out,
                 "unrated": self.unrated}
+
+
+def check_mode(mode: str) -> str:
+    """``mode`` if it is one of :data:`MODES`, else a :class:`~rehabgp.errors.ConfigError` naming them."""
+    from rehabgp.errors import ConfigError
+
+    if mode not in MODES:
+        raise ConfigError(f"safety={mode!r}: expected one of {', '.join(MODES)}")
+    return mode
 
 
 def speed_limits(spec: RobotSpec, motors: Sequence[str], max_speed: float | Mapping[str, float] | None = None
@@ -176,10 +185,7 @@ def make_safe(angles: np.ndarray, motors: Sequence[str], spec: RobotSpec, fps: f
     :param angles: ``(T, M)`` motor angles in degrees, ``fps`` frames per second.
     :param mode: ``"limit"`` clips and slows; ``"strict"`` raises :class:`SafetyError` on any violation.
     """
-    if mode not in MODES:
-        from rehabgp.errors import ConfigError
-
-        raise ConfigError(f"safety={mode!r}: expected one of {', '.join(MODES)}")
+    check_mode(mode)
     report = check_motion(angles, motors, spec, fps, max_speed, mode)
     if not report.violations:
         return np.asarray(angles, dtype=np.float64).copy(), report
@@ -203,10 +209,7 @@ class StreamGuard:
 
     def __init__(self, spec: RobotSpec, motors: Sequence[str], fps: float,
                  max_speed: float | Mapping[str, float] | None = None, mode: str = "limit"):
-        if mode not in MODES:
-            from rehabgp.errors import ConfigError
-
-            raise ConfigError(f"safety={mode!r}: expected one of {', '.join(MODES)}")
+        check_mode(mode)
         self.motors = list(motors)
         self.low, self.high = spec.limit_arrays(self.motors)
         self.limits, unrated = speed_limits(spec, self.motors, max_speed)

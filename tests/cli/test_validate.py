@@ -69,6 +69,8 @@ def test_inputs_are_checked_before_any_work(tmp_path):
         ("rehabgp-predict", ["model_path=model.pt", f"input={tmp_path}", "output=a.json"], ["names a directory"]),
         ("rehabgp-predict", ["model_path=nowhere.pt", "input=x.txt", "output=a.json"], ["no such model file"]),
         ("rehabgp-predict", ["model_path=model.pt", "input=x.txt", "output=taken.json"], ["output exists"]),
+        ("rehabgp-predict", ["model_path=model.pt", "input=taken.json", "output=b.json", "safety=loose"],
+         ["safety='loose': expected one of limit, strict"]),
         ("rehabgp-replay", [f"input={tmp_path}"], ["names a directory"]),
         ("rehabgp-replay", ["input=taken.json", f"output_dir={tmp_path}", "name=taken"], []),
         ("rehabgp-imitate", ["exercise=CTK", "model_path=nowhere.pt"], ["no such model file"]),
