@@ -80,7 +80,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
                                    latent_uncertainty=st["latent_uncertainty"])
         spec = trained.robot_space.spec
         angles, safety = make_safe(ideal.robot_mean, trained.robot_space.motors, spec, rate,
-                                   container(cfg.get("max_speed")), str(cfg.get("safety", "limit")))
+                                   container(cfg.get("max_speed")), mode)
         print(safety.line(), file=sys.stderr)
         save_move(angles, trained.robot_space.motors, out, fps=rate, overwrite=overwrite)
         logger.artifact(out)
