@@ -85,18 +85,22 @@ def retarget(recording: Recording, motor_names: Sequence[str] | None = None,
 
     motor_names = list(MOTORS if motor_names is None else motor_names)
     limits = limits_deg() if limits is None else limits
-    roles = dict(KINECT_JOINTS if joints is None else joints)
     if recording.kind != "skeleton":
         raise DataError("retargeting needs a skeleton recording", recording.metadata.get("source"))
-    missing = [n for n in roles.values() if n not in recording.names]
-    if missing:
-        raise DataError(f"retargeting needs the joints {missing}", recording.metadata.get("source"))
     if space is None:
         from rehabgp.spaces.kinect import KinectV2Space
 
         space = KinectV2Space()
-    pos = space.body_positions(recording)
-    P = {k: pos[:, recording.names.index(n)] for k, n in roles.items()}
+    roles = dict(joints or getattr(space, "joint_roles", None) or KINECT_JOINTS)
+    lacking = sorted(set(KINECT_JOINTS) - set(roles))
+    if lacking:
+        raise DataError(f"torso7's retargeting needs the roles {lacking}, which space {space.name!r} does not name",
+                        recording.metadata.get("source"))
+    try:
+        P = space.role_positions(recording, {k: roles[k] for k in KINECT_JOINTS})
+    except DataError as exc:
+        raise DataError(f"retargeting needs the joints {exc.reason.split('the joints ')[-1]}",
+                        recording.metadata.get("source")) from None
     line = P["shoulder_left"] - P["shoulder_right"]
     waist = np.clip(np.degrees(np.arctan2(-line[:, 2], line[:, 0])), *limits["waist_z"])
     a = np.radians(waist)
