@@ -80,7 +80,7 @@ def baseline_node(name: str) -> dict[str, Any]:
 def _methods(cfg: DictConfig, st: dict[str, Any]) -> dict[str, Any]:
     main_node = cfg.get("assessment")
     main = build_assessor(main_node)
-    methods = {f"rehabgp ({main.strategy.name})": main_node}
+    methods = {f"rehabgp_{main.strategy.name}": main_node}  # an MLflow metric name: no parentheses
     for name in st["baselines"]:
         methods[name] = baseline_node(str(name))
     return methods
@@ -165,7 +165,7 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
                   f"{patient[patient['other'] + '.after']:.0%} after; correct {patient['correct.before']:.0%} / "
                   f"{patient['correct.after']:.0%}")
     if logger is not None:
-        flat = {f"assessment.{m.split(' ')[0]}.{ex}.{k}": v for m, t in tables.items() for ex, ms in t.items()
+        flat = {f"assessment.{m}.{ex}.{k}": v for m, t in tables.items() for ex, ms in t.items()
                 for k, v in ms.items() if np.isfinite(v)}
         flat.update({f"assessment.patient.{k}": v for k, v in patient.items() if isinstance(v, float)})
         logger.metrics(flat)

@@ -52,7 +52,7 @@ def test_one_recording(setup, launch_dir):
     assert_one_line_error(again, "rehabgp-assess", "exists")
 
 
-@pytest.mark.parametrize("pattern", ["folder", "glob"])
+@pytest.mark.parametrize("pattern", ["folder", pytest.param("glob", marks=pytest.mark.slow)])
 def test_several_recordings(setup, launch_dir, pattern):
     model, recs = setup
     out = launch_dir / f"assessed_{pattern}"

@@ -28,13 +28,13 @@ def evaluated(tmp_path_factory):
 def test_table_three_with_its_baselines(evaluated):
     results, table = evaluated
     tables = results["assessment"]["tables"]
-    assert list(tables) == ["rehabgp (ideal_pose)", "data_gmm", "dtw_mean"]
+    assert list(tables) == ["rehabgp_ideal_pose", "data_gmm", "dtw_mean"]
     for method, per_exercise in tables.items():
         m = per_exercise["CTK"]
         assert 0.0 <= m["auc"] <= 1.0 and 0.0 <= m["balanced_accuracy"] <= 1.0
         assert 0.0 <= m["body_part_accuracy"] <= 1.0 and 0.0 <= m["temporal_iou"] <= 1.0
         assert m["threshold"] > 0
-    ours = tables["rehabgp (ideal_pose)"]["CTK"]
+    ours = tables["rehabgp_ideal_pose"]["CTK"]
     assert ours["auc"] > 0.7 and ours["detection_rate"] > 0.5
     assert "Table 3" in table and "data_gmm" in table and "temporal IoU" in table
     assert results["assessment"]["details"]["CTK"]["error_kinds"] == ["arms_not_raised"]
