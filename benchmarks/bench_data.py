@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["compose_config", "paired_arrays", "single_view", "evenly"]
+__all__ = ["compose_config", "paired_arrays", "single_view", "tanh_curves", "evenly"]
 
 
 def compose_config(name: str = "train", overrides: list[str] | None = None) -> Any:
@@ -76,6 +76,20 @@ def single_view(n: int, dim: int = 49, seed: int = 0) -> np.ndarray:
     Y = np.concatenate([H, R / 45.0], axis=1)
     cols = np.sort(np.argsort(-Y.var(0))[:dim])
     Y = Y[evenly(Y.shape[0], n)][:, cols]
+    Y = Y - Y.mean(0)
+    return Y / np.sqrt((Y.std(0, ddof=1) ** 2).mean())
+
+
+def tanh_curves(n: int, dim: int = 49, seed: int = 0, noise: float = 0.05) -> np.ndarray:
+    """A second single-view data set, of another shape than :func:`single_view`'s: two smooth latent curves (half
+    the rows each, a Lissajous loop and an S-shaped stroke beside it) mapped to ``dim`` columns through ``tanh`` of a
+    random linear map, plus 5 % Gaussian noise per column, standardised as :func:`single_view`."""
+    rng = np.random.default_rng(seed)
+    t1, t2 = np.linspace(0.0, 1.0, n // 2), np.linspace(0.0, 1.0, n - n // 2)
+    X = np.concatenate([np.stack([np.cos(3 * np.pi * t1), np.sin(2 * np.pi * t1)], 1),
+                        np.stack([1.5 + 0.5 * np.sin(4 * np.pi * t2), 2.0 * t2 - 1.0], 1)])
+    F = np.tanh(X @ rng.normal(size=(2, dim)) + rng.normal(scale=0.5, size=dim))
+    Y = F + noise * F.std(0) * rng.normal(size=F.shape)
     Y = Y - Y.mean(0)
     return Y / np.sqrt((Y.std(0, ddof=1) ** 2).mean())
 

@@ -43,11 +43,12 @@ def fit_rehabgp(Y: np.ndarray, latent_dim: int = 2, max_iter: int = 1000, fused:
 
     m = SharedGPLVM(latent_dim=latent_dim, max_iter=max_iter, **kwargs)
     m.fused = fused
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     m.fit({"y": Y}, back_view="y")
-    seconds = time.perf_counter() - start
+    seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
     fr = m.fit_result
-    return {"seconds": seconds, "nll": -fr.log_likelihood, "iterations": fr.iterations,
+    return {"seconds": seconds, "cpu_seconds": cpu, "nll": -fr.log_likelihood, "iterations": fr.iterations,
+            "warm_evaluations": fr.warm_evaluations,
             "evaluations": fr.evaluations, "converged": fr.converged, "model": m}
 
 
@@ -74,8 +75,8 @@ def fit_gpy(Y: np.ndarray, init: dict[str, Any], latent_dim: int = 2, max_iters:
 
     m._objective_grads = counted
     start_nll = float(-m.log_likelihood())
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     m.optimize("lbfgsb", max_iters=int(max_iters), messages=False)
-    seconds = time.perf_counter() - start
-    return {"seconds": seconds, "nll": float(-m.log_likelihood()), "evaluations": evals[0], "start_nll": start_nll,
+    seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
+    return {"seconds": seconds, "cpu_seconds": cpu, "nll": float(-m.log_likelihood()), "evaluations": evals[0], "start_nll": start_nll,
             "model": m}

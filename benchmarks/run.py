@@ -100,58 +100,98 @@ def table(title: str, rows: list[dict[str, Any]], columns: list[tuple[str, str, 
 
 
 # ---------------------------------------------------------------------- sections
+def parse_model_args(text: str) -> list[dict[str, Any]]:
+    """``"default;warm_levels=2,warm_iters=1.0"`` -> ``[{}, {"warm_levels": 2, "warm_iters": 1.0}]``: settings
+    separated by ``;``, each ``default`` or ``key=value`` pairs (values read as YAML)."""
+    import yaml
+
+    out: list[dict[str, Any]] = []
+    for setting in (t.strip() for t in text.split(";") if t.strip()):
+        args: dict[str, Any] = {}
+        for item in (t.strip() for t in setting.split(",") if t.strip() and t.strip() != "default"):
+            key, sep, value = item.partition("=")
+            if not sep:
+                raise SystemExit(f"--model: expected default or key=value pairs, got {item!r}")
+            args[key.strip()] = yaml.safe_load(value)
+        out.append(args)
+    return out or [{}]
+
+
+def settings_text(settings: dict[str, Any]) -> str:
+    return " ".join(f"{k}={v}" for k, v in settings.items()) or "defaults"
+
+
 def section_gpy(args: argparse.Namespace) -> dict[str, Any]:
-    from bench_data import single_view
+    from bench_data import single_view, tanh_curves
     from gpy_compare import fit_gpy, fit_rehabgp, gpy_available, rehabgp_init
 
     version = gpy_available()
-    sizes = [150, 300] if args.quick else [600, 1200]
+    sizes = [150, 300] if args.quick else [int(n) for n in args.gpy_sizes.split(",")]
     iters = 60 if args.quick else args.gpy_iters
     ours_iters = 30 if args.quick else args.max_iter
+    datasets = {"keraal": single_view, "tanh_curves": tanh_curves}
+    names = [d.strip() for d in args.gpy_data.split(",") if d.strip()]
+    unknown = sorted(set(names) - set(datasets))
+    if unknown:
+        raise SystemExit(f"--gpy-data: unknown data set(s) {unknown}; choose from {sorted(datasets)}")
+    model_args = parse_model_args(args.model)
     out: dict[str, Any] = {"gpy_version": version, "gpy_iterations": iters, "rehabgp_iterations": ours_iters,
-                           "latent_dim": 2, "dim": 49, "rows": []}
+                           "rehabgp_settings": model_args, "latent_dim": 2, "dim": 49, "rows": []}
     # warm-up: first calls import and initialise both libraries (not part of a fit's time)
     warm = single_view(60)
     fit_rehabgp(warm, max_iter=3)
     if version:
         fit_gpy(warm, rehabgp_init(warm), max_iters=3)
-    for n in sizes:
-        Y = single_view(n)
-        init = rehabgp_init(Y)
-        row: dict[str, Any] = {"n": n, "load_before": load()}
-        with PeakRSS() as mem:
-            ours = fit_rehabgp(Y, max_iter=ours_iters)
-        row.update({"rehabgp_s": ours["seconds"], "rehabgp_nll": ours["nll"], "rehabgp_evals": ours["evaluations"],
-                    "rehabgp_iters": ours["iterations"], "rehabgp_peak_mib": mem.mib})
-        trace = ours["model"].trace
-        if args.autograd:
-            plain = fit_rehabgp(Y, max_iter=iters, fused=False, warm_start=None)
-            row.update({"autograd_s": plain["seconds"], "autograd_nll": plain["nll"]})
-        if version:
-            with PeakRSS() as mem:
-                gp = fit_gpy(Y, init, max_iters=iters)
-            row.update({"gpy_s": gp["seconds"], "gpy_nll": gp["nll"], "gpy_evals": gp["evaluations"],
-                        "gpy_start_nll": gp["start_nll"], "gpy_peak_mib": mem.mib,
-                        "speedup": gp["seconds"] / ours["seconds"],
-                        "better_or_equal": ours["nll"] <= gp["nll"] + 1e-6 * abs(gp["nll"])})
-            hit = next(((t, e) for t, e, f in trace if f <= gp["nll"]), None)
-            if hit is not None:
-                row.update({"rehabgp_s_to_gpy_nll": hit[0], "rehabgp_evals_to_gpy_nll": hit[1],
-                            "speedup_to_gpy_nll": gp["seconds"] / hit[0]})
-        row["load_after"] = load()
-        out["rows"].append(row)
-        print(f"  gpy n={n}: rehabgp {row['rehabgp_s']:.1f} s nll {row['rehabgp_nll']:.1f}; "
-              f"gpy {row.get('gpy_s', float('nan')):.1f} s nll {row.get('gpy_nll', float('nan')):.1f}",
-              file=sys.stderr, flush=True)
+    for data in names:
+        for n in sizes:
+            Y = datasets[data](n)
+            gp: dict[str, Any] = {}
+            gp_mib = None
+            if version:
+                with PeakRSS() as mem:
+                    gp = fit_gpy(Y, rehabgp_init(Y), max_iters=iters)
+                gp_mib = mem.mib
+            for settings in model_args:
+                row: dict[str, Any] = {"data": data, "n": n, "settings": settings_text(settings), "load_before": load()}
+                with PeakRSS() as mem:
+                    ours = fit_rehabgp(Y, max_iter=ours_iters, **settings)
+                row.update({"rehabgp_s": ours["seconds"], "rehabgp_cpu_s": ours["cpu_seconds"],
+                            "rehabgp_nll": ours["nll"], "rehabgp_evals": ours["evaluations"],
+                            "rehabgp_warm_evals": ours["warm_evaluations"], "rehabgp_iters": ours["iterations"],
+                            "rehabgp_peak_mib": mem.mib})
+                if args.autograd:
+                    plain = fit_rehabgp(Y, max_iter=iters, fused=False, warm_start=None)
+                    row.update({"autograd_s": plain["seconds"], "autograd_nll": plain["nll"]})
+                if gp:
+                    row.update({"gpy_s": gp["seconds"], "gpy_cpu_s": gp["cpu_seconds"], "gpy_nll": gp["nll"],
+                                "gpy_evals": gp["evaluations"], "gpy_start_nll": gp["start_nll"], "gpy_peak_mib": gp_mib,
+                                "speedup": gp["seconds"] / ours["seconds"],
+                                "cpu_speedup": gp["cpu_seconds"] / ours["cpu_seconds"],
+                                "better_or_equal": ours["nll"] <= gp["nll"] + 1e-6 * abs(gp["nll"])})
+                    hit = next(((t, e) for t, e, f in ours["model"].trace if f <= gp["nll"]), None)
+                    if hit is not None:
+                        # the trace clocks wall time; its CPU share is the fit's CPU-to-wall ratio (one thread)
+                        cpu_hit = hit[0] * ours["cpu_seconds"] / ours["seconds"]
+                        row.update({"rehabgp_s_to_gpy_nll": hit[0], "rehabgp_evals_to_gpy_nll": hit[1],
+                                    "speedup_to_gpy_nll": gp["seconds"] / hit[0],
+                                    "cpu_speedup_to_gpy_nll": gp["cpu_seconds"] / cpu_hit})
+                row["load_after"] = load()
+                out["rows"].append(row)
+                print(f"  gpy {data} n={n} {row['settings']}: rehabgp {row['rehabgp_s']:.1f} s nll "
+                      f"{row['rehabgp_nll']:.1f}; gpy {row.get('gpy_s', float('nan')):.1f} s nll "
+                      f"{row.get('gpy_nll', float('nan')):.1f}", file=sys.stderr, flush=True)
     out["table"] = table(
         f"(1) exact model vs GPy {version or '(not installed)'} BCGPLVM: one view, D=49, Q=2, RBF kernel, RBF back "
-        f"constraint (same bandwidth), L-BFGS-B from the same initialisation; GPy {iters} iterations, rehabgp its "
-        f"defaults ({ours_iters} iterations, warm start on half the frames)",
+        f"constraint (same bandwidth), L-BFGS-B from the same initialisation; GPy {iters} iterations, rehabgp "
+        f"{ours_iters} iterations; CPU: process time (one thread each)",
         out["rows"],
-        [("n", "N", "d"), ("rehabgp_s", "rehabgp s", ".1f"), ("rehabgp_evals", "evals", "d"),
+        [("data", "data", "s"), ("n", "N", "d"), ("settings", "rehabgp settings", "s"),
+         ("rehabgp_s", "rehabgp s", ".1f"),
+         ("rehabgp_evals", "evals", "d"), ("rehabgp_warm_evals", "warm evals", "d"),
          ("rehabgp_nll", "rehabgp NLL", ".1f"), ("gpy_s", "GPy s", ".1f"), ("gpy_evals", "GPy evals", "d"),
-         ("gpy_nll", "GPy NLL", ".1f"), ("speedup", "speedup", ".1f"),
+         ("gpy_nll", "GPy NLL", ".1f"), ("speedup", "speedup", ".1f"), ("cpu_speedup", "CPU speedup", ".1f"),
          ("rehabgp_s_to_gpy_nll", "s to GPy NLL", ".1f"), ("speedup_to_gpy_nll", "speedup to GPy NLL", ".1f"),
+         ("cpu_speedup_to_gpy_nll", "CPU speedup to GPy NLL", ".1f"),
          ("rehabgp_peak_mib", "rehabgp MiB", ".0f"), ("gpy_peak_mib", "GPy MiB", ".0f")])
     return out
 
@@ -276,6 +316,15 @@ def section_latency(args: argparse.Namespace, keep: dict[str, Any]) -> dict[str,
             batch_np = percentiles(_time_calls(sp.predict_batch, [H] * 20, 1))
             rec300 = Recording(recs[0][:300], 30.0, list(KINECT_V2_JOINTS), kind="skeleton")
             batch_torch = percentiles(_time_calls(trained.map_recording, [rec300] * 5, 1))
+            # the documented API, one frame of features at a time: latent points, then mean and variance per part
+            import rehabgp.models.gplvm as gplvm
+
+            api = percentiles(_time_calls(lambda h: trained.model.map_to_robot(h[None]), list(H) * repeat, 1))
+            small, gplvm.SMALL_BATCH = gplvm.SMALL_BATCH, 0
+            try:
+                api_torch = percentiles(_time_calls(lambda h: trained.model.map_to_robot(h[None]), list(H[:100]), 1))
+            finally:
+                gplvm.SMALL_BATCH = small
             ref, _ = trained.model.map_to_robot(H)
             low, high = trained.robot_space.spec.limit_arrays(trained.robot_space.motors)
             agree = float(np.abs(sp.predict_batch(H) - np.clip(ref, low, high)).max())
@@ -283,7 +332,10 @@ def section_latency(args: argparse.Namespace, keep: dict[str, Any]) -> dict[str,
                          "frame_p99_ms": single["p99_ms"], "frame_max_ms": single["max_ms"],
                          "line_p99_ms": line_to_angles["p99_ms"], "frames_timed": single["n"],
                          "batch300_ms": batch_np["p50_ms"], "batch300_torch_ms": batch_torch["p50_ms"],
-                         "max_abs_diff_deg": agree, "p99_under_1ms": single["p99_ms"] < 1.0, "load": load()})
+                         "max_abs_diff_deg": agree, "p99_under_1ms": single["p99_ms"] < 1.0,
+                         "api_frame_p50_ms": api["p50_ms"], "api_frame_p99_ms": api["p99_ms"],
+                         "api_torch_frame_p50_ms": api_torch["p50_ms"], "api_torch_frame_p99_ms": api_torch["p99_ms"],
+                         "load": load()})
             print(f"  latency {name}: p50 {single['p50_ms']:.3f} ms p99 {single['p99_ms']:.3f} ms",
                   file=sys.stderr, flush=True)
     return {"rows": rows, "table": table(
@@ -292,7 +344,51 @@ def section_latency(args: argparse.Namespace, keep: dict[str, Any]) -> dict[str,
                ("frame_p99_ms", "frame p99 ms", ".3f"), ("frame_max_ms", "frame max ms", ".2f"),
                ("line_p99_ms", "line->angles p99 ms", ".3f"), ("batch300_ms", "300 frames ms", ".2f"),
                ("batch300_torch_ms", "300 frames (torch path) ms", ".1f"),
-               ("max_abs_diff_deg", "|fast - model| deg", ".1e")])}
+               ("max_abs_diff_deg", "|fast - model| deg", ".1e"),
+               ("api_frame_p50_ms", "API frame+var p50 ms", ".3f"), ("api_frame_p99_ms", "API p99 ms", ".3f"),
+               ("api_torch_frame_p99_ms", "API torch path p99 ms", ".3f")])}
+
+
+def section_gmr(args: argparse.Namespace) -> dict[str, Any]:
+    """The ideal motion of one exercise from six 40 s demonstrations at 30 Hz (``rehabgp-imitate``'s GMM/GMR
+    stage, three body parts of 3-D latent paths), the component count cross-validated over 2-20."""
+    import importlib
+
+    import numpy as np
+
+    gmr = importlib.import_module("rehabgp.motion.gmr")  # the package exports a function of that name
+    rng = np.random.default_rng(0)
+    n_demos, frames = (3, 200) if args.quick else (6, 1200)
+    candidates = range(2, 6) if args.quick else range(2, 21)
+
+    def demos() -> list[np.ndarray]:
+        out = []
+        for _ in range(n_demos):  # repetitions of a movement, each with its own amplitude and noise
+            t = np.linspace(0.0, 1.0, frames)
+            a = 1.0 + 0.1 * rng.standard_normal()
+            x = np.stack([a * np.sin(2 * np.pi * t), np.cos(2 * np.pi * t) ** 2, a * t * np.sin(6 * np.pi * t)], 1)
+            out.append(x + 0.03 * rng.standard_normal(x.shape))
+        return out
+
+    rows = []
+    for label, cap in (("default", gmr.CV_MAX_FRAMES), ("every frame", None)):
+        parts = 3 if cap is not None else 1  # every frame: one part is enough to show the cost
+        start = time.perf_counter()
+        counts = []
+        for _ in range(parts):
+            trajs = demos()
+            best, _ = gmr.cross_validated_components(trajs, candidates, max_frames=cap)
+            gmr.fit_ideal_motion(trajs, n_components=best, alignment="resample")
+            counts.append(best)
+        seconds = time.perf_counter() - start
+        rows.append({"cv_frames": label, "parts": parts, "demonstrations": n_demos, "frames": frames,
+                     "seconds": seconds, "seconds_per_part": seconds / parts, "counts": counts, "load": load()})
+        print(f"  gmr {label}: {seconds:.1f} s for {parts} part(s), counts {counts}", file=sys.stderr, flush=True)
+    return {"rows": rows, "table": table(
+        f"(5) ideal motion of one exercise: {n_demos} demonstrations of {frames} frames, 3-D latent paths, component "
+        f"count cross-validated over {candidates.start}-{candidates.stop - 1}",
+        rows, [("cv_frames", "CV folds on", "s"), ("parts", "parts", "d"), ("seconds", "seconds", ".1f"),
+               ("seconds_per_part", "s per part", ".1f")])}
 
 
 # ---------------------------------------------------------------------- main
@@ -302,6 +398,11 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--sections", default="gpy,scaling,sparse,latency")
     parser.add_argument("--threads", type=int, default=None, help="torch and BLAS threads (default: all cores)")
     parser.add_argument("--gpy-iters", type=int, default=500, help="GPy's L-BFGS-B iterations")
+    parser.add_argument("--gpy-sizes", default="600,1200", help="N of the GPy comparison")
+    parser.add_argument("--model", default="default", help="SharedGPLVM settings of the GPy comparison, separated by "
+                        "';', e.g. 'default;warm_levels=2,warm_iters=1.0'")
+    parser.add_argument("--gpy-data", default="keraal,tanh_curves",
+                        help="data sets of the GPy comparison: keraal (the embedded KERAAL-like frames), tanh_curves")
     parser.add_argument("--autograd", action="store_true", help="also time the plain autograd objective")
     parser.add_argument("--scaling-iters", type=int, default=50)
     parser.add_argument("--max-iter", type=int, default=200, help="rehabgp's iterations (the default model.max_iter)")
@@ -328,7 +429,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     keep: dict[str, Any] = {}
     started = time.perf_counter()
     runners = {"gpy": lambda: section_gpy(args), "scaling": lambda: section_scaling(args, keep),
-               "sparse": lambda: section_sparse(args, keep), "latency": lambda: section_latency(args, keep)}
+               "sparse": lambda: section_sparse(args, keep), "latency": lambda: section_latency(args, keep),
+               "gmr": lambda: section_gmr(args)}
     for name in sections:
         if name not in runners:
             parser.error(f"unknown section {name!r}; choose from {sorted(runners)}")

@@ -28,6 +28,7 @@ def test_quick_scaling_and_latency(suite, tmp_path, capsys):
         assert 0 < row["frame_p50_ms"] <= row["frame_p99_ms"] <= row["frame_max_ms"]
         # the numpy fast path gives the model's own angles
         assert row["max_abs_diff_deg"] < 1e-6
+        assert 0 < row["api_frame_p50_ms"] <= row["api_frame_p99_ms"]  # the documented API, one frame at a time
     printed = capsys.readouterr().out
     assert "(3) inference latency" in printed
 
@@ -36,3 +37,14 @@ def test_unknown_section_is_a_usage_error(suite):
     with pytest.raises(SystemExit) as exc:
         suite.main(["--quick", "--sections", "nonsense"])
     assert exc.value.code == 2
+
+
+def test_quick_gmr_and_gpy_settings(suite, tmp_path):
+    out = tmp_path / "bench.json"
+    suite.main(["--quick", "--sections", "gmr", "--threads", "1", "--json", str(out)])
+    rows = json.loads(out.read_text())["sections"]["gmr"]["rows"]
+    assert [r["cv_frames"] for r in rows] == ["default", "every frame"]
+    assert all(r["seconds"] > 0 and len(r["counts"]) == r["parts"] for r in rows)
+    assert suite.parse_model_args("default;warm_levels=2,warm_iters=1.0") == [{}, {"warm_levels": 2, "warm_iters": 1.0}]
+    with pytest.raises(SystemExit):
+        suite.parse_model_args("warm_levels")
