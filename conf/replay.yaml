@@ -32,5 +32,5 @@ gif: true
 mp4: true
 frames: false           # also write every rendered frame as PNG
 collisions: true        # check self-collisions at every trajectory frame
-progress: null          # tqdm bar: null = for long replays
+progress: null          # tqdm bar: null = for long replays, on a terminal
 overwrite: false

@@ -134,7 +134,8 @@ def skeleton_placement(world, spec: RobotSpec) -> tuple[np.ndarray, float]:
 
 
 def _progress(total: int, enabled: bool | None, desc: str):
-    show = (total > PROGRESS_THRESHOLD) if enabled is None else bool(enabled)
+    # by default only on a terminal: redirected to a file, a bar's redraws are noise
+    show = (total > PROGRESS_THRESHOLD and sys.stderr.isatty()) if enabled is None else bool(enabled)
     if not show:
         return None
     from tqdm.auto import tqdm
