@@ -264,7 +264,8 @@ def prepare(config_name: str, argv: Sequence[str]) -> list[str]:
             loader = GlobalHydra.instance().config_loader()
             extra = _searchpath_options(parsed)
             search = _first_values([o for o in parsed if o.key_or_group == "hydra.searchpath"])
-            groups = [o.input_line for o in parsed if loader.get_group_options(o.key_or_group) or o.key_or_group in extra]
+            groups = [o.input_line for o in parsed
+                      if loader.get_group_options(o.key_or_group) or o.key_or_group in extra]
             _check(loader, _compose(compose, config_name, search), [o for o in parsed if o.input_line in groups], extra)
             cfg = _compose(compose, config_name, search + _first_values([o for o in parsed if o.input_line in groups]))
             _check(loader, cfg, [o for o in parsed if o.input_line not in groups], extra)

@@ -50,8 +50,9 @@ def test_every_command_runs_on_the_samples(samples, tmp_path):
                       "tracking.enabled=false", f"hydra.run.dir={tmp_path / 'train'}", cwd=root)
     assert trained.returncode == 0, trained.stderr[-3000:]
     model = tmp_path / "train" / "model.pt"
-    predicted = run_cli("rehabgp-predict", f"model_path={model}", f"input={samples / 'kinect/patient_CTK_correct_0.txt'}",
-                        f"output={tmp_path / 'move.json'}", "threads=1", "tracking.enabled=false", cwd=root)
+    patient = samples / "kinect" / "patient_CTK_correct_0.txt"
+    predicted = run_cli("rehabgp-predict", f"model_path={model}", f"input={patient}", f"output={tmp_path / 'move.json'}",
+                        "threads=1", "tracking.enabled=false", cwd=root)
     assert predicted.returncode == 0, predicted.stderr[-3000:]
     assert "outside the model's training data" not in predicted.stderr  # the same subjects and sensor
     adapted = run_cli("rehabgp-adapt", f"model_path={model}", "exercise=CTK", "threads=1", "tracking.enabled=false",
