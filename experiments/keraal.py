@@ -87,7 +87,11 @@ def _retarget(trained: Any, sequence: PairedSequence) -> np.ndarray:
     spec = trained.robot_space.spec
     if spec.retarget is None:
         raise ConfigError(f"robot {spec.name!r} has no geometric retargeting (the baseline)")
-    angles = np.asarray(spec.retarget(sequence.human), dtype=np.float64)
+    from rehabgp.data.pairing import _takes_space
+
+    space = trained.human_space
+    angles = np.asarray(spec.retarget(sequence.human, space=space) if _takes_space(spec.retarget)
+                        else spec.retarget(sequence.human), dtype=np.float64)
     names = list(spec.motor_names)
     return angles[:, [names.index(m) for m in trained.robot_space.motors]]
 
