@@ -63,7 +63,7 @@ def test_every_command_runs_on_the_samples(samples, tmp_path):
     assert (tmp_path / "adapt" / "adapted.pt").is_file()
 
 
-def test_repeated_warnings_of_a_keraal_training_are_folded(tmp_path):
+def test_repeated_warnings_of_a_keraal_training_are_folded_and_its_model_knows_keraal(tmp_path):
     if not KERAAL.is_dir():
         pytest.skip(f"KERAAL samples not found at {KERAAL.resolve()} (shared, read-only data)")
     done = run_cli("rehabgp-train", "data=keraal", f"data.root={KERAAL.resolve()}", "model.max_iter=2",
@@ -75,3 +75,11 @@ def test_repeated_warnings_of_a_keraal_training_are_folded(tmp_path):
     assert len(wrists) == 2, warnings  # the first, and one line counting the others
     assert "more warning(s) of the kind of" in wrists[1]
     assert len(warnings) <= 4, warnings
+    # the model trained on the sample knows its recordings: no warning on the CTK one
+    model = next((tmp_path / "outputs" / "train").glob("*/*/model.pt"))
+    ctk = KERAAL.resolve() / "group3" / "kinect" / "G3-Kinect-CTK-P1T1-Unknown-C-0.txt"
+    predicted = run_cli("rehabgp-predict", f"model_path={model}", f"input={ctk}", "output=ctk.json", "threads=1",
+                        "tracking.enabled=false", cwd=tmp_path)
+    assert predicted.returncode == 0, predicted.stderr[-3000:]
+    assert "outside the model's training data" not in predicted.stderr
+    assert any(ln.startswith("safety: ") for ln in predicted.stderr.splitlines())
