@@ -120,17 +120,21 @@ def speed_limits(spec: RobotSpec, motors: Sequence[str], max_speed: float | Mapp
     out = np.full(len(motors), np.inf)
     unrated = []
     given: Mapping[str, float] = {}
+    number = isinstance(max_speed, (int, float)) and not isinstance(max_speed, bool)
+    if max_speed is not None and not number and not isinstance(max_speed, Mapping):
+        raise ConfigError(f"max_speed must be null (the rated speeds), a number of degrees per second or "
+                          f"{{motor: deg/s}}, got {max_speed!r}")
     if isinstance(max_speed, Mapping):
         unknown = sorted(set(max_speed) - set(motors))
         if unknown:
             raise ConfigError(f"max_speed names motors {unknown} that the output does not have ({list(motors)})")
         given = max_speed
     for j, m in enumerate(motors):
-        value = max_speed if isinstance(max_speed, (int, float)) else given.get(m, spec.rated_speed.get(m))
+        value = max_speed if number else given.get(m, spec.rated_speed.get(m))
         if value is None:
             unrated.append(m)
             continue
-        if not float(value) > 0:
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not float(value) > 0:
             raise ConfigError(f"max_speed for {m} must be a positive number of degrees per second, got {value!r}")
         out[j] = float(value)
     return out, unrated

@@ -90,6 +90,11 @@ def test_max_speed_overrides_the_rated_speeds(spec):
         speed_limits(spec, motors, {"wheel": 5.0})
     with pytest.raises(ConfigError, match="positive"):
         speed_limits(spec, motors, -1.0)
+    for wrong in ("fast", True, [10.0]):  # a bool is no speed, a string no number: refused, not misread
+        with pytest.raises(ConfigError, match="max_speed must be"):
+            speed_limits(spec, motors, wrong)
+    with pytest.raises(ConfigError, match="positive"):
+        speed_limits(spec, motors, {motors[0]: "fast"})
     out, report = make_safe(smooth_motion(spec), motors, spec, FPS, max_speed=5.0)  # the sine peaks at 15.7 deg/s
     assert (speeds(out) <= 5.0 + 1e-9).all() and report.speed_frames
 
