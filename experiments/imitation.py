@@ -313,7 +313,7 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
             save_move(angles, trained.robot_space.motors, path, fps=fps, overwrite=True)
             logger and logger.artifact(path, "ideal_motions")
             if st["replay"]:
-                _replay_gif(trained, ideals[ex].robot_mean, out_dir / f"ideal_{ex}.gif", logger)
+                _replay_gif(trained, angles, out_dir / f"ideal_{ex}.gif", logger)  # what the robot plays
     output: dict[str, Any] = {"imitation": results, "baselines": baselines, "_ideals": ideals,
                               "gmr_components": {ex: {part: int(motion.gmm.n_components_)
                                                       for part, motion in ideals[ex].motions.items()}
