@@ -179,6 +179,9 @@ def _recorded(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any) 
     from rehabgp.data.keraal import index_keraal
     from rehabgp.data.loaders import load_recording
 
+    if not hasattr(source, "modality"):  # a manifest: its own labels, no folder of recordings to index
+        log.warning("assessment: the source is neither synthetic nor a KERAAL folder; nothing to assess")
+        return {"assessment": {}}, "Table 3: skipped (the data source is neither synthetic nor a KERAAL folder)"
     root = source.path
     trained_on = {Path(str(s.human.metadata.get("source", ""))).name for s in source.sequences()}
     reports: dict[str, Any] = {}

@@ -189,9 +189,11 @@ class IdealPoseScore(LatentGMRScore):
     ``spread`` times the demonstrations' variance about the ideal pose; the frame's score is their mean.
 
     Read through another back constraint than the therapist's (a patient's, after adaptation),
-    the observed pose is first moved by what that constraint changes in the model's reading of
-    it, ``mu_Y(h_P(y)) - mu_Y(h_T(y))`` (the human GP's mean at the two latent points): a pose
-    the adaptation maps onto the ideal is judged as the ideal, one it leaves alone is judged as is.
+    the pose judged is the model's reading of the observed one through that constraint, the human
+    GP's mean ``mu_Y(h_P(y))``: a limitation the adaptation maps onto the ideal is judged as the
+    ideal, an error it leaves where the therapist's constraint put it is judged as that error.
+    (Moving the observed pose by ``mu_Y(h_P(y)) - mu_Y(h_T(y))`` instead kept the patient's
+    reconstruction residual: 30% of the adapted error's repetitions were still flagged.)
     """
 
     name = "ideal_pose"
@@ -232,14 +234,11 @@ class IdealPoseScore(LatentGMRScore):
         latents = model.latent(features, role)
         index = self.aligned(reference, latents)
         other = role not in (None, model.human_view)
-        own = model.latent(features) if other else latents
         out = {}
         for part, ref in reference.items():
             y = features[:, ref["columns"]]
-            if other:
-                reading = [model.parts[part].predict(model.human_view, x)[0][:, ref["keep"]]
-                           for x in (latents[part], own[part])]
-                y = y + reading[0] - reading[1]
+            if other:  # the pose as the model reads it through the role's own back constraint
+                y = model.parts[part].predict(model.human_view, latents[part])[0][:, ref["keep"]]
             r = y - _at(ref["pose"], index)
             out[part] = (r ** 2 / _at(ref["var"], index)).mean(axis=1)
         return out

@@ -91,7 +91,8 @@ def test_every_strategy_scores_every_part(shrunk, strategy):
     assert result.score > np.median(assessor.left_out)
 
 
-def test_a_patient_role_equal_to_the_therapist_judges_the_same(shrunk, fitted):
+def test_a_patient_role_equal_to_the_therapist(shrunk, fitted):
+    """An unchanged constraint: the latent score is the same; the ideal-pose score judges the model's reading."""
     from rehabgp.adaptation import NoAdaptation
     from rehabgp.workflow import TrainedModel
 
@@ -100,11 +101,14 @@ def test_a_patient_role_equal_to_the_therapist_judges_the_same(shrunk, fitted):
     features = trained.human_space.encode(rep.human)
     same = NoAdaptation().adapt(trained.model, [features], [trained.model.latent(features)], role="patient")
     patient = TrainedModel(same, trained.human_space, trained.robot_space, trained.metadata)
-    fitted_patient = build_assessor(fitted).fit(patient, *_examples(shrunk))
-    a = fitted_patient.assess(features)
-    b = fitted_patient.assess(features, role="patient")
+    latent = Assessor(LatentGMRScore(candidates=[2, 3])).fit(patient, *_examples(shrunk))
+    a, b = latent.assess(features), latent.assess(features, role="patient")
     for part in a.frame_scores:
         np.testing.assert_allclose(a.frame_scores[part], b.frame_scores[part], rtol=1e-6, atol=1e-9)
+    pose = build_assessor(fitted).fit(patient, *_examples(shrunk))
+    therapist, read = pose.assess(features), pose.assess(features, role="patient")
+    assert therapist.label == read.label == "incorrect"  # the error the constraint does not adapt stays an error
+    assert set(read.body_parts) == set(therapist.body_parts) and read.body_part in rep.parts
 
 
 def _examples(shrunk):

@@ -1,6 +1,8 @@
 """The assessment experiment (Table 3 and the adapted patient's check) on a shrunk synthetic set."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from hydra import compose, initialize_config_module
@@ -50,3 +52,29 @@ def test_the_adapted_patient_check(evaluated):
     assert patient["arms_not_raised.before"] == 1.0  # the limitation is an error until the model adapts to it
     assert "adapted patient (CTK)" in table
     assert np.isfinite(patient["trunk_bent.after"])
+
+
+KERAAL = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "keraal"
+
+
+@pytest.mark.slow
+def test_the_keraal_sample(tmp_path):
+    """Vicon: trained on the correct recordings, the CTK error recordings (held out) are flagged."""
+    from rehabgp_experiments.assessment import evaluate
+
+    if not KERAAL.is_dir():
+        pytest.skip(f"KERAAL samples not found at {KERAAL.resolve()} (shared, read-only data)")
+    overrides = ["data=keraal", f"data.root={KERAAL}", "data.modality=vicon", "sensor=vicon",
+                 "data.alignment=resample", "data.labels=[correct]", "data.stride=6", "model.max_iter=40",
+                 "progress=false", "tracking.enabled=false", "threads=1", f"paths.output_dir={tmp_path}",
+                 f"paths.launch_dir={tmp_path}"]
+    with initialize_config_module("rehabgp_conf", version_base="1.3"):
+        cfg = compose("demo", overrides=overrides)
+    trained, _, source = train(cfg)
+    results, table = evaluate(cfg, trained, source)
+    reports = results["assessment"]["recordings"]
+    errors = {n: r for n, r in reports.items() if r["truth"] != "correct"}
+    assert {n.split("-")[-2] for n in errors} == {"E1B1", "E2B1", "E3B1"}
+    assert all(not r["in_training"] and r["label"] == "incorrect" for r in errors.values())
+    assert results["assessment"]["annotations"]["G1A-CTK-R1-Brest-022.anvil"]["error"] == "Error1"
+    assert "G3-Vicon-CTK-P1T2-Unknown-E2B1-0.txt" in table
