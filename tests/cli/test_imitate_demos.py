@@ -124,6 +124,7 @@ def test_a_robot_motion_is_no_demonstration(launch_dir, model):
     assert not (launch_dir / "never2.json").exists()
 
 
+@pytest.mark.slow
 def test_imitate_from_a_real_kinect_recording(launch_dir):
     """A model trained on the KERAAL sample imitates the sample's Kinect CTK recording given as demos=."""
     if not KERAAL.is_dir():
