@@ -12,6 +12,7 @@ one of them has, else the metrics most of them have.
 from __future__ import annotations
 
 from collections import Counter
+from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from omegaconf import DictConfig
@@ -82,6 +83,9 @@ def run(cfg: DictConfig) -> list[dict[str, Any]]:
     from rehabgp.workflow import container
 
     uri = resolve_tracking_uri(cfg.tracking.get("uri"), launch_dir(cfg))
+    if uri.startswith("sqlite:///") and not Path(uri[len("sqlite:///"):]).is_file():  # opening it would create it
+        print(f"Runs of experiment {cfg.tracking.experiment!r} in {uri}: no runs (no command has logged one here)")
+        return []
     command = cfg.get("command") or cfg.get("run_name")
     rows, metrics = compare_runs(uri, str(cfg.tracking.experiment), container(cfg.get("metrics")), cfg.get("sort"),
                                  bool(cfg.get("descending")), int(cfg.get("limit", 100)), command,

@@ -33,6 +33,9 @@ def test_joblib_sweep_then_compare(tmp_path):
 
 
 def test_compare_unknown_experiment_is_one_line(tmp_path):
+    from rehabgp.tracking import prepare_experiment
+
+    prepare_experiment(f"sqlite:///{tmp_path / 'mlflow.db'}", "rehabgp")  # a store, without that experiment
     done = run_cli("rehabgp-compare", "tracking.experiment=nothing_here", cwd=tmp_path)
     assert done.returncode == 2
     assert "no experiment 'nothing_here'" in done.stderr

@@ -79,3 +79,10 @@ def test_compare_on_an_empty_result_is_one_line(store):
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip().endswith("no runs") and len(done.stdout.strip().splitlines()) == 1
     assert "Traceback" not in done.stderr
+
+
+def test_compare_where_nothing_was_logged_is_one_line_and_creates_no_store(tmp_path):
+    done = run_cli("rehabgp-compare", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().endswith("no runs (no command has logged one here)")
+    assert not (tmp_path / "mlflow.db").exists()
