@@ -5,7 +5,8 @@ process, and raises :class:`~rehabgp.errors.ConfigError` with one line naming th
 it accepts for: an unknown key (with the keys of its node and the closest match), an unknown
 option of a config group (with the group's options), a value of the wrong type (judged against
 the default's type: a number or a mapping), an added key (``+key=value``) that
-the class its node builds does not take, and any other composition error. It works for every
+the class its node builds does not take (or any added key of a node that builds no class), and any
+other composition error. It works for every
 command, since it reads nothing but the composed config.
 
 It also returns the overrides that give every command the same layout, unless the command's
@@ -134,18 +135,25 @@ def _check_added(cfg: Any, key: str) -> None:
 
     parent_key, _, leaf = key.rpartition(".")
     exists, parent = _default_of(cfg, parent_key) if parent_key else (True, None)
-    if not exists or not isinstance(parent, dict) or "_target_" not in parent:
+    if not exists or not isinstance(parent, dict):
         return
+    if "_target_" not in parent:  # a plain node (e.g. kernel): its code reads the keys its file lists, no other
+        keys = [k for k in parent if not str(k).startswith("_")]
+        _fail(f"+{key}: {parent_key} takes no key {leaf!r}{_closest(leaf, keys)}; it has {_choices(keys)}")
+    from rehabgp.cli.signature import ANY, source_arguments
+
     target = str(parent["_target_"])
-    module_name, _, attr = target.rpartition(".")
-    try:
-        obj = getattr(importlib.import_module(module_name), attr)
-        params = inspect.signature(obj).parameters
-    except (ImportError, AttributeError, TypeError, ValueError):
-        return  # the composition or the run says what is wrong with the target itself
-    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params.values()):
+    names = source_arguments(target)  # read from the source: importing a model would import torch
+    if names is None:
+        module_name, _, attr = target.rpartition(".")
+        try:
+            params = inspect.signature(getattr(importlib.import_module(module_name), attr)).parameters
+        except (ImportError, AttributeError, TypeError, ValueError):
+            return  # the composition or the run says what is wrong with the target itself
+        kinds = {p.kind for p in params.values()}
+        names = ANY if inspect.Parameter.VAR_KEYWORD in kinds else tuple(n for n in params if n != "self")
+    if names == ANY:
         return
-    names = [n for n in params if n != "self"]
     if leaf not in names:
         _fail(f"+{key}: {target} takes no argument {leaf!r}{_closest(leaf, names)}; it takes {_choices(names)}")
 

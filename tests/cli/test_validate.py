@@ -48,6 +48,8 @@ def test_help_answers_without_importing_the_models(command):
 @pytest.mark.parametrize("args, words", [
     (["model.latentdim=3"], ["model.latentdim: unknown key", "did you mean 'latent_dim'", "model has"]),
     (["+model.latentdim=3"], ["SharedGPLVM takes no argument 'latentdim'", "did you mean 'latent_dim'"]),
+    (["+kernel.lengthscal=3"], ["kernel takes no key 'lengthscal'", "did you mean 'lengthscale'"]),
+    (["+data.foo=1"], ["SyntheticSource takes no argument 'foo'", "n_train_reps"]),
     (["kernel=matern"], ["kernel=matern: no such option of kernel", "choices: matern32, matern52, rbf, rq"]),
     (["-m", "kernel=rbf,materne"], ["kernel=materne: no such option"]),
     (["model.latent_dim=abc"], ["model.latent_dim=abc: expected a number (default 3)"]),
@@ -90,3 +92,12 @@ def test_a_successful_run_leaves_one_run_directory_named_after_its_command(tmp_p
     runs = list((tmp_path / "outputs").glob("*/*/*"))
     assert [r.relative_to(tmp_path / "outputs").parts[0] for r in runs] == ["samples"]
     assert (runs[0] / ".hydra" / "config.yaml").is_file()
+
+
+def test_arguments_are_read_from_the_source_without_importing_it():
+    code = ("import sys; from rehabgp.cli.signature import source_arguments as a; "
+            "print(a('rehabgp.models.SharedGPLVM')[:2], a('rehabgp.spaces.kinect.KinectV2Space'), a('nowhere.X'), "
+            "'torch' in sys.modules)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "('latent_dim', 'kernel') ('**',) None False"
