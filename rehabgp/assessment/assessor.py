@@ -38,7 +38,7 @@ def smooth(values: np.ndarray, width: int) -> np.ndarray:
     """Centred moving average over ``width`` frames (shorter at the ends)."""
     if width <= 1 or values.shape[0] < 2:
         return np.asarray(values, dtype=np.float64)
-    kernel = np.ones(int(width))
+    kernel = np.ones(min(int(width), values.shape[0]))  # "same" would return max(T, width) values
     total = np.convolve(values, kernel, mode="same")
     count = np.convolve(np.ones_like(values), kernel, mode="same")
     return total / count

@@ -31,14 +31,11 @@ from omegaconf import DictConfig
 
 from rehabgp.cli.app import hydra_command, launch_dir, output_dir, resolve_input
 from rehabgp.errors import ConfigError, DataError, OutputExistsError
-from rehabgp.tracking import tracked_run
-from rehabgp.workflow import configure_threads, load_trained
 
 __all__ = ["run", "main", "input_paths"]
 
 log = logging.getLogger("rehabgp.assess")
 
-_SUFFIXES = (".txt", ".json", ".csv", ".c3d", ".npy", ".npz")
 
 
 def _required(cfg: DictConfig, key: str) -> str:
@@ -51,32 +48,35 @@ def _required(cfg: DictConfig, key: str) -> str:
 
 def input_paths(cfg: DictConfig, value: str) -> tuple[list[Path], bool]:
     """The recordings ``input`` names and whether it names several (a directory or a glob)."""
-    if any(ch in value for ch in "*?["):
-        pattern = str(resolve_input(cfg, value))
-        found = sorted(Path(p) for p in glob.glob(pattern) if Path(p).is_file())
-        if not found:
-            raise DataError(f"input={value}: the pattern matches no file")
-        return found, True
+    from rehabgp.data.loaders import recording_paths
+
     path = resolve_input(cfg, value)
-    if path.is_dir():
-        found = sorted(p for p in path.iterdir() if p.is_file() and p.suffix.lower() in _SUFFIXES)
-        if not found:
-            raise DataError(f"directory {path} holds no recordings ({', '.join(_SUFFIXES)})")
-        return found, True
-    if not path.is_file():
-        raise DataError("no such recording (input=)", path)
-    return [path], False
+    found = recording_paths(path)
+    several = path.is_dir() or glob.has_magic(str(value))
+    if several:
+        stems: dict[str, Path] = {}
+        for p in found:  # each report is <stem>.json in one folder: two inputs must not share a stem
+            if p.stem in stems:
+                raise DataError(f"input={value}: {stems[p.stem]} and {p} would both write {p.stem}.json; "
+                                "assess them separately")
+            stems[p.stem] = p
+    return found, several
+
+
+def _named(stem: Path, suffix: str) -> Path:
+    """``stem`` + ``suffix`` (``Path.with_suffix`` would cut a stem such as ``rec.report`` at its dot)."""
+    return stem.parent / (stem.name + suffix)
 
 
 def _write(result: Any, figure: Any, stem: Path, duration_s: float, video: str) -> list[Path]:
     from rehabgp.assessment.report import to_anvil
     from rehabgp.data.anvil import save_anvil
 
-    paths = [stem.with_suffix(".json"), stem.with_suffix(".anvil")]
+    paths = [_named(stem, ".json"), _named(stem, ".anvil")]
     paths[0].write_text(json.dumps(result.to_dict(), indent=1), encoding="utf-8")
     save_anvil(to_anvil(result, duration_s, video=video), paths[1], overwrite=True)
     if figure is not None:
-        paths.append(stem.with_suffix(".png"))
+        paths.append(_named(stem, ".png"))
         figure.savefig(paths[-1], dpi=90)
     return paths
 
@@ -87,6 +87,8 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     from rehabgp.assessment.report import figure, html_page, write_summary
     from rehabgp.cli.adapt import recording_paths
     from rehabgp.data.loaders import load_recording
+    from rehabgp.tracking import tracked_run
+    from rehabgp.workflow import configure_threads, load_trained
 
     configure_threads(cfg)
     model_path = resolve_input(cfg, _required(cfg, "model_path"))
@@ -96,7 +98,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     overwrite = bool(cfg.get("overwrite", False))
     if not several and out.suffix.lower() != ".json":
         raise ConfigError(f"output={out.name}: one input writes a JSON report (name it <something>.json)")
-    targets = [out] if several else [out.with_suffix(s) for s in (".json", ".anvil", ".png")]
+    targets = [out] if several else [_named(out.parent / out.stem, s) for s in (".json", ".anvil", ".png")]
     for target in targets:
         if target.exists() and not overwrite:
             raise OutputExistsError(f"{target} exists; pass overwrite=true to replace it")
@@ -107,9 +109,9 @@ def run(cfg: DictConfig) -> dict[str, Any]:
                           "adapt the model with rehabgp-adapt first")
     recordings = [load_recording(p) for p in inputs]  # every input is read before anything is written
     if cfg.get("demonstrations"):
-        demos = [trained.human_space.encode(load_recording(p))
-                 for p in recording_paths(cfg, cfg.demonstrations, "demonstrations")]
-        errors, fps = {}, float(recordings[0].fps)
+        demo_recordings = [load_recording(p) for p in recording_paths(cfg, cfg.demonstrations, "demonstrations")]
+        demos = [trained.human_space.encode(r) for r in demo_recordings]
+        errors, fps = {}, float(demo_recordings[0].fps)  # calibration smooths at the demonstrations' rate
     else:
         demos, errors, fps = training_examples(trained, exercise)
     assessor = fitted_assessor(trained, exercise, cfg.get("assessment"), demonstrations=demos, errors=errors, fps=fps)

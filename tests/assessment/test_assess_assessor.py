@@ -130,3 +130,9 @@ def test_the_python_api(shrunk):
         assess(trained, "ELK", rep.human, source=source)
     with pytest.raises(DataError, match="no correct demonstrations"):
         Assessor(IdealPoseScore()).fit(trained, [], "CTK")
+
+
+def test_smoothing_keeps_the_length_of_a_short_repetition():
+    values = np.arange(10, dtype=float)
+    out = smooth(values, 15)  # a window wider than the repetition
+    assert out.shape == values.shape and np.isfinite(out).all()
