@@ -7,9 +7,10 @@ lazily, on the first look-up, so the commands import no experiment they do not r
 """
 from __future__ import annotations
 
-from importlib import import_module, metadata
+from importlib import metadata
 from typing import Any, Callable
 
+from rehabgp.entry_points import resolve_target
 from rehabgp.errors import ConfigError, PluginError
 
 __all__ = ["ENTRY_POINT_GROUP", "register_experiment", "registered_experiments", "load_experiment"]
@@ -50,17 +51,6 @@ def load_experiment(name: str) -> Callable[..., Any]:
     _load_entry_points()
     if name not in _targets:
         raise ConfigError(f"unknown experiment {name!r} (registered: {', '.join(sorted(_targets)) or 'none'})")
-    target = _targets[name]
-    if callable(target):
-        return target
-    module_name, _, attr = target.partition(":")
-    try:
-        obj: Any = import_module(module_name)
-        for part in attr.split(".") if attr else []:
-            obj = getattr(obj, part)
-    except Exception as exc:  # a broken experiment must name itself
-        raise PluginError(f"experiment {name!r} ({target}) failed to load: {type(exc).__name__}: {exc}") from exc
-    if not callable(obj):
-        raise PluginError(f"experiment {name!r} ({target}) is not callable")
+    obj = resolve_target("experiment", name, _targets[name])
     _targets[name] = obj
     return obj

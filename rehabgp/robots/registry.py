@@ -8,9 +8,10 @@ lazily, on the first look-up, and a plugin that fails to load raises a
 from __future__ import annotations
 
 import re
-from importlib import import_module, metadata
+from importlib import metadata
 from typing import Any, Callable
 
+from rehabgp.entry_points import resolve_target
 from rehabgp.errors import ConfigError, PluginError
 from rehabgp.robots.spec import RobotSpec
 
@@ -51,18 +52,7 @@ def registered_robots() -> list[str]:
 
 
 def _resolve(name: str, target: Callable[..., RobotSpec] | str) -> Callable[..., RobotSpec]:
-    if callable(target):
-        return target
-    module_name, _, attr = target.partition(":")
-    try:
-        obj: Any = import_module(module_name)
-        for part in attr.split(".") if attr else []:
-            obj = getattr(obj, part)
-    except Exception as exc:  # a broken plugin must name itself
-        raise PluginError(f"robot plugin {name!r} ({target}) failed to load: {type(exc).__name__}: {exc}") from exc
-    if not callable(obj):
-        raise PluginError(f"robot plugin {name!r} ({target}) is not callable")
-    return obj
+    return resolve_target("robot plugin", name, target)
 
 
 def load_robot(name: str, **kwargs: Any) -> RobotSpec:
