@@ -30,7 +30,7 @@ from typing import Any
 
 from omegaconf import DictConfig, ListConfig
 
-from rehabgp.cli.app import hydra_command, input_file, launch_dir, output_dir, output_path, resolve_input
+from rehabgp.cli.app import hydra_command, input_file, launch_dir, output_dir, output_path, required, resolve_input
 from rehabgp.errors import ConfigError, DataError
 
 __all__ = ["run", "main", "recording_paths", "therapist_demonstrations"]
@@ -38,14 +38,6 @@ __all__ = ["run", "main", "recording_paths", "therapist_demonstrations"]
 log = logging.getLogger("rehabgp.adapt")
 
 _RECORDING_SUFFIXES = (".txt", ".json")
-
-
-def _required(cfg: DictConfig, key: str) -> Any:
-    value = cfg.get(key)
-    if value in (None, "", "???") or (isinstance(value, (list, ListConfig)) and not value):
-        raise ConfigError(f"{key}=... is required (e.g. rehabgp-adapt model_path=model.pt patient=patient.txt "
-                          "exercise=RTK)")
-    return value
 
 
 def recording_paths(cfg: DictConfig, value: Any, what: str) -> list[Path]:
@@ -83,6 +75,10 @@ def therapist_demonstrations(trained: Any, exercise: str) -> list[Any]:
     if not seqs:
         raise DataError(f"the model's data source has no correct {role} training sequence of {exercise}")
     return [trained.human_space.encode(s.human) for s in seqs]
+
+
+def _required(cfg: DictConfig, key: str) -> Any:
+    return required(cfg, key, "rehabgp-adapt model_path=model.pt patient=patient.txt exercise=RTK")
 
 
 def run(cfg: DictConfig) -> dict[str, Any]:

@@ -16,11 +16,11 @@ import sys
 from pathlib import Path
 from typing import Any, Callable
 
-from omegaconf import DictConfig
+from omegaconf import DictConfig, OmegaConf
 
 from rehabgp.errors import RehabgpError
 
-__all__ = ["hydra_command", "output_dir", "output_path", "launch_dir", "resolve_input", "input_file"]
+__all__ = ["hydra_command", "output_dir", "output_path", "launch_dir", "resolve_input", "input_file", "required"]
 
 CONFIG_PATH = "pkg://rehabgp_conf"
 
@@ -47,6 +47,19 @@ def output_path(cfg: DictConfig, name: str | os.PathLike) -> Path:
     """An output path: absolute, or relative to the run's output directory."""
     p = Path(os.path.expanduser(str(name)))
     return p if p.is_absolute() else output_dir(cfg) / p
+
+
+def required(cfg: DictConfig, key: str, example: str) -> Any:
+    """``cfg.<key>``, refused in one line when it is missing, empty or an empty list.
+
+    :param example: a whole command line that gives it, for the message.
+    """
+    from rehabgp.errors import ConfigError
+
+    value = cfg.get(key)
+    if value in (None, "", "???") or (OmegaConf.is_list(value) or isinstance(value, list)) and len(value) == 0:
+        raise ConfigError(f"{key}=... is required (e.g. {example})")
+    return value
 
 
 def input_file(cfg: DictConfig, key: str, what: str = "file", expected: str | None = None) -> Path:

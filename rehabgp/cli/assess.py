@@ -29,21 +29,13 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig
 
-from rehabgp.cli.app import hydra_command, launch_dir, output_dir, resolve_input
+from rehabgp.cli.app import hydra_command, launch_dir, output_dir, required, resolve_input
 from rehabgp.errors import ConfigError, DataError, OutputExistsError
 
 __all__ = ["run", "main", "input_paths"]
 
 log = logging.getLogger("rehabgp.assess")
 
-
-
-def _required(cfg: DictConfig, key: str) -> str:
-    value = cfg.get(key)
-    if value in (None, "", "???"):
-        raise ConfigError(f"{key}=... is required (e.g. rehabgp-assess model_path=model.pt exercise=CTK "
-                          "input=rec.txt output=rec.json)")
-    return str(value)
 
 
 def input_paths(cfg: DictConfig, value: str) -> tuple[list[Path], bool]:
@@ -79,6 +71,10 @@ def _write(result: Any, figure: Any, stem: Path, duration_s: float, video: str) 
         paths.append(_named(stem, ".png"))
         figure.savefig(paths[-1], dpi=90)
     return paths
+
+
+def _required(cfg: DictConfig, key: str) -> Any:
+    return str(required(cfg, key, "rehabgp-assess model_path=model.pt exercise=CTK input=rec.txt output=rec.json"))
 
 
 def run(cfg: DictConfig) -> dict[str, Any]:

@@ -23,20 +23,12 @@ from typing import Any
 
 from omegaconf import DictConfig
 
-from rehabgp.cli.app import hydra_command, input_file, launch_dir, output_dir, resolve_input
+from rehabgp.cli.app import hydra_command, input_file, launch_dir, output_dir, required, resolve_input
 from rehabgp.errors import ConfigError
 
 __all__ = ["run", "main"]
 
 log = logging.getLogger("rehabgp.predict")
-
-
-def _required(cfg: DictConfig, key: str) -> str:
-    value = cfg.get(key)
-    if value in (None, "", "???"):
-        raise ConfigError(f"{key}=... is required (e.g. rehabgp-predict model_path=model.pt input=rec.txt "
-                          "output=move.json)")
-    return str(value)
 
 
 def _max_speed(cfg: DictConfig) -> Any:
@@ -163,6 +155,10 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
           f" (per frame p50 {metrics['latency_p50_ms']:.3f} ms, p99 {metrics['latency_p99_ms']:.3f} ms)",
           file=sys.stderr)
     return {"output": str(out) if out else "-", **metrics}
+
+
+def _required(cfg: DictConfig, key: str) -> Any:
+    return str(required(cfg, key, "rehabgp-predict model_path=model.pt input=rec.txt output=move.json"))
 
 
 def run(cfg: DictConfig) -> dict[str, Any]:
