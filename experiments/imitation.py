@@ -46,7 +46,7 @@ from rehabgp.errors import ConfigError
 from rehabgp.evaluation import format_table, normalised_rmse, rmse, time_normalised_mean
 from rehabgp.models.gpr import GPRegressor
 from rehabgp.motion import fit_ideal_motion, ideal_robot_motion
-from rehabgp.workflow import TrainedModel
+from rehabgp.workflow import IMITATION_DEFAULTS, TrainedModel, imitation_settings
 
 __all__ = ["evaluate", "run", "main", "imitation_settings", "LinearSharedLatent", "Demonstrations", "demonstrations",
            "fit_regressions"]
@@ -56,18 +56,7 @@ log = logging.getLogger("rehabgp.imitation")
 #: the baselines ``imitation.baselines`` may name (see the module docstring)
 BASELINES = ("no_latent", "mean_demo", "linear_latent", "mean_demo_parts")
 
-DEFAULTS = {"n_components": "cv", "candidates": list(range(2, 21)), "init": "time", "alignment": "resample",
-            "latent_uncertainty": "standard_error", "baselines": ["no_latent", "mean_demo", "linear_latent"],
-            "figures": True, "replay": True, "seed": 0}
-
-
-def imitation_settings(cfg: DictConfig) -> dict[str, Any]:
-    """``cfg.imitation`` over the defaults."""
-    from rehabgp.workflow import container
-
-    settings = dict(DEFAULTS)
-    settings.update({k: v for k, v in (container(cfg.get("imitation")) or {}).items() if v is not None})
-    return settings
+DEFAULTS = IMITATION_DEFAULTS  # kept under its old name
 
 
 @dataclass

@@ -21,7 +21,7 @@ from rehabgp.robots.registry import resolve_robot
 from rehabgp.spaces.base import ObservationSpace
 from rehabgp.spaces.robot import RobotJointSpace
 
-__all__ = ["configure_threads", "build_human_space", "build_robot_space", "build_source", "build_model",
+__all__ = ["imitation_settings", "IMITATION_DEFAULTS", "configure_threads", "build_human_space", "build_robot_space", "build_source", "build_model",
            "train", "TrainedModel", "load_trained", "container"]
 
 log = logging.getLogger("rehabgp")
@@ -219,3 +219,17 @@ def resolve_output(cfg: DictConfig, name: str) -> Path:
     from rehabgp.cli.app import output_path
 
     return output_path(cfg, name)
+
+
+#: what ``imitation`` settings fall back to where a config lacks them (``conf/imitation/gmr.yaml`` holds the same)
+IMITATION_DEFAULTS: dict[str, Any] = {
+    "n_components": "cv", "candidates": list(range(2, 21)), "init": "time", "alignment": "resample",
+    "latent_uncertainty": "standard_error", "baselines": ["no_latent", "mean_demo", "linear_latent"],
+    "figures": True, "replay": True, "seed": 0}
+
+
+def imitation_settings(cfg: DictConfig) -> dict[str, Any]:
+    """``cfg.imitation`` over :data:`IMITATION_DEFAULTS` (GMM/GMR settings of the ideal motion and Table 1)."""
+    settings = dict(IMITATION_DEFAULTS)
+    settings.update({k: v for k, v in (container(cfg.get("imitation")) or {}).items() if v is not None})
+    return settings

@@ -41,5 +41,4 @@ def test_the_core_imports_no_experiment_and_no_plugin():
     offenders = [str(p.relative_to(root)) for p in root.rglob("*.py")
                  if any(w in p.read_text() for w in ("import rehabgp_experiments", "from rehabgp_experiments",
                                                      "import rehabgp_plugins", "from rehabgp_plugins"))]
-    # rehabgp-imitate still reads the imitation defaults from the imitation experiment
-    assert set(offenders) <= {"cli/imitate.py"}, offenders
+    assert offenders == [], offenders

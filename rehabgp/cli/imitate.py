@@ -23,7 +23,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     import sys
 
     import numpy as np
-    from rehabgp_experiments.imitation import imitation_settings
+    from rehabgp.workflow import imitation_settings
 
     from rehabgp.data.datasets import select
     from rehabgp.data.loaders import load_recordings
