@@ -19,14 +19,14 @@ step pays for the motor motion it implies. The elbow only bends one way
 
 **Continuity.** The closed-form solution of one frame is undetermined where the arm points
 sideways (``shoulder_y`` and ``arm_z`` turn about the same axis) or the elbow is straight
-(``arm_z`` turns the forearm about itself). Where the elbow is straight, ``arm_z`` comes
-from the thumb if the skeleton's hands are rigid on the forearms (the robot's own), else from
-the assumption of no humeral rotation beyond the arm's swing (:func:`untwisted_side`). The chosen path is therefore refined by
-Gauss-Newton over the whole trajectory: the directions' squared errors plus a small
-penalty ``smoothness * |q_t - q_(t-1)|^2`` (degrees), whose banded normal equations are
-solved at once. Where the data determine an angle the penalty is negligible (it is about
-1% of one degree's cost); where they do not, the angle moves as little as it can between
-the frames that do.
+(``arm_z`` turns the forearm about itself). The chosen path is therefore refined by
+Gauss-Newton over the whole trajectory: the directions' squared errors plus a small penalty
+``smoothness * |q_t - q_(t-1)|^2`` (degrees), whose banded normal equations are solved at once.
+Where the data determine an angle the penalty is negligible (about 1% of one degree's cost);
+where they do not, the angle moves as little as it can between the frames that do. Where the
+elbow is straight, ``arm_z`` follows the thumb if the skeleton's hands are rigid on the
+forearms (the robot's own), else the assumption of no humeral rotation beyond the arm's swing
+(:func:`untwisted_side`).
 """
 from __future__ import annotations
 

@@ -25,8 +25,8 @@ from rehabgp.data.recording import Recording
 from rehabgp.data.vicon import load_vicon
 from rehabgp.errors import DataError
 
-__all__ = ["MODALITY_LOADERS", "EXPECTED_FORMATS", "RECORDING_SUFFIXES", "load_recording", "detect_modality", "recording_paths",
-           "load_recordings"]
+__all__ = ["MODALITY_LOADERS", "EXPECTED_FORMATS", "RECORDING_SUFFIXES", "load_recording", "detect_modality",
+           "recording_paths", "load_recordings"]
 
 #: loader of each modality name :func:`load_recording` accepts
 MODALITY_LOADERS: dict[str, Callable[..., Recording]] = {

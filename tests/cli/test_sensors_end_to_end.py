@@ -33,7 +33,8 @@ def test_a_sensor_end_to_end(launch_dir, sensor):
          f"output={run / 'move.json'}", "threads=1", f"hydra.run.dir={run / 'predict'}"),
         ("rehabgp-imitate", f"model_path={run / 'train' / 'model.pt'}", "exercise=CTK", f"demos={sample}",
          f"output={run / 'ideal.json'}", "progress=false", "threads=1", f"hydra.run.dir={run / 'imitate'}"),
-        ("rehabgp-replay", f"input={run / 'ideal.json'}", f"output_dir={run / 'replay'}", f"hydra.run.dir={run / 'rep'}"),
+        ("rehabgp-replay", f"input={run / 'ideal.json'}", f"output_dir={run / 'replay'}",
+         f"hydra.run.dir={run / 'rep'}"),
     ]
     for command, *args in steps:
         proc = run_cli(command, *args, *common, cwd=launch_dir, timeout=600)
