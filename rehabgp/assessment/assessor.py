@@ -200,7 +200,10 @@ class Assessor:
         return result
 
     def recognise(self, features: np.ndarray, result: Assessment, role: str | None = None) -> str | None:
-        """The error kind whose reference is closest on the out-of-bound parts and frames, or ``None`` (closer to correct)."""
+        """The error kind whose reference is closest on the out-of-bound parts and frames.
+
+        ``None`` where the correct reference is closer there (a kind training has no example of).
+        """
         T = features.shape[0]
         masks: dict[str, np.ndarray] = {}
         for s in result.segments:

@@ -5,7 +5,6 @@ import base64
 import csv
 import html
 import io
-import json
 import os
 from pathlib import Path
 from typing import Any, Sequence
@@ -168,6 +167,3 @@ def html_page(results: Sequence[Assessment], figures: Sequence[Any], title: str 
             f"</head><body><h1>{esc(title)}</h1><table id='summary'><thead><tr>{head}</tr></thead><tbody>{body}"
             f"</tbody></table>{''.join(sections)}</body></html>\n")
 
-
-def report_json(result: Assessment) -> str:
-    return json.dumps(result.to_dict(), indent=1)
