@@ -91,7 +91,9 @@ def test_train_writes_a_safe_model_file(trained):
 
 
 def test_train_run_is_tracked(trained, launch_dir):
-    runs = runs_named(launch_dir, "train")
+    # other test modules train in the same launch directory: this one's run is the one writing train_run/
+    mine = str(launch_dir / "train_run")
+    runs = [r for r in runs_named(launch_dir, "train") if r.data.tags.get("output_dir") == mine]
     assert len(runs) == 1
     run = runs[0]
     assert run.info.status == "FINISHED"
