@@ -18,7 +18,6 @@ gets a one-line warning naming what the model was trained on.
 """
 from __future__ import annotations
 
-import logging
 from typing import Any
 
 from omegaconf import DictConfig
@@ -27,8 +26,6 @@ from rehabgp.cli.app import hydra_command, input_file, launch_dir, output_dir, r
 from rehabgp.errors import ConfigError
 
 __all__ = ["run", "main"]
-
-log = logging.getLogger("rehabgp.predict")
 
 
 def _max_speed(cfg: DictConfig) -> Any:
@@ -168,23 +165,22 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     import sys
 
     from rehabgp.io import check_output
+    from rehabgp.robots.safety import check_mode, make_safe
 
     out = resolve_input(cfg, _required(cfg, "output"))
     overwrite = bool(cfg.get("overwrite", False))
     check_output(out, overwrite)
     model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
     input_path = input_file(cfg, "input", "recording", "Kinect or Vicon .txt, BlazePose or OpenPose .json")
-    from rehabgp.robots.safety import check_mode
-
     mode = check_mode(str(cfg.get("safety", "limit")))
 
-    import numpy as np
+    import numpy as np  # the heavy imports once the inputs are known to be there
 
     from rehabgp.data.loaders import load_recording
     from rehabgp.data.move import save_move
-    from rehabgp.robots.safety import make_safe
     from rehabgp.tracking import tracked_run
     from rehabgp.workflow import configure_threads, load_trained
+
     configure_threads(cfg)
     trained = load_trained(model_path)
     role = cfg.get("role") or trained.model.human_view
