@@ -96,10 +96,12 @@ def test_rehabgp_adapt_then_predict_role_patient(files):
     got = load_move(move).select(adapted.robot_space.motors).frames
     # it is the adapted model's mapping through the patient back constraint, not the therapist's
     recording = load_recording(patient["arms_not_raised"])
-    low, high = adapted.robot_space.spec.limit_arrays(adapted.robot_space.motors)
-    as_patient = np.clip(adapted.map_recording(recording, role="patient")[0], low, high)
-    as_therapist = np.clip(adapted.map_recording(recording, role="therapist")[0], low, high)
-    np.testing.assert_allclose(got, as_patient, atol=1e-3)
+    from rehabgp.robots.safety import make_safe
+
+    spec, motors = adapted.robot_space.spec, adapted.robot_space.motors
+    as_patient = make_safe(adapted.map_recording(recording, role="patient")[0], motors, spec, recording.fps)[0]
+    as_therapist = make_safe(adapted.map_recording(recording, role="therapist")[0], motors, spec, recording.fps)[0]
+    np.testing.assert_allclose(got, as_patient, atol=1e-3)  # predict writes the safe (limited) motion
     assert np.abs(got - as_therapist).max() > 10.0
 
 
