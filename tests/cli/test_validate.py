@@ -28,15 +28,9 @@ def test_an_unknown_key_is_one_line_and_no_run_directory(command, tmp_path):
     assert not (tmp_path / "outputs").exists() and not list(tmp_path.glob("*.log"))
 
 
-#: commands whose module still imports the models at import time (named in the closing note of issue 17)
-EAGER = {"rehabgp.cli.assess"}
-
-
 @pytest.mark.parametrize("command", COMMANDS)
 def test_help_answers_without_importing_the_models(command):
     module = commands()[command]
-    if module in EAGER:
-        pytest.xfail(f"{module} imports torch when imported")
     code = f"import sys, {module}; print(sorted(m for m in ('torch', 'mlflow', 'pybullet') if m in sys.modules))"
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
