@@ -10,33 +10,27 @@ Data are standardised per column; everything runs in float64.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 import torch
 from pyro.contrib.gp.parameterized import Parameterized
-from pyro.nn.module import PyroParam
 from torch import nn
-from torch.distributions import constraints
 
 from rehabgp.errors import ConfigError, DataError, NumericalError
 from rehabgp.models.backconstraint import RBFBackConstraint, median_bandwidth
-from rehabgp.models.fused import fused_kind, fused_log_marginal, kernel_vector
-from rehabgp.models.kernels import hyper_log_prior, kernel_spec, make_kernel, make_prior, prior_spec
-from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal, guarded_loss
+from rehabgp.models.fused import fused_kind, fused_log_marginal
+from rehabgp.models.kernels import kernel_spec, make_kernel, prior_spec
+from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal
 from rehabgp.models.persistence import ModelFile
-from rehabgp.models.progress import FitProgress
 from rehabgp.models.sparse import SparseGPView, kmeans
+from rehabgp.models.training import FitResult, optimise
 from rehabgp.models.uncertain import expected_rbf_mean, is_squared_exponential
+from rehabgp.models.views import GPView
 
 __all__ = ["GPView", "SparseGPView", "SharedGPLVM", "FitResult"]
 
 _LOG_2PI = math.log(2.0 * math.pi)
-#: a fractional warm start is skipped below this many frames (small fits are cheap anyway)
-WARM_START_MIN = 200
-#: iterations over which the objective's relative change is compared with ``tol`` (see ``SharedGPLVM``)
-STOP_WINDOW = 10
 #: ``latent`` and ``predict`` take a numpy path (no torch call, cached factors) for at most this many points
 SMALL_BATCH = 32
 #: default number of back-constraint centres of the sparse model (k-means of the back-view data)
@@ -62,127 +56,6 @@ def _check_view_weights(view_weights: Mapping[str, float] | None) -> dict[str, f
     return out
 
 
-class GPView(Parameterized):
-    """One observation space's GP mapping from the shared latent space.
-
-    :param name: the view's name (for errors).
-    :param Y: ``(N, D)`` standardised training targets.
-    :param kernel: a Pyro kernel over the latent space.
-    :param noise: initial noise variance (standardised units).
-    :param noise_constraint: constraint of the noise variance (default ``> 1e-6``).
-    :param noise_prior: optional prior on the noise variance.
-    """
-
-    def __init__(self, name: str, Y: torch.Tensor, kernel: nn.Module, noise: float = 0.1,
-                 noise_constraint: constraints.Constraint | None = None, noise_prior: Any = None):
-        super().__init__()
-        self.name = name
-        self.register_buffer("Y", Y)
-        self.kernel = kernel
-        self.noise = PyroParam(torch.tensor(float(noise), dtype=torch.float64),
-                               noise_constraint or constraints.greater_than(1e-6))
-        self.noise_prior = None if noise_prior is None else make_prior(noise_prior)
-        self._cache: tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None = None
-
-    @property
-    def dim(self) -> int:
-        return int(self.Y.shape[1])
-
-    def _k(self, X: torch.Tensor, Z: torch.Tensor | None = None, diag: bool = False) -> torch.Tensor:
-        # ``forward``, not ``__call__``: a PyroModule call syncs its parameters with Pyro's global
-        # param store by name ("kernel.variance"), which would make every view of every model in
-        # the process share (and freeze) one set of kernel hyperparameters.
-        return self.kernel.forward(X, Z, diag=diag)
-
-    def covariance(self, X: torch.Tensor) -> torch.Tensor:
-        K = self._k(X)
-        return K + self.noise * torch.eye(X.shape[0], dtype=X.dtype)
-
-    def log_marginal(self, X: torch.Tensor) -> torch.Tensor:
-        """``log N(Y | 0, K(X) + s^2 I)`` summed over the ``D`` independent columns."""
-        return gaussian_log_marginal(self.covariance(X), self.Y, self.name)
-
-    def log_prior(self) -> torch.Tensor:
-        return hyper_log_prior(self.kernel, self.noise, self.noise_prior)
-
-    def condition(self, X: torch.Tensor) -> None:
-        """Cache the factorisation at the training latent points for prediction."""
-        with torch.no_grad():
-            L, _ = cholesky_with_jitter(self.covariance(X), self.name)
-            alpha = torch.cholesky_solve(self.Y, L)
-        self._cache = (X.detach(), L, alpha)
-        self._small = None
-
-    def _small_batch_arrays(self) -> dict[str, Any] | None:
-        """Numpy copies of what a prediction at a few points needs (``K^-1`` for the variance), made on first use;
-        ``None`` where the kernel is not one the numpy path evaluates."""
-        if getattr(self, "_small", None) is None:
-            kind = fused_kind(self.kernel)
-            if kind is None or self._cache is None:
-                return None
-            X, L, alpha = self._cache
-            with torch.no_grad():
-                Kinv = torch.cholesky_inverse(L)
-                self._small = {"kind": kind, "X": X.numpy().copy(), "x2": (X * X).sum(1).numpy(),
-                               "alpha": alpha.numpy().copy(), "Kinv": Kinv.numpy().copy(),
-                               "variance": float(self.kernel.variance.detach()),
-                               "lengthscale": float(self.kernel.lengthscale.detach().reshape(-1)[0]),
-                               "noise": float(self.noise.detach())}
-        return self._small
-
-    def predict_small(self, Xs: np.ndarray, include_noise: bool = False) -> tuple[np.ndarray, np.ndarray] | None:
-        """:meth:`predict` (mean and variance, standardised units) in numpy, for a few points: no torch call;
-        ``None`` where the kernel is not covered."""
-        arrays = self._small_batch_arrays()
-        if arrays is None:
-            return None
-        r2 = np.maximum(arrays["x2"][None, :] - 2.0 * Xs @ arrays["X"].T + (Xs * Xs).sum(1, keepdims=True), 0.0)
-        Ks = kernel_vector(arrays["kind"], r2, arrays["variance"], arrays["lengthscale"])
-        mean = Ks @ arrays["alpha"]
-        var = np.maximum(arrays["variance"] - ((Ks @ arrays["Kinv"]) * Ks).sum(1), 0.0)
-        return mean, var + arrays["noise"] if include_noise else var
-
-    def mean_support(self) -> tuple[torch.Tensor, torch.Tensor]:
-        """``(X, alpha)``: the posterior mean is ``k(x, X) alpha`` (standardised units)."""
-        if self._cache is None:
-            raise ConfigError(f"view {self.name!r} is not conditioned: fit the model first")
-        return self._cache[0], self._cache[2]
-
-    def predict(self, Xs: torch.Tensor, full_cov: bool = False, include_noise: bool = False
-                ) -> tuple[torch.Tensor, torch.Tensor]:
-        """Posterior mean ``(M, D)`` and variance ``(M,)`` (or covariance ``(M, M)``), standardised units."""
-        if self._cache is None:
-            raise ConfigError(f"view {self.name!r} is not conditioned: fit the model first")
-        X, L, alpha = self._cache
-        with torch.no_grad():
-            Ks = self._k(Xs, X)
-            mean = Ks @ alpha
-            v = torch.linalg.solve_triangular(L, Ks.T, upper=False)
-            if full_cov:
-                cov = self._k(Xs) - v.T @ v
-                if include_noise:
-                    cov = cov + self.noise * torch.eye(Xs.shape[0], dtype=Xs.dtype)
-                return mean, cov
-            var = self._k(Xs, diag=True) - (v ** 2).sum(0)
-            var = var.clamp_min(0.0)
-            if include_noise:
-                var = var + self.noise
-            return mean, var
-
-
-@dataclass
-class FitResult:
-    """What a fit did: final joint log likelihood, optimiser iterations, function evaluations, seconds."""
-
-    log_likelihood: float
-    iterations: int
-    evaluations: int
-    seconds: float
-    converged: bool
-    #: evaluations of the warm start on a subsample of the frames (see ``SharedGPLVM(warm_start=...)``)
-    warm_evaluations: int = 0
-
-
 class SharedGPLVM(ModelFile, Parameterized):
     """A shared GP-LVM whose latent points come from an RBF back constraint.
 
@@ -203,7 +76,7 @@ class SharedGPLVM(ModelFile, Parameterized):
     :param max_iter: optimiser iterations.
     :param lr: learning rate (Adam) or initial step (``torch_lbfgs``).
     :param tol: the optimiser stops when the objective fell by at most ``tol x max(|f|, 1)`` per iteration on
-        average over the last :data:`STOP_WINDOW` iterations (L-BFGS-B: also when the largest gradient
+        average over the last :data:`~rehabgp.models.training.STOP_WINDOW` iterations (L-BFGS-B: also when the largest gradient
         entry is under ``1e-6``). A window, not one iteration: L-BFGS often makes one small step in a
         long descent, and SciPy's one-step ``ftol`` stopped there, far from the optimum.
     :param init: latent initialisation: ``pca`` of the concatenated standardised views, or ``pca_back``.
@@ -219,10 +92,10 @@ class SharedGPLVM(ModelFile, Parameterized):
         to half the iterations (the back constraint keeps all its centres, so the parameters carry over; an exact
         evaluation on ``n`` of ``N`` frames costs ``(n / N)^3`` of a full one), then on all frames from
         there. A float in ``(0, 1)`` is the fraction of the frames (default ``0.5``; only where that is at
-        least :data:`WARM_START_MIN` frames), an int a number of frames (at most ``N / 2``), ``None`` none.
+        least :data:`~rehabgp.models.training.WARM_START_MIN` frames), an int a number of frames (at most ``N / 2``), ``None`` none.
         On the benchmark data it reaches a given objective in about half the full evaluations.
     :param warm_levels: warm-start stages: the last on ``warm_start``'s frames, each earlier one on half the frames
-        of the next (while at least :data:`WARM_START_MIN`), smallest first.
+        of the next (while at least :data:`~rehabgp.models.training.WARM_START_MIN`), smallest first.
     :param warm_iters: each warm-start stage's iteration budget, as a fraction of ``max_iter``.
     :param standardise: ``"view"``: centre each column and divide a whole view by one scale (its
         columns keep their relative sizes, so low-motion, noise-dominated columns are not blown up);
@@ -513,7 +386,7 @@ class SharedGPLVM(ModelFile, Parameterized):
         best: tuple | None = None
         for restart in range(self.restarts):
             self.build(views, back_view, restart=restart)
-            outcome = self._optimise(iters, progress, restart)
+            outcome = optimise(self, iters, progress, restart)
             with torch.no_grad():
                 value = float(self.objective())
             if self.restarts == 1:
@@ -530,197 +403,6 @@ class SharedGPLVM(ModelFile, Parameterized):
             raise NumericalError("the fitted log likelihood is not finite; try another initialisation or more noise")
         self.fit_result = FitResult(ll, n_iter, evaluations, time.perf_counter() - start, converged, warm_evals)
         return self
-
-    def _optimise(self, iters: int, progress: bool | str | Callable[[int, float], None], restart: int = 0
-                  ) -> tuple[int, int, bool, int]:
-        """One optimisation from the current (built) state.
-
-        :return: ``(iterations, evaluations, converged, warm-start evaluations)``.
-        """
-        import time
-
-        self._fit_start = time.perf_counter()
-        self.history = []
-        #: ``(seconds, evaluations, objective)`` after each L-BFGS-B iteration
-        self.trace: list[tuple[float, int, float]] = []
-        evaluations = 0
-        bar: FitProgress | None = None
-        report: Callable[[int, float], None] | None = None
-        if callable(progress):
-            report = progress
-        elif progress:
-            label = progress if isinstance(progress, str) else "fit"
-            if self.restarts > 1:
-                label = f"{label} (start {restart + 1}/{self.restarts})"
-            bar = FitProgress([label], iters, label="")
-            bar.start(label)
-
-            def report(n: int, nll: float) -> None:
-                bar.update(label, n, nll)
-        params = [p for p in self.parameters() if p.requires_grad]
-        converged = False
-        n_iter = 0
-        warm_evals = 0
-        try:
-            if self.optimizer == "lbfgs":
-                n = int(self._Yback.shape[0])
-                for n_warm in self._warm_stages():
-                    idx = torch.linspace(0, n - 1, n_warm).round().long()
-                    _, stage_evals, _ = self._fit_lbfgsb(params, max(1, int(iters * self.warm_iters)), None,
-                                                         self._subset_objective(idx))
-                    warm_evals += stage_evals
-                n_iter, evaluations, converged = self._fit_lbfgsb(params, iters, report)
-            elif self.optimizer == "torch_lbfgs":
-                opt = torch.optim.LBFGS(params, lr=self.lr, max_iter=iters, max_eval=int(iters * 1.5) + 10,
-                                        tolerance_grad=1e-6, tolerance_change=self.tol, history_size=50,
-                                        line_search_fn="strong_wolfe")
-
-                def closure() -> torch.Tensor:
-                    nonlocal evaluations
-                    opt.zero_grad()
-                    evaluations += 1
-                    return guarded_loss(self.objective, params)
-
-                chunk = 10 if report is not None else iters
-                done = 0
-                prev = None
-                while done < iters:
-                    step = min(chunk, iters - done)
-                    opt.param_groups[0]["max_iter"] = step
-                    opt.param_groups[0]["max_eval"] = int(step * 1.5) + 5
-                    loss = float(opt.step(closure).detach())
-                    state = opt.state[opt._params[0]]
-                    taken = int(state.get("n_iter", 0)) - n_iter
-                    n_iter = int(state.get("n_iter", 0))
-                    done += step
-                    self.history.append(loss)
-                    if report is not None:
-                        report(step, loss)
-                    if taken < step or (prev is not None and abs(prev - loss) <= self.tol * max(1.0, abs(loss))):
-                        converged = True
-                        break
-                    prev = loss
-            else:
-                opt = torch.optim.Adam(params, lr=self.lr)
-                prev = None
-                for i in range(iters):
-                    opt.zero_grad()
-                    loss = self.objective()
-                    loss.backward()
-                    opt.step()
-                    evaluations += 1
-                    n_iter = i + 1
-                    value = float(loss.detach())
-                    self.history.append(value)
-                    if report is not None:
-                        report(1, value)
-                    if prev is not None and abs(prev - value) <= self.tol * max(1.0, abs(value)):
-                        converged = True
-                        break
-                    prev = value
-        finally:
-            if bar is not None:
-                bar.finish(bar.parts[0])
-                bar.close()
-        return n_iter, evaluations, converged, warm_evals
-
-    def _warm_frames(self) -> int:
-        """Frames of the (last) warm-start stage (0: none)."""
-        n = int(self._Yback.shape[0])
-        ws = self.warm_start
-        if ws is None or self.is_sparse:  # a sparse evaluation costs O(N) anyway
-            return 0
-        k = int(round(ws * n)) if isinstance(ws, float) else int(ws)
-        if isinstance(ws, float) and k < WARM_START_MIN:
-            return 0
-        return k if 2 <= k <= n // 2 else 0
-
-    def _warm_stages(self) -> list[int]:
-        """Frames of each warm-start stage, smallest first: the last one halved while at least
-        :data:`WARM_START_MIN` frames remain, up to ``warm_levels`` stages."""
-        k = self._warm_frames()
-        stages = [k] if k else []
-        while stages and len(stages) < self.warm_levels and stages[0] // 2 >= WARM_START_MIN:
-            stages.insert(0, stages[0] // 2)
-        return stages
-
-    def _subset_objective(self, idx: torch.Tensor) -> Any:
-        """The objective on the frames ``idx`` only (the back constraint keeps every centre)."""
-        bc = self.back_constraints[self.back_view]
-        phi = self._train_features()[idx]
-        views = list(self.views.values())
-        Ys = [v.Y[idx] for v in views]
-
-        def objective() -> torch.Tensor:
-            X = torch.addmm(bc.bias, phi, bc.weights)
-            total = self._joint_log_marginal(X, Ys, weighted=True)
-            for v in views:
-                total = total + v.log_prior()
-            return -total
-
-        return objective
-
-    def _fit_lbfgsb(self, params: list[torch.Tensor], iters: int, report: Any, objective: Any = None
-                    ) -> tuple[int, int, bool]:
-        """SciPy's L-BFGS-B over the flattened parameters; ``(iterations, evaluations, converged)``."""
-        trace = objective is None
-        objective = objective or self.objective
-        import time
-
-        from scipy.optimize import minimize
-
-        sizes = [p.numel() for p in params]
-        x0 = np.concatenate([p.detach().reshape(-1).numpy() for p in params]).astype(np.float64)
-        flat_grad = np.empty_like(x0)
-        count = [0]
-        last = [math.inf]
-
-        def assign(x: np.ndarray) -> None:
-            with torch.no_grad():
-                offset = 0
-                for p, n in zip(params, sizes):
-                    p.copy_(torch.from_numpy(x[offset:offset + n]).view_as(p))
-                    offset += n
-
-        def fun(x: np.ndarray) -> tuple[float, np.ndarray]:
-            assign(x)
-            for p in params:
-                p.grad = None
-            count[0] += 1
-            loss = float(guarded_loss(objective, params))
-            offset = 0
-            for p, n in zip(params, sizes):
-                if p.grad is None:
-                    flat_grad[offset:offset + n] = 0.0
-                else:
-                    flat_grad[offset:offset + n] = p.grad.reshape(-1).numpy()
-                offset += n
-            last[0] = loss
-            return loss, flat_grad.copy()
-
-        accepted: list[float] = []
-        stopped = [False]
-
-        def callback(xk: np.ndarray) -> None:
-            accepted.append(last[0])
-            w = STOP_WINDOW
-            if len(accepted) > w and accepted[-w - 1] - accepted[-1] <= w * self.tol * max(abs(accepted[-1]), 1.0):
-                stopped[0] = True
-            if trace:
-                self.history.append(last[0])
-                self.trace.append((time.perf_counter() - self._fit_start, count[0], last[0]))
-                if report is not None:
-                    report(1, last[0])
-            if stopped[0]:
-                raise StopIteration
-
-        res = minimize(fun, x0, jac=True, method="L-BFGS-B", callback=callback,
-                       options={"maxiter": int(iters), "maxfun": int(iters * 1.5) + 10, "maxcor": 50,
-                                "ftol": 0.0, "gtol": 1e-6})
-        assign(np.asarray(res.x, dtype=np.float64))
-        self.fit_message = (f"CONVERGENCE: objective changed by at most {STOP_WINDOW} x tol over the last "
-                            f"{STOP_WINDOW} iterations" if stopped[0] else str(res.message))
-        return int(res.nit), count[0], bool(res.status == 0 or stopped[0])
 
     def _condition(self) -> None:
         with torch.no_grad():

@@ -30,8 +30,19 @@ FORMAT_VERSION = 2
 READABLE_VERSIONS = (1, 2)
 
 
+#: every :class:`ModelFile` subclass by name, the ``kind`` a model file records (filled as the classes are defined)
+_MODEL_CLASSES: dict[str, type] = {}
+
+
 class ModelFile:
-    """``save`` and ``load`` for a model class with ``state()`` / ``from_state()`` (one model file each)."""
+    """``save`` and ``load`` for a model class with ``state()`` / ``from_state()`` (one model file each).
+
+    A subclass registers itself under its class name, so loading a file needs no import of the model modules.
+    """
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        _MODEL_CLASSES[cls.__name__] = cls
 
     def save(self, path: str | os.PathLike, overwrite: bool = True, metadata: Mapping[str, Any] | None = None
              ) -> None:
@@ -51,10 +62,8 @@ class ModelFile:
 
 
 def model_classes() -> dict[str, type]:
-    from rehabgp.models.body_parts import BodyPartModel
-    from rehabgp.models.gplvm import SharedGPLVM
-
-    return {"SharedGPLVM": SharedGPLVM, "BodyPartModel": BodyPartModel}
+    """``{kind: class}`` of every model class a file can hold (the registered :class:`ModelFile` subclasses)."""
+    return dict(_MODEL_CLASSES)
 
 
 def _versions() -> dict[str, str]:

@@ -6,6 +6,7 @@ import pytest
 
 from rehabgp.errors import ConfigError
 from rehabgp.models import SharedGPLVM
+from rehabgp.models.training import warm_stages
 
 
 def curves(n: int, seed: int = 0) -> np.ndarray:
@@ -18,9 +19,9 @@ def curves(n: int, seed: int = 0) -> np.ndarray:
 @pytest.mark.parametrize("levels, expected", [(1, [500]), (2, [250, 500]), (5, [250, 500])])
 def test_stages_halve_the_frames_down_to_the_minimum(levels, expected):
     m = SharedGPLVM(latent_dim=2, warm_levels=levels).build({"y": curves(1000)}, back_view="y")
-    assert m._warm_stages() == expected  # 125 frames would be under WARM_START_MIN
+    assert warm_stages(m) == expected  # 125 frames would be under WARM_START_MIN
     none = SharedGPLVM(latent_dim=2, warm_start=None, warm_levels=levels).build({"y": curves(1000)}, back_view="y")
-    assert none._warm_stages() == []
+    assert warm_stages(none) == []
 
 
 def test_bad_warm_settings_are_config_errors():
