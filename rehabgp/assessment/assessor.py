@@ -1,14 +1,22 @@
 """The assessor: frame scores turned into a verdict, the part responsible, its time spans and the error.
 
-Scores are in *calibrated units*. Each part's frame scores (from the strategy) are smoothed
-over ``smoothing_s`` seconds and divided by the part's *scale*, the median over the
-demonstrations left out one at a time of the part's largest smoothed score (the reference
-refitted without the one scored). A repetition's part score is its largest calibrated frame
-score; its score, the largest part score. The threshold comes from the same left-out scores
-alone, no incorrect example: a log-normal law is fitted to the left-out repetition scores
-(their log standard deviation at least ``min_spread``: a single demonstration, scored against
-itself, has that spread) and the threshold is its ``1 - false_alarm`` quantile. With three
-demonstrations this plug-in quantile is itself uncertain (a Student-t prediction bound was
+Scores are in *calibrated units*. Each part's frame scores (from the strategy) are smoothed over
+``smoothing_s`` seconds; each correct demonstration is left out in turn and scored against a
+reference refitted without it, which gives each part's left-out repetition scores (its largest
+smoothed frame score), from the correct demonstrations alone, no incorrect example.
+
+- ``calibration="parts"`` (the default): each part's *scale* is its own threshold, the
+  ``1 - false_alarm / n_parts`` quantile of a log-normal law fitted to that part's left-out scores
+  (log standard deviation at least ``min_spread``: a single demonstration, scored against itself, has
+  that spread), so that the whole repetition's false-alarm rate is about ``false_alarm``. Scores are
+  divided by it, so the threshold is 1 in calibrated units (``scales`` holds each part's threshold in
+  the strategy's raw units).
+- ``calibration="overall"``: each part's scale is the median of its left-out scores, and one
+  threshold, the ``1 - false_alarm`` quantile of the log-normal law of the repetitions' largest
+  calibrated part scores.
+
+A repetition's part score is its largest calibrated frame score; its score, the largest part score.
+With three demonstrations the plug-in quantile is itself uncertain (a Student-t prediction bound was
 tried: its factor of 3.4 standard deviations at n = 3 put the threshold above most errors).
 
 A repetition is incorrect exactly when its score exceeds the threshold; the part most
