@@ -1,6 +1,7 @@
 """Fixtures shared by every test folder."""
 from __future__ import annotations
 
+import logging
 import subprocess
 import sys
 from typing import Callable
@@ -15,12 +16,40 @@ def run_main(capfd, monkeypatch) -> Callable[..., subprocess.CompletedProcess]:
     def run(main: Callable[[], None], prog: str, *args: str) -> subprocess.CompletedProcess:
         capfd.readouterr()
         monkeypatch.setattr(sys, "argv", [prog, *args])
+        saved = _logging_state()
         code = 0
         try:
             main()
         except SystemExit as exc:
             code = exc.code if isinstance(exc.code, int) else 1
+        finally:
+            _restore_logging(saved)
         out, err = capfd.readouterr()
         return subprocess.CompletedProcess([prog, *args], code, out, err)
 
     return run
+
+
+def _logging_state() -> dict:
+    """Every logger's level, handlers, propagation and disabled flag (Hydra's job logging reconfigures them)."""
+    loggers = [logging.getLogger()] + [lg for lg in logging.root.manager.loggerDict.values()
+                                       if isinstance(lg, logging.Logger)]
+    return {lg: (lg.level, list(lg.handlers), lg.propagate, lg.disabled) for lg in loggers}
+
+
+def _restore_logging(saved: dict) -> None:
+    """Undo an in-process command's logging set-up: its handlers (a log file in a run directory a test
+    removes afterwards) closed, every logger as it was."""
+    loggers = [logging.getLogger()] + [lg for lg in logging.root.manager.loggerDict.values()
+                                       if isinstance(lg, logging.Logger)]
+    for lg in loggers:
+        level, handlers, propagate, disabled = saved.get(lg, (logging.NOTSET, [], True, False))
+        for h in list(lg.handlers):
+            if h not in handlers:
+                lg.removeHandler(h)
+                h.close()
+        for h in handlers:
+            if h not in lg.handlers:
+                lg.addHandler(h)
+        lg.setLevel(level)
+        lg.propagate, lg.disabled = propagate, disabled
