@@ -82,11 +82,12 @@ def test_part_speed_sets_the_ramp(tmp_path):
 def test_first_commands_backfill_and_never_commanded_motors_warn(tmp_path, caplog):
     doc = {"1": {"41": 10.0}, "2": {"41": 11.0, "31": 5.0}}
     path = write_file(tmp_path, "m.json", json.dumps(doc))
-    with caplog.at_level(logging.WARNING):
+    # the loader's own logger: another test or script may have quietened it in this process
+    with caplog.at_level(logging.WARNING, logger="rehabgp.data.poppy_program"):
         rec = load_mov(path, motors=["abs_y", "l_shoulder_y", "head_z"], initial={"head_z": 7.0})
     assert np.allclose(rec.frames[:, 0], [5, 5]) and np.allclose(rec.frames[:, 2], [7, 7])
     assert not any("never commanded" in r.getMessage() for r in caplog.records)
-    with caplog.at_level(logging.WARNING):
+    with caplog.at_level(logging.WARNING, logger="rehabgp.data.poppy_program"):
         rec = load_mov(path, motors=["abs_y", "head_y"])
     assert np.allclose(rec.frames[:, 1], 0.0)
     assert any("never commanded" in r.getMessage() and "head_y" in r.getMessage() for r in caplog.records)
