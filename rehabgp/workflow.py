@@ -21,7 +21,7 @@ from rehabgp.robots.registry import resolve_robot
 from rehabgp.spaces.base import ObservationSpace
 from rehabgp.spaces.robot import RobotJointSpace
 
-__all__ = ["imitation_settings", "IMITATION_DEFAULTS", "configure_threads", "build_human_space", "build_robot_space", "build_source", "build_model",
+__all__ = ["imitation_settings", "IMITATION_DEFAULTS", "build_checked", "configure_threads", "build_human_space", "build_robot_space", "build_source", "build_model",
            "train", "TrainedModel", "load_trained", "container"]
 
 log = logging.getLogger("rehabgp")
@@ -72,17 +72,24 @@ def configure_threads(cfg: DictConfig) -> int | None:
     return int(threads) if threads else None
 
 
+def build_checked(node: Any, group: str, expected: type, what: str) -> Any:
+    """The object a ``_target_`` config node builds, refused in one line unless it is an ``expected``.
+
+    :param group: the config group, for the messages (``"sensor"``).
+    :param what: what the target must name, for the messages (``"an observation space class"``).
+    """
+    data = container(node)
+    if not isinstance(data, dict) or "_target_" not in data:
+        raise ConfigError(f"{group} config needs a _target_ naming {what}, got {data!r}")
+    built = _instantiate(data)
+    if not isinstance(built, expected):
+        raise ConfigError(f"{group} config built {type(built).__name__}, not an {expected.__name__}")
+    return built
+
+
 def build_human_space(sensor_cfg: Any) -> ObservationSpace:
     """The human observation space from a ``sensor`` config node (``_target_`` + arguments)."""
-    from hydra.utils import instantiate
-
-    node = container(sensor_cfg)
-    if not isinstance(node, dict) or "_target_" not in node:
-        raise ConfigError(f"sensor config needs a _target_ naming an observation space class, got {node!r}")
-    space = _instantiate(node)
-    if not isinstance(space, ObservationSpace):
-        raise ConfigError(f"sensor config built {type(space).__name__}, not an ObservationSpace")
-    return space
+    return build_checked(sensor_cfg, "sensor", ObservationSpace, "an observation space class")
 
 
 def build_robot_space(robot_cfg: Any) -> RobotJointSpace:

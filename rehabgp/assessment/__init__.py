@@ -33,15 +33,9 @@ def build_assessor(node: Any = None) -> Assessor:
         return node
     if node is None:
         return Assessor(IdealPoseScore())
-    from rehabgp.workflow import _instantiate, container
+    from rehabgp.workflow import build_checked
 
-    data = container(node)
-    if not isinstance(data, dict) or "_target_" not in data:
-        raise ConfigError(f"assessment config needs a _target_ naming an assessor class, got {data!r}")
-    built = _instantiate(data)
-    if not isinstance(built, Assessor):
-        raise ConfigError(f"assessment config built {type(built).__name__}, not an Assessor")
-    return built
+    return build_checked(node, "assessment", Assessor, "an assessor class")
 
 
 def training_examples(trained: Any, exercise: str, source: Any = None
