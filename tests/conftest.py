@@ -9,6 +9,24 @@ from typing import Callable
 import pytest
 
 
+@pytest.fixture(scope="session")
+def train_demo() -> Callable[..., tuple]:
+    """``train_demo(overrides, out) -> (cfg, trained, source)``: the demo's real config, shrunk by the
+    overrides, its outputs under ``out``, trained."""
+
+    def run(overrides: list[str], out) -> tuple:
+        from hydra import compose, initialize_config_module
+
+        from rehabgp.workflow import train
+
+        with initialize_config_module("rehabgp_conf", version_base="1.3"):
+            cfg = compose("demo", overrides=list(overrides) + [f"paths.output_dir={out}", f"paths.launch_dir={out}"])
+        trained, _, source = train(cfg)
+        return cfg, trained, source
+
+    return run
+
+
 @pytest.fixture
 def run_main(capfd, monkeypatch) -> Callable[..., subprocess.CompletedProcess]:
     """``run_main(main, prog, *args)``: a command's ``main()`` run in this process, as a CompletedProcess."""

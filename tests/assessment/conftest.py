@@ -4,7 +4,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from hydra import compose, initialize_config_module
 
 #: a shrunk demo config: CTK only, three correct demonstrations (left out one at a time) and one error
 SHRUNK = ["model.max_iter=30", "data.stride=6", "data.n_train_reps=3", "data.n_error_reps=1", "data.exercises=[CTK]",
@@ -12,14 +11,10 @@ SHRUNK = ["model.max_iter=30", "data.stride=6", "data.n_train_reps=3", "data.n_e
 
 
 @pytest.fixture(scope="session")
-def shrunk(tmp_path_factory):
+def shrunk(tmp_path_factory, train_demo):
     """``(cfg, trained, source, model_path)``."""
-    from rehabgp.workflow import train
-
     out = tmp_path_factory.mktemp("assessment")
-    with initialize_config_module("rehabgp_conf", version_base="1.3"):
-        cfg = compose("demo", overrides=SHRUNK + [f"paths.output_dir={out}", f"paths.launch_dir={out}"])
-    trained, _, source = train(cfg)
+    cfg, trained, source = train_demo(SHRUNK, out)
     path = Path(out) / "model.pt"
     trained.save(path)
     return cfg, trained, source, path

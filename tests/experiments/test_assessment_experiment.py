@@ -17,13 +17,11 @@ SHRUNK = ["model.max_iter=25", "data.stride=6", "data.n_train_reps=3", "data.n_e
 
 
 @pytest.fixture(scope="module")
-def evaluated(tmp_path_factory):
+def evaluated(tmp_path_factory, train_demo):
     from rehabgp_experiments.assessment import evaluate
 
     out = tmp_path_factory.mktemp("assessment_experiment")
-    with initialize_config_module("rehabgp_conf", version_base="1.3"):
-        cfg = compose("demo", overrides=SHRUNK + [f"paths.output_dir={out}", f"paths.launch_dir={out}"])
-    trained, _, source = train(cfg)
+    cfg, trained, source = train_demo(SHRUNK, out)
     return evaluate(cfg, trained, source, logger=None, out_dir=out)
 
 

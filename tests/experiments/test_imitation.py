@@ -6,10 +6,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hydra import compose, initialize_config_module
 
 from rehabgp.data.move import load_move
-from rehabgp.workflow import train
 
 SHRUNK = ["model.max_iter=25", "data.stride=6", "data.n_train_reps=2", "data.n_error_reps=0",
           "data.exercises=[CTK,RTK]", "progress=false", "tracking.enabled=false", "imitation.candidates=[2,3,4]",
@@ -17,11 +15,9 @@ SHRUNK = ["model.max_iter=25", "data.stride=6", "data.n_train_reps=2", "data.n_e
 
 
 @pytest.fixture(scope="module")
-def trained(tmp_path_factory):
+def trained(tmp_path_factory, train_demo):
     out = tmp_path_factory.mktemp("imitation")
-    with initialize_config_module("rehabgp_conf", version_base="1.3"):
-        cfg = compose("demo", overrides=SHRUNK + [f"paths.output_dir={out}", f"paths.launch_dir={out}"])
-    model, _, source = train(cfg)
+    cfg, model, source = train_demo(SHRUNK, out)
     return cfg, model, source, out
 
 
