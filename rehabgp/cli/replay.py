@@ -14,7 +14,6 @@ maximum speeds against the rated speeds); the run is logged to MLflow.
 """
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
