@@ -221,6 +221,9 @@ class StreamGuard:
         self.fps = float(fps)
         self.mode = mode
         self.previous: np.ndarray | None = None
+        # the input's speed is measured between input frames (as check_motion does for a file), the output is
+        # limited against the last frame sent: once limiting, the two differ
+        self.previous_input: np.ndarray | None = None
         self.report = SafetyReport(frames=0, fps=self.fps, mode=mode, unrated=unrated,
                                    speed_limit={m: float(v) for m, v in zip(self.motors, self.limits)
                                                 if np.isfinite(v)})
@@ -234,15 +237,15 @@ class StreamGuard:
         out = clipped
         over = np.zeros(len(a), dtype=bool)
         if self.previous is not None:
-            delta = clipped - self.previous
-            over = np.abs(delta) * self.fps > self.limits
+            speed = np.abs(clipped - self.previous_input) * self.fps
+            over = speed > self.limits
             for j, m in enumerate(self.motors):
-                r.max_speed[m] = max(r.max_speed.get(m, 0.0), float(abs(delta[j]) * self.fps))
+                r.max_speed[m] = max(r.max_speed.get(m, 0.0), float(speed[j]))
             if (beyond.any() or over.any()) and self.mode == "strict":
                 index = r.frames
                 self._count(beyond, over)
                 raise SafetyError(f"frame {index}: " + r.line())
-            out = self.previous + np.clip(delta, -self.step, self.step)
+            out = self.previous + np.clip(clipped - self.previous, -self.step, self.step)
             for j, m in enumerate(self.motors):
                 r.max_speed_out[m] = max(r.max_speed_out.get(m, 0.0), float(abs(out[j] - self.previous[j]) * self.fps))
         elif beyond.any() and self.mode == "strict":
@@ -250,6 +253,7 @@ class StreamGuard:
             raise SafetyError("frame 0: " + r.line())
         self._count(beyond, over)
         self.previous = out
+        self.previous_input = clipped
         return out
 
     def _count(self, beyond: np.ndarray, over: np.ndarray) -> None:

@@ -139,6 +139,19 @@ def test_the_stream_guard_is_causal_and_matches_the_limits(spec):
         strict(A[10])
 
 
+def test_the_stream_guard_reports_the_input_speeds_as_check_motion_does(spec):
+    motors = spec.motor_names
+    A = np.zeros((30, len(motors)))
+    A[10:, 0] = 40.0  # one jump: the limited output lags behind it for several frames
+    guard = StreamGuard(spec, motors, FPS)
+    for a in A:
+        guard(a)
+    batch = check_motion(A, motors, spec, FPS)
+    assert guard.report.speed_frames == batch.speed_frames == {motors[0]: 1}
+    assert guard.report.max_speed == pytest.approx(batch.max_speed)
+    assert guard.report.max_speed_out[motors[0]] <= spec.rated_speed[motors[0]] + 1e-9
+
+
 def test_check_motion_reports_without_changing(spec):
     A = np.zeros((5, len(spec.motor_names)))
     A[3, 0] = 40.0
