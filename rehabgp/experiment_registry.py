@@ -7,39 +7,26 @@ lazily, on the first look-up, so the commands import no experiment they do not r
 """
 from __future__ import annotations
 
-from importlib import metadata
 from typing import Any, Callable
 
-from rehabgp.entry_points import resolve_target
-from rehabgp.errors import ConfigError, PluginError
+from rehabgp.entry_points import EntryPointRegistry
+from rehabgp.errors import ConfigError
 
-__all__ = ["ENTRY_POINT_GROUP", "register_experiment", "registered_experiments", "load_experiment"]
+__all__ = ["ENTRY_POINT_GROUP", "EXPERIMENTS", "register_experiment", "registered_experiments", "load_experiment"]
 
 ENTRY_POINT_GROUP = "rehabgp.experiments"
-
-_targets: dict[str, Callable[..., Any] | str] = {}
-_entry_points_loaded = False
+#: the experiments' registry: name -> ``evaluate`` function (an unknown name is the user's error)
+EXPERIMENTS: EntryPointRegistry[Any] = EntryPointRegistry("experiment", ENTRY_POINT_GROUP, unknown_error=ConfigError)
 
 
 def register_experiment(name: str, target: Callable[..., Any] | str, overwrite: bool = False) -> None:
     """Register an experiment's ``evaluate`` function (or ``"module:attr"``) under ``name``."""
-    if name in _targets and not overwrite:
-        raise PluginError(f"experiment {name!r} is already registered")
-    _targets[name] = target
-
-
-def _load_entry_points() -> None:
-    global _entry_points_loaded
-    if not _entry_points_loaded:
-        _entry_points_loaded = True
-        for ep in metadata.entry_points(group=ENTRY_POINT_GROUP):
-            _targets.setdefault(ep.name, ep.value)
+    EXPERIMENTS.register(name, target, overwrite)
 
 
 def registered_experiments() -> list[str]:
     """Names of every known experiment (entry points included)."""
-    _load_entry_points()
-    return sorted(_targets)
+    return EXPERIMENTS.names()
 
 
 def load_experiment(name: str) -> Callable[..., Any]:
@@ -48,9 +35,4 @@ def load_experiment(name: str) -> Callable[..., Any]:
     :raises ConfigError: no experiment of that name (the message lists the registered ones).
     :raises PluginError: its module fails to import or does not hold a callable.
     """
-    _load_entry_points()
-    if name not in _targets:
-        raise ConfigError(f"unknown experiment {name!r} (registered: {', '.join(sorted(_targets)) or 'none'})")
-    obj = resolve_target("experiment", name, _targets[name])
-    _targets[name] = obj
-    return obj
+    return EXPERIMENTS.resolve(name)

@@ -17,7 +17,7 @@ def test_the_project_experiments_are_registered():
 
 
 def test_unknown_and_broken_experiments_name_themselves():
-    with pytest.raises(ConfigError, match="unknown experiment 'nope'.*imitation"):
+    with pytest.raises(ConfigError, match="no experiment named .nope.*imitation"):
         registry.load_experiment("nope")
     registry.register_experiment("broken_for_test", "no_such_module_xyz:evaluate", overwrite=True)
     with pytest.raises(PluginError, match="broken_for_test.*failed to load"):

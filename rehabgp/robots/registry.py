@@ -7,21 +7,18 @@ lazily, on the first look-up, and a plugin that fails to load raises a
 """
 from __future__ import annotations
 
-import re
-from importlib import metadata
 from typing import Any, Callable
 
-from rehabgp.entry_points import resolve_target
+from rehabgp.entry_points import EntryPointRegistry
 from rehabgp.errors import ConfigError, PluginError
 from rehabgp.robots.spec import RobotSpec
 
-__all__ = ["ENTRY_POINT_GROUP", "register", "load_robot", "resolve_robot", "registered_robots", "check_robot"]
+__all__ = ["ENTRY_POINT_GROUP", "ROBOTS", "register", "load_robot", "resolve_robot", "registered_robots",
+           "check_robot"]
 
 ENTRY_POINT_GROUP = "rehabgp.robots"
-
-_factories: dict[str, Callable[..., RobotSpec] | str] = {}
-_entry_points_loaded = False
-_VERSIONED = re.compile(r"^(?P<name>.+)-v(?P<version>\d+)$")
+#: the robots' registry: name -> factory returning a :class:`RobotSpec`
+ROBOTS: EntryPointRegistry[RobotSpec] = EntryPointRegistry("robot", ENTRY_POINT_GROUP, expected=RobotSpec)
 
 
 def register(name: str, factory: Callable[..., RobotSpec] | str, overwrite: bool = False) -> None:
@@ -31,28 +28,12 @@ def register(name: str, factory: Callable[..., RobotSpec] | str, overwrite: bool
     :param factory: a callable returning a :class:`RobotSpec`, or ``"module:attr"``.
     :param overwrite: replace an existing registration.
     """
-    if name in _factories and not overwrite:
-        raise PluginError(f"robot {name!r} is already registered")
-    _factories[name] = factory
-
-
-def _load_entry_points() -> None:
-    global _entry_points_loaded
-    if _entry_points_loaded:
-        return
-    _entry_points_loaded = True
-    for ep in metadata.entry_points(group=ENTRY_POINT_GROUP):
-        _factories.setdefault(ep.name, ep.value)
+    ROBOTS.register(name, factory, overwrite)
 
 
 def registered_robots() -> list[str]:
     """Names of every robot known to the registry (entry points included)."""
-    _load_entry_points()
-    return sorted(_factories)
-
-
-def _resolve(name: str, target: Callable[..., RobotSpec] | str) -> Callable[..., RobotSpec]:
-    return resolve_target("robot plugin", name, target)
+    return ROBOTS.names()
 
 
 def load_robot(name: str, **kwargs: Any) -> RobotSpec:
@@ -61,30 +42,7 @@ def load_robot(name: str, **kwargs: Any) -> RobotSpec:
     :param name: a registered name, e.g. ``"poppy_humanoid"`` or ``"poppy_humanoid-v1"``.
     :param kwargs: passed to the plugin's factory (e.g. ``urdf=PATH``, ``head=True``).
     """
-    _load_entry_points()
-    version = None
-    base = name
-    if name not in _factories:
-        match = _VERSIONED.match(name)
-        if match:
-            base, version = match["name"], int(match["version"])
-    if base not in _factories:
-        known = ", ".join(sorted(_factories)) or "none"
-        raise PluginError(f"no robot named {name!r} (registered: {known})")
-    factory = _resolve(base, _factories[base])
-    try:
-        spec = factory(**kwargs)
-    except PluginError:
-        raise
-    except TypeError as exc:
-        raise PluginError(f"robot plugin {base!r} rejected its arguments {sorted(kwargs)}: {exc}") from exc
-    except Exception as exc:
-        raise PluginError(f"robot plugin {base!r} failed to build its spec: {type(exc).__name__}: {exc}") from exc
-    if not isinstance(spec, RobotSpec):
-        raise PluginError(f"robot plugin {base!r} returned {type(spec).__name__}, expected RobotSpec")
-    if version is not None and spec.version != version:
-        raise PluginError(f"robot {base!r} is version {spec.version}, asked for v{version}")
-    return spec
+    return ROBOTS.build(name, **kwargs)
 
 
 def resolve_robot(robot: Any, resolve_path: Callable[[str], Any] | None = None) -> RobotSpec:

@@ -1,4 +1,4 @@
-"""The robot registry: lazy entry points, broken plugins named in the error, versioned names."""
+"""The robot registry: Poppy's entry point, read lazily, and versioned names (the registry itself: tests/test_entry_points.py)."""
 from __future__ import annotations
 
 import subprocess
@@ -9,15 +9,8 @@ import pytest
 
 from rehabgp.errors import PluginError
 from rehabgp.robots import registry
-from rehabgp.robots import load_robot, register, registered_robots
+from rehabgp.robots import RobotSpec, load_robot, register, registered_robots
 from rehabgp.testing.robot_contract import RobotPluginContract  # noqa: F401  (the package ships it)
-
-
-@pytest.fixture
-def clean_registry(monkeypatch):
-    """A registry with its state restored afterwards."""
-    monkeypatch.setattr(registry, "_factories", dict(registry._factories))
-    return registry
 
 
 def test_poppy_is_an_installed_entry_point():
@@ -34,37 +27,17 @@ def test_entry_points_are_loaded_lazily():
     assert out.stdout.split() == ["True", "False", "True"]
 
 
-def test_entry_point_value_stays_a_string_until_looked_up(clean_registry, monkeypatch):
-    fake = metadata.EntryPoint(name="lazy_bot", value="no_such_module_for_rehabgp:make_spec",
-                               group="rehabgp.robots")
-    monkeypatch.setattr(clean_registry, "_entry_points_loaded", False)
-    monkeypatch.setattr(clean_registry.metadata, "entry_points", lambda group: [fake])
-    assert "lazy_bot" in clean_registry.registered_robots()        # listing imports nothing
-    assert clean_registry._factories["lazy_bot"] == fake.value
-    with pytest.raises(PluginError, match="lazy_bot"):
-        load_robot("lazy_bot")
+def test_robots_share_the_entry_point_registry():
+    """The generic behaviour (lazy strings, broken plugins, versions) is tested in tests/test_entry_points.py."""
+    assert registry.ROBOTS.group == "rehabgp.robots" and registry.ROBOTS.expected is RobotSpec
 
 
-def test_broken_plugin_names_itself(clean_registry):
+def test_a_broken_plugin_names_itself(monkeypatch):
+    monkeypatch.setattr(registry.ROBOTS, "targets", dict(registry.ROBOTS.targets))
     register("broken_import_bot", "rehabgp_plugins.no_such_plugin:make_spec")
     with pytest.raises(PluginError, match="broken_import_bot") as err:
         load_robot("broken_import_bot")
     assert "no_such_plugin" in str(err.value)
-
-
-def test_factory_that_raises_names_itself(clean_registry):
-    def bad_factory(**kwargs):
-        raise RuntimeError("motor table missing")
-
-    register("raising_bot", bad_factory)
-    with pytest.raises(PluginError, match="raising_bot.*motor table missing"):
-        load_robot("raising_bot")
-
-
-def test_factory_returning_the_wrong_type(clean_registry):
-    register("wrong_type_bot", lambda **kw: {"name": "x"})
-    with pytest.raises(PluginError, match="wrong_type_bot.*RobotSpec"):
-        load_robot("wrong_type_bot")
 
 
 def test_unknown_arguments_are_a_plugin_error():
@@ -83,10 +56,3 @@ def test_versioned_names():
 def test_unknown_robot_lists_the_registered_ones():
     with pytest.raises(PluginError, match="poppy_humanoid"):
         load_robot("no_such_robot")
-
-
-def test_double_registration_is_refused(clean_registry):
-    register("twice_bot", lambda **kw: None)
-    with pytest.raises(PluginError, match="already registered"):
-        register("twice_bot", lambda **kw: None)
-    register("twice_bot", lambda **kw: None, overwrite=True)
