@@ -17,6 +17,7 @@ from omegaconf import DictConfig, OmegaConf
 from rehabgp.data.datasets import PairedSource, select, training_arrays
 from rehabgp.errors import ConfigError, ModelFileError
 from rehabgp.models.body_parts import BodyPartModel, resolve_parts
+from rehabgp.paths import output_path as resolve_output
 from rehabgp.robots.registry import resolve_robot
 from rehabgp.spaces.base import ObservationSpace
 from rehabgp.spaces.robot import RobotJointSpace
@@ -219,13 +220,6 @@ def load_trained(path: str | os.PathLike) -> TrainedModel:
         raise ModelFileError(f"{path}: the model reads {model.human_dim} human features but its sensor space gives "
                              f"{human_space.dim}")
     return TrainedModel(model, human_space, robot_space, meta)
-
-
-def resolve_output(cfg: DictConfig, name: str) -> Path:
-    """An output path: absolute, or relative to the run's output directory."""
-    from rehabgp.cli.app import output_path
-
-    return output_path(cfg, name)
 
 
 #: what ``imitation`` settings fall back to where a config lacks them (``conf/imitation/gmr.yaml`` holds the same)

@@ -5,7 +5,8 @@ the command line is checked against the composed config (:func:`rehabgp.cli.vali
 unknown keys, options and wrong types are one line) and given the shared layout: runs in
 ``outputs/<command>/<date>/<time>``, sweeps in ``multirun/<command>/...`` through the joblib
 launcher. A :class:`~rehabgp.errors.RehabgpError` becomes one line on stderr and exit status 2,
-and a run directory that holds nothing but Hydra's own files is removed; ``--debug`` (or
+and a run directory that this run created and that holds nothing but Hydra's own files is
+removed (:func:`rehabgp.paths.discard_run_dir`); ``--debug`` (or
 ``hydra.verbose=true``) shows the traceback instead and keeps the directory.
 """
 from __future__ import annotations
@@ -19,34 +20,11 @@ from typing import Any, Callable
 from omegaconf import DictConfig, OmegaConf
 
 from rehabgp.errors import RehabgpError
+from rehabgp.paths import discard_run_dir, input_file, launch_dir, output_dir, output_path, resolve_input
 
 __all__ = ["hydra_command", "output_dir", "output_path", "launch_dir", "resolve_input", "input_file", "required"]
 
 CONFIG_PATH = "pkg://rehabgp_conf"
-
-
-def output_dir(cfg: DictConfig) -> Path:
-    """The run's output directory: ``cfg.paths.output_dir`` (Hydra's runtime output dir by default)."""
-    path = Path(str(cfg.paths.output_dir))
-    path.mkdir(parents=True, exist_ok=True)
-    return path
-
-
-def launch_dir(cfg: DictConfig) -> Path:
-    """The directory the command was launched from (Hydra does not change the working directory)."""
-    return Path(str(cfg.paths.launch_dir))
-
-
-def resolve_input(cfg: DictConfig, path: str | os.PathLike) -> Path:
-    """A user-given path, relative to the launch directory unless absolute."""
-    p = Path(os.path.expanduser(str(path)))
-    return p if p.is_absolute() else launch_dir(cfg) / p
-
-
-def output_path(cfg: DictConfig, name: str | os.PathLike) -> Path:
-    """An output path: absolute, or relative to the run's output directory."""
-    p = Path(os.path.expanduser(str(name)))
-    return p if p.is_absolute() else output_dir(cfg) / p
 
 
 def required(cfg: DictConfig, key: str, example: str) -> Any:
@@ -60,54 +38,6 @@ def required(cfg: DictConfig, key: str, example: str) -> Any:
     if value in (None, "", "???") or (OmegaConf.is_list(value) or isinstance(value, list)) and len(value) == 0:
         raise ConfigError(f"{key}=... is required (e.g. {example})")
     return value
-
-
-def input_file(cfg: DictConfig, key: str, what: str = "file", expected: str | None = None) -> Path:
-    """The file named by ``cfg.<key>`` (launch-relative), refused in one line if missing or a directory.
-
-    :param what: what the file is, for the message (``"model file"``).
-    :param expected: what it should hold, e.g. the formats read.
-    """
-    from rehabgp.errors import ConfigError, DataError
-
-    hint = f" ({expected})" if expected else ""
-    value = cfg.get(key)
-    if value in (None, "", "???"):
-        raise ConfigError(f"{key}=PATH is required: a {what}{hint}")
-    path = resolve_input(cfg, str(value))
-    if path.is_dir():
-        raise DataError(f"{key}= names a directory, not a {what}{hint}", path)
-    if not path.is_file():
-        raise DataError(f"no such {what} ({key}=){hint}", path)
-    return path
-
-
-def _discard_run_dir(cfg: DictConfig) -> None:
-    """Remove a single run's directory if Hydra's files are all it holds (the run failed before writing)."""
-    import shutil
-
-    from hydra.core.hydra_config import HydraConfig
-    from hydra.types import RunMode
-
-    try:
-        hc = HydraConfig.get()
-        if hc.mode != RunMode.RUN:
-            return
-        out = Path(hc.runtime.output_dir).resolve()
-        keep = {hc.output_subdir or ".hydra", f"{hc.job.name}.log"}
-    except Exception:  # not under Hydra
-        return
-    cwd = Path.cwd().resolve()
-    if out == cwd or out in cwd.parents or not out.is_dir() or any(p.name not in keep for p in out.iterdir()):
-        return
-    shutil.rmtree(out, ignore_errors=True)
-    for parent in out.parents:  # the empty <date>/ and <command>/ folders above it
-        if parent == cwd or parent in cwd.parents:
-            break
-        try:
-            parent.rmdir()
-        except OSError:
-            break
 
 
 class FoldRepeats(logging.Filter):
@@ -183,7 +113,7 @@ def hydra_command(config_name: str, run: Callable[[DictConfig], Any], prog: str 
             except RehabgpError as exc:
                 if debug:
                     raise
-                _discard_run_dir(cfg)
+                discard_run_dir()
                 print(f"{name}: error: {exc}", file=sys.stderr)
                 sys.exit(2)
             finally:

@@ -13,6 +13,8 @@ It also returns the overrides that give every command the same layout, unless th
 config or the user set them:
 
 * ``hydra.run.dir=outputs/<command>/<date>/<time>`` and ``hydra.sweep.dir=multirun/<command>/<date>/<time>``;
+* for a single run, the callback that notes which folders of the run directory are new, so that a
+  failed run removes only what it created (:func:`rehabgp.paths.discard_run_dir`);
 * the job named after the command (its log ``<command>.log``), the log file created only when written to;
 * with ``-m``: the joblib launcher (``hydra/launcher=local``, ``cores // n_jobs`` threads per job,
   see :func:`rehabgp.workflow.configure_threads`) and, for a command that tracks its runs, the
@@ -25,6 +27,7 @@ import re
 from typing import Any, Iterable, Sequence
 
 from rehabgp.errors import ConfigError
+from rehabgp.paths import RECORD_RUN_DIR
 
 __all__ = ["prepare", "overrides_of", "DEFAULT_LAUNCHER"]
 
@@ -302,6 +305,9 @@ def _layout(config_name: str, cfg: Any, given: set[str], multirun: bool) -> list
         extra.append(f"hydra.run.dir=outputs/{config_name}/{_DATE_TIME}")
     if "hydra.sweep.dir" not in given and _HYDRA_DEFAULT_DIR.match(str(hc.sweep.dir)):
         extra.append(f"hydra.sweep.dir=multirun/{config_name}/{_DATE_TIME}")
+    if not multirun and not any(str((c or {}).get("_target_", "")) == RECORD_RUN_DIR
+                                for c in (hc.get("callbacks") or {}).values()):
+        extra.append(f"+hydra.callbacks.record_run_dir={{_target_: {RECORD_RUN_DIR}}}")
     if multirun:
         launcher = str((hc.get("launcher") or {}).get("_target_", ""))
         if "hydra/launcher" not in given and launcher.endswith("BasicLauncher"):
