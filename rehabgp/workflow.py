@@ -197,10 +197,9 @@ def train(cfg: DictConfig, source: PairedSource | None = None, progress: bool | 
         metrics[f"{name}.seconds"] = fr.seconds
     from rehabgp.evaluation.coverage import FeatureDensity, training_summary
 
-    sensor_target = str((container(cfg.sensor) or {}).get("_target_", ""))
     metadata = {"sensor": container(cfg.sensor), "robot": container(cfg.robot),
                 "body_parts": container(cfg.body_parts), "human_role": role,
-                "trained_on": training_summary(train_seqs, container(cfg.data), sensor_target.rsplit(".", 1)[-1],
+                "trained_on": training_summary(train_seqs, container(cfg.data), str(human_space.name),
                                                stride, H.shape[0]),
                 "human_density": FeatureDensity.fit(H).to_dict(),
                 "config": container(cfg) if "paths" not in cfg else

@@ -44,7 +44,7 @@ def test_the_model_file_records_what_it_was_trained_on(model):
     known = load_trained(model).metadata["trained_on"]
     assert known["embedded_default"] and known["source"]["class"].endswith("SyntheticSource")
     assert known["exercises"] == ["CTK"] and known["roles"] == ["therapist"] and known["subjects"] == ["therapist"]
-    assert known["sensor"] == "KinectV2Space" and known["frames"] > known["frames_used"] > 0 and known["stride"] == 8
+    assert known["sensor"] == "kinect_v2" and known["frames"] > known["frames_used"] > 0 and known["stride"] == 8
 
 
 def test_predict_on_the_keraal_ctk_recording_writes_no_frame_above_the_rated_speed(model, spec, tmp_path):
