@@ -3,24 +3,12 @@
 # Pairs each Kinect recording with its exercise's Poppy program (DTW on the retargeted pose),
 # trains the shared model on the therapist recordings, and reports the RMSE of the GMR robot
 # motion against the (aligned) program, beside the retargeting baseline and direct GP regression.
+# Top-level settings and their defaults: rehabgp.schema.Keraal (results, save_model, holdout_folds, ...).
 defaults:
-  - paths: default
-  - tracking: sqlite
-  - data: keraal
-  - sensor: kinect_v2
-  - robot: poppy_humanoid
-  - body_parts: full_skeleton
-  - kernel: rbf
-  - model: shared_gplvm
+  - keraal_schema
+  - base/training@_here_
+  - override data: keraal
   - _self_
-
-seed: 0
-human_role: therapist
-overwrite: false
-progress: true
-threads: null
-results: keraal_results.json   # written into the run directory
-save_model: false              # also write the trained model (model.pt) into the run directory
 
 data:
   labels: [correct]            # the table is about correct demonstrations
@@ -40,13 +28,3 @@ gpr:                           # direct GP regression, human features -> robot a
   noise: 0.1
   max_iter: 100
   max_points: 1500
-# blocked k-fold hold-out of the frame-wise mappings (0: off): every recording is cut into
-# this many contiguous blocks; each block is mapped by models trained without it
-holdout_folds: 3
-
-hydra:
-  job:
-    chdir: false
-  callbacks:
-    prepare_tracking:
-      _target_: rehabgp.tracking.callbacks.PrepareTracking

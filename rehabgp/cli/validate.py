@@ -4,10 +4,11 @@
 process, and raises :class:`~rehabgp.errors.ConfigError` with one line naming the key and what
 it accepts for: an unknown key (with the keys of its node and the closest match), an unknown
 option of a config group (with the group's options), a value of the wrong type (judged against
-the default's type: a number or a mapping), an added key (``+key=value``) that
-the class its node builds does not take (or any added key of a node that builds no class), and any
-other composition error. It works for every
-command, since it reads nothing but the composed config.
+the type the command's schema gives the key, :mod:`rehabgp.schema`, else against the default's
+type: a number or a mapping), an added top-level key (the schema fixes them), an added key
+(``+key=value``) that the class its node builds does not take (or any added key of a node that
+builds no class), and any other composition error. It works for every command, since it reads
+nothing but the composed config.
 
 It also returns the overrides that give every command the same layout, unless the command's
 config or the user set them:
@@ -99,6 +100,43 @@ def _fits(default: Any, value: Any) -> bool:
     return True  # lists also take a single item
 
 
+#: what a schema's typed value (:mod:`rehabgp.schema`) accepts, by OmegaConf node class
+_DECLARED = {"BooleanNode": "a boolean (true or false)", "IntegerNode": "an integer", "FloatNode": "a number"}
+
+
+def _value_node(cfg: Any, key: str) -> Any:
+    """The OmegaConf node of a dotted key, or ``None``."""
+    from omegaconf import DictConfig
+
+    node: Any = cfg
+    for part in key.split("."):
+        if not isinstance(node, DictConfig) or part not in node.keys():
+            return None
+        node = node._get_node(part)
+    return node
+
+
+def _declared_type(cfg: Any, key: str) -> str | None:
+    """What a key's schema type accepts, in words (``None`` for an untyped key: judged by its default)."""
+    node = _value_node(cfg, key)
+    kind = _DECLARED.get(type(node).__name__)
+    return None if kind is None else kind + (" or null" if node._is_optional() else "")
+
+
+def _converts(cfg: Any, key: str, value: Any) -> bool:
+    """Whether the key's typed node takes ``value`` (an interpolation is judged when resolved)."""
+    node = _value_node(cfg, key)
+    if value is None:
+        return bool(node._is_optional())
+    if isinstance(value, str) and "${" in value:
+        return True
+    try:
+        node.validate_and_convert(value)
+    except Exception:  # OmegaConf's ValidationError and the conversion's own errors
+        return False
+    return True
+
+
 def _values(override: Any) -> list[Any]:
     if override.is_sweep_override():
         try:
@@ -137,7 +175,10 @@ def _check_added(cfg: Any, key: str) -> None:
     import inspect
 
     parent_key, _, leaf = key.rpartition(".")
-    exists, parent = _default_of(cfg, parent_key) if parent_key else (True, None)
+    if not parent_key:  # the top level is the command's schema (rehabgp.schema): it takes no other key
+        keys = [k for k in _node_keys(cfg) if not k.startswith("_")]
+        _fail(f"+{key}: the config takes no key {leaf!r}{_closest(leaf, keys)}; it has {_choices(keys)}")
+    exists, parent = _default_of(cfg, parent_key)
     if not exists or not isinstance(parent, dict):
         return
     if "_target_" not in parent:  # a plain node (e.g. kernel): its code reads the keys its file lists, no other
@@ -215,7 +256,10 @@ def _check(loader: Any, cfg: Any, parsed: list[Any], extra: dict[str, set[str]] 
             if parent_key and not found:
                 _fail(f"{key}: unknown key ({parent_key} is not in the config)")
             _fail(f"{key}: unknown key{_closest(leaf, siblings)}; {where} {_choices(siblings)}")
+        declared = _declared_type(cfg, key)
         for value in _values(o):
+            if declared is not None and not _converts(cfg, key, value):
+                _fail(f"{key}={value}: expected {declared} (default {default!r})")
             if not _fits(default, value):
                 _fail(f"{key}={value}: expected {_type_name(default)} (default {default!r})")
 
