@@ -46,7 +46,7 @@ from rehabgp.errors import ConfigError
 from rehabgp.evaluation import format_table, normalised_rmse, rmse, time_normalised_mean
 from rehabgp.models.gpr import GPRegressor
 from rehabgp.motion import fit_ideal_motion, ideal_robot_motion
-from rehabgp.workflow import IMITATION_DEFAULTS, TrainedModel, imitation_settings
+from rehabgp.workflow import TrainedModel, imitation_settings
 
 __all__ = ["evaluate", "run", "main", "imitation_settings", "LinearSharedLatent", "Demonstrations", "demonstrations",
            "fit_regressions"]
@@ -55,8 +55,6 @@ log = logging.getLogger("rehabgp.imitation")
 
 #: the baselines ``imitation.baselines`` may name (see the module docstring)
 BASELINES = ("no_latent", "mean_demo", "linear_latent", "mean_demo_parts")
-
-DEFAULTS = IMITATION_DEFAULTS  # kept under its old name
 
 
 @dataclass
@@ -98,7 +96,7 @@ def fit_regressions(cfg: DictConfig, trained: TrainedModel, source: Any, joint: 
     train_seqs = select(source.sequences(), role=model.human_view, split="train")
     stride = int(cfg.data.get("stride", 1) or 1)
     H, R = training_arrays(train_seqs, trained.human_space, trained.robot_space, stride=stride)
-    seed = int(cfg.get("seed", 0))
+    seed = int(cfg.seed)
     gpr = GPRegressor(seed=seed).fit(H, R) if joint else None
     part_gprs = ({part: GPRegressor(seed=seed).fit(H[:, spec["human"]], R[:, spec["robot"]])
                   for part, spec in model.part_specs.items()} if parts else {})

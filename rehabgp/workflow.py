@@ -4,10 +4,10 @@ Everything is built from a composed Hydra config; nothing here parses the comman
 """
 from __future__ import annotations
 
+import functools
 import logging
 import os
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -22,7 +22,7 @@ from rehabgp.robots.registry import resolve_robot
 from rehabgp.spaces.base import ObservationSpace
 from rehabgp.spaces.robot import RobotJointSpace
 
-__all__ = ["imitation_settings", "IMITATION_DEFAULTS", "build_checked", "configure_threads", "build_human_space", "build_robot_space", "build_source", "build_model",
+__all__ = ["imitation_settings", "resolve_output", "build_checked", "configure_threads", "build_human_space", "build_robot_space", "build_source", "build_model",
            "train", "TrainedModel", "load_trained", "container"]
 
 log = logging.getLogger("rehabgp")
@@ -142,9 +142,23 @@ def _instantiate(node: Any, **objects: Any) -> Any:
 
 
 def build_model(cfg: DictConfig, human_space: ObservationSpace, robot_space: RobotJointSpace) -> BodyPartModel:
+    """The body-part model of ``cfg.body_parts`` over the built spaces.
+
+    ``cfg.model`` is built here, once: its ``_target_`` (a :class:`~rehabgp.models.SharedGPLVM` class) with
+    its arguments, ``_partial_`` since the data and each part's latent dimension come at run time; every
+    body part is one such model.
+    """
+    from rehabgp.models import SharedGPLVM
+
     parts = resolve_parts(container(cfg.body_parts), human_space, robot_space)
-    model_cfg = {k: v for k, v in dict(container(cfg.model)).items() if not k.startswith("_")}
-    return BodyPartModel(parts, model_cfg, human_view=str(cfg.get("human_role", "therapist")), robot_view="robot",
+    node = container(cfg.model)
+    if not isinstance(node, dict) or "_target_" not in node:
+        raise ConfigError(f"model config needs a _target_ naming the SharedGPLVM class, got {node!r}")
+    factory = _instantiate({**node, "_partial_": True, "_convert_": "all"})
+    if not (isinstance(factory, functools.partial) and isinstance(factory.func, type)
+            and issubclass(factory.func, SharedGPLVM)):
+        raise ConfigError(f"model config's _target_ {node['_target_']!r} is not SharedGPLVM (the model of each body part)")
+    return BodyPartModel(parts, dict(factory.keywords), human_view=str(cfg.human_role), robot_view="robot",
                          human_dim=human_space.dim, robot_names=robot_space.motors,
                          human_names=human_space.feature_names)
 
@@ -174,16 +188,16 @@ def train(cfg: DictConfig, source: PairedSource | None = None, progress: bool | 
     :returns: the trained model, training metrics, and the data source.
     """
     configure_threads(cfg)
-    torch.manual_seed(int(cfg.get("seed", 0)))
+    torch.manual_seed(int(cfg.seed))
     human_space = build_human_space(cfg.sensor)
     robot_space = build_robot_space(cfg.robot)
     source = source or build_source(cfg.data, sensor=human_space, robot=robot_space.spec)
-    role = str(cfg.get("human_role", "therapist"))
+    role = str(cfg.human_role)
     train_seqs = select(source.sequences(), role=role, split="train")
     stride = int(cfg.data.get("stride", 1) or 1)
     H, R = training_arrays(train_seqs, human_space, robot_space, stride=stride)
     model = build_model(cfg, human_space, robot_space)
-    show = bool(cfg.get("progress", True)) if progress is None else progress
+    show = bool(cfg.progress) if progress is None else progress
     start = time.perf_counter()
     model.fit(H, R, progress=show)
     seconds = time.perf_counter() - start
@@ -221,15 +235,8 @@ def load_trained(path: str | os.PathLike) -> TrainedModel:
     return TrainedModel(model, human_space, robot_space, meta)
 
 
-#: what ``imitation`` settings fall back to where a config lacks them (``conf/imitation/gmr.yaml`` holds the same)
-IMITATION_DEFAULTS: dict[str, Any] = {
-    "n_components": "cv", "candidates": list(range(2, 21)), "init": "time", "alignment": "resample",
-    "latent_uncertainty": "standard_error", "baselines": ["no_latent", "mean_demo", "linear_latent"],
-    "figures": True, "replay": True, "seed": 0}
-
-
 def imitation_settings(cfg: DictConfig) -> dict[str, Any]:
-    """``cfg.imitation`` over :data:`IMITATION_DEFAULTS` (GMM/GMR settings of the ideal motion and Table 1)."""
-    settings = dict(IMITATION_DEFAULTS)
-    settings.update({k: v for k, v in (container(cfg.get("imitation")) or {}).items() if v is not None})
-    return settings
+    """The GMM/GMR settings of the ideal motion and Table 1: ``cfg.imitation`` (``conf/imitation/``), resolved."""
+    if cfg.get("imitation") is None:
+        raise ConfigError("this config has no imitation settings (the imitation group, e.g. imitation=gmr)")
+    return dict(container(cfg.imitation))
