@@ -13,6 +13,8 @@ Sections (see benchmarks/README.md):
 * ``sparse``: the sparse model on 20,000 frames with the default settings, and its prediction error
   against the exact model's where both fit;
 * ``latency``: single-frame and batch inference (human frame -> robot angles, three-part model);
+* ``api``: the documented API (``latent`` + ``predict``, ``map_to_robot``) one frame with its variance, fast
+  variance against exact and the torch path (``benchmarks/api_latency.py``);
 * peak memory (RSS growth during each fit) is reported by every section.
 """
 from __future__ import annotations
@@ -29,6 +31,8 @@ from typing import Any, Callable
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
+
+from api_latency import section_api  # noqa: E402
 
 
 # ---------------------------------------------------------------------- measurement helpers
@@ -395,7 +399,7 @@ def section_gmr(args: argparse.Namespace) -> dict[str, Any]:
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="small sizes (checks the suite, not the figures)")
-    parser.add_argument("--sections", default="gpy,scaling,sparse,latency")
+    parser.add_argument("--sections", default="gpy,scaling,sparse,latency,api")
     parser.add_argument("--threads", type=int, default=None, help="torch and BLAS threads (default: all cores)")
     parser.add_argument("--gpy-iters", type=int, default=500, help="GPy's L-BFGS-B iterations")
     parser.add_argument("--gpy-sizes", default="600,1200", help="N of the GPy comparison")
@@ -430,7 +434,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     started = time.perf_counter()
     runners = {"gpy": lambda: section_gpy(args), "scaling": lambda: section_scaling(args, keep),
                "sparse": lambda: section_sparse(args, keep), "latency": lambda: section_latency(args, keep),
-               "gmr": lambda: section_gmr(args)}
+               "gmr": lambda: section_gmr(args), "api": lambda: section_api(args, keep)}
     for name in sections:
         if name not in runners:
             parser.error(f"unknown section {name!r}; choose from {sorted(runners)}")

@@ -11,9 +11,11 @@ from torch import nn
 from torch.distributions import constraints
 
 from rehabgp.errors import ConfigError
+from rehabgp.models import variance
 from rehabgp.models.fused import fused_kind, kernel_vector
 from rehabgp.models.kernels import hyper_log_prior, make_prior
 from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal
+from rehabgp.models.variance import LowRankVariance
 
 __all__ = ["GPView"]
 
@@ -70,32 +72,34 @@ class GPView(Parameterized):
         self._small = None
 
     def _small_batch_arrays(self) -> dict[str, Any] | None:
-        """Numpy copies of what a prediction at a few points needs (``K^-1`` for the variance), made on first use;
-        ``None`` where the kernel is not one the numpy path evaluates."""
+        """Numpy copies of what a prediction at a few points needs (the variance's factor,
+        :class:`~rehabgp.models.variance.LowRankVariance`), made on first use; ``None`` where the kernel is not one
+        the numpy path evaluates."""
         if getattr(self, "_small", None) is None:
             kind = fused_kind(self.kernel)
             if kind is None or self._cache is None:
                 return None
             X, L, alpha = self._cache
             with torch.no_grad():
-                Kinv = torch.cholesky_inverse(L)
+                signal, noise = float(self.kernel.variance.detach()), float(self.noise.detach())
                 self._small = {"kind": kind, "X": X.numpy().copy(), "x2": (X * X).sum(1).numpy(),
-                               "alpha": alpha.numpy().copy(), "Kinv": Kinv.numpy().copy(),
-                               "variance": float(self.kernel.variance.detach()),
+                               "alpha": alpha.numpy().copy(), "variance": signal,
+                               "quad": LowRankVariance(L.numpy(), noise, variance.VARIANCE_TOL * signal),
                                "lengthscale": float(self.kernel.lengthscale.detach().reshape(-1)[0]),
-                               "noise": float(self.noise.detach())}
+                               "noise": noise}
         return self._small
 
     def predict_small(self, Xs: np.ndarray, include_noise: bool = False) -> tuple[np.ndarray, np.ndarray] | None:
-        """:meth:`predict` (mean and variance, standardised units) in numpy, for a few points: no torch call;
-        ``None`` where the kernel is not covered."""
+        """:meth:`predict` (mean and variance, standardised units) in numpy, for a few points: no torch call, the
+        mean exact, the variance within :data:`~rehabgp.models.variance.VARIANCE_TOL` x the signal variance of the
+        exact one; ``None`` where the kernel is not covered."""
         arrays = self._small_batch_arrays()
         if arrays is None:
             return None
         r2 = np.maximum(arrays["x2"][None, :] - 2.0 * Xs @ arrays["X"].T + (Xs * Xs).sum(1, keepdims=True), 0.0)
         Ks = kernel_vector(arrays["kind"], r2, arrays["variance"], arrays["lengthscale"])
         mean = Ks @ arrays["alpha"]
-        var = np.maximum(arrays["variance"] - ((Ks @ arrays["Kinv"]) * Ks).sum(1), 0.0)
+        var = np.maximum(arrays["variance"] - arrays["quad"](Ks), 0.0)
         return mean, var + arrays["noise"] if include_noise else var
 
     def mean_support(self) -> tuple[torch.Tensor, torch.Tensor]:
