@@ -24,7 +24,7 @@ from bench_cli import emit_json  # noqa: E402  (a script beside this one)
 
 
 def round_trips(root: Path) -> dict[str, Any]:
-    from rehabgp.data.poppy_program import load_exo, load_mov
+    from rehabgp_plugins.poppy_humanoid.program import load_exo, load_mov
     from rehabgp.errors import DataError
     from rehabgp.robots import load_robot
     from rehabgp_plugins.poppy_humanoid.kinematics import pose_skeleton
@@ -32,7 +32,7 @@ def round_trips(root: Path) -> dict[str, Any]:
     folder = root / "poppyMovements"
     if not folder.is_dir():
         raise DataError("no poppyMovements folder (expected a KERAAL download)", root)
-    logging.getLogger("rehabgp.data.poppy_program").setLevel(logging.ERROR)
+    logging.getLogger("rehabgp_plugins.poppy_humanoid.program").setLevel(logging.ERROR)
     spec = load_robot("poppy_humanoid")
     motors = list(spec.motor_names)
     out: dict[str, Any] = {}

@@ -21,15 +21,16 @@ T = TypeVar("T")
 _VERSIONED = re.compile(r"^(?P<name>.+)-v(?P<version>\d+)$")
 
 
-def resolve_target(kind: str, name: str, target: Callable[..., Any] | str) -> Callable[..., Any]:
+def resolve_target(kind: str, name: str, target: Any, accept: type | None = None) -> Any:
     """The callable ``target`` names (a callable is returned as it is).
 
     :param kind: what is being loaded, for the messages (e.g. ``"robot plugin"``).
     :param name: its registered name.
     :param target: a callable or ``"module:attr[.attr]"``.
+    :param accept: a type whose instances are accepted as they are (a spec registered as data).
     :raises PluginError: the module fails to import, lacks the attribute, or it is not callable.
     """
-    if callable(target):
+    if callable(target) or (accept is not None and isinstance(target, accept)):
         return target
     module_name, _, attr = str(target).partition(":")
     try:
@@ -38,6 +39,8 @@ def resolve_target(kind: str, name: str, target: Callable[..., Any] | str) -> Ca
             obj = getattr(obj, part)
     except Exception as exc:  # a broken plugin must name itself
         raise PluginError(f"{kind} {name!r} ({target}) failed to load: {type(exc).__name__}: {exc}") from exc
+    if accept is not None and isinstance(obj, accept):
+        return obj
     if not callable(obj):
         raise PluginError(f"{kind} {name!r} ({target}) is not callable")
     return obj
@@ -45,6 +48,9 @@ def resolve_target(kind: str, name: str, target: Callable[..., Any] | str) -> Ca
 
 class EntryPointRegistry(Generic[T]):
     """Names bound to callables (factories or functions), filled from an entry-point group on first use.
+
+    A name may also be bound to an instance of ``expected`` itself (a spec written as data):
+    :meth:`build` returns it as it is.
 
     :param kind: what a name stands for, in the messages (``"robot"``, ``"sensor"``).
     :param group: the entry-point group read lazily (``None``: registrations only).
@@ -58,8 +64,8 @@ class EntryPointRegistry(Generic[T]):
         self.targets: dict[str, Callable[..., Any] | str] = {}
         self._loaded = group is None
 
-    def register(self, name: str, target: Callable[..., Any] | str, overwrite: bool = False) -> None:
-        """Bind ``name`` to a callable or ``"module:attr"``.
+    def register(self, name: str, target: Any, overwrite: bool = False) -> None:
+        """Bind ``name`` to a callable, an ``expected`` instance or ``"module:attr"``.
 
         :raises PluginError: ``name`` is taken and ``overwrite`` is false.
         """
@@ -91,10 +97,10 @@ class EntryPointRegistry(Generic[T]):
             return match["name"], int(match["version"])
         raise self.unknown_error(f"no {self.kind} named {name!r} (registered: {', '.join(self.names()) or 'none'})")
 
-    def resolve(self, name: str) -> Callable[..., Any]:
-        """The callable registered as ``name`` (imported now, once)."""
+    def resolve(self, name: str) -> Any:
+        """The callable (or ``expected`` instance) registered as ``name`` (imported now, once)."""
         base, _ = self.split(name)
-        obj = resolve_target(f"{self.kind} plugin", base, self.targets[base])
+        obj = resolve_target(f"{self.kind} plugin", base, self.targets[base], self.expected)
         self.targets[base] = obj
         return obj
 
@@ -106,8 +112,10 @@ class EntryPointRegistry(Generic[T]):
         """
         base, version = self.split(name)
         factory = self.resolve(base)
+        if self.expected is not None and isinstance(factory, self.expected) and kwargs:
+            raise PluginError(f"{self.kind} {base!r} is registered as data and takes no arguments {sorted(kwargs)}")
         try:
-            obj = factory(**kwargs)
+            obj = factory if self.expected is not None and isinstance(factory, self.expected) else factory(**kwargs)
         except PluginError:
             raise
         except TypeError as exc:

@@ -96,3 +96,20 @@ def test_resolve_returns_the_callable_and_caches_it(monkeypatch):
     reg.register("constant", "os:sep", overwrite=True)
     with pytest.raises(PluginError, match="is not callable"):
         reg.resolve("constant")
+
+
+def test_a_name_bound_to_data_is_returned_as_it_is(monkeypatch):
+    reg = _registry(monkeypatch)
+    thing = Thing("data", 3)
+    reg.register("data", thing)
+    reg.register("by_path", "tests_entry_points_data_module:THING")
+    assert reg.build("data") is thing and reg.build("data-v3") is thing
+    with pytest.raises(PluginError, match="registered as data and takes no arguments \\['x'\\]"):
+        reg.build("data", x=1)
+    import sys
+    import types
+
+    module = types.ModuleType("tests_entry_points_data_module")
+    module.THING = thing
+    monkeypatch.setitem(sys.modules, module.__name__, module)
+    assert reg.build("by_path") is thing

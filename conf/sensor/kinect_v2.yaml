@@ -1,5 +1,6 @@
-# The Kinect v2 skeleton space (mirrors rehabgp.spaces.kinect.KinectV2Space)
-_target_: rehabgp.spaces.kinect.KinectV2Space
+# The Kinect v2 skeleton space: rehabgp.spaces.SensorSpace of the registered sensor kinect_v2
+_target_: rehabgp.spaces.sensor.SensorSpace
+sensor: kinect_v2
 feature_joints: null
 max_gap: 15
 arm_frame: chest

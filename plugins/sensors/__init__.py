@@ -1,17 +1,11 @@
-"""Sensor observation-space plugins: Vicon, BlazePose and OpenPose skeletons.
+"""Sensor plugins: the Vicon, BlazePose and OpenPose skeletons, each a :class:`rehabgp.spaces.SensorSpec`.
 
-Registered under the entry-point group ``rehabgp.spaces``::
+Registered under the entry-point group ``rehabgp.sensors`` (``docs/sensor_plugins.md``)::
 
-    vicon = "rehabgp_plugins.sensors.vicon:ViconSpace"
-    blazepose = "rehabgp_plugins.sensors.blazepose:BlazePoseSpace"
-    openpose = "rehabgp_plugins.sensors.openpose:OpenPoseSpace"
+    vicon = "rehabgp_plugins.sensors.vicon:VICON"
+    blazepose = "rehabgp_plugins.sensors.blazepose:BLAZEPOSE"
+    openpose = "rehabgp_plugins.sensors.openpose:OPENPOSE"
 
-Each is a :class:`rehabgp.spaces.skeleton.SkeletonSpace` with its own joint map and the
-same body-part names as the Kinect space (``left_arm``, ``right_arm``, ``spine``), and
-a ``load(path)`` classmethod pointing at its file loader.
+Each names its joints, body frame, body parts (``left_arm``, ``right_arm``, ``spine``, as the
+Kinect's), joint roles and file format; ``rehabgp.spaces.SensorSpace(name)`` is its space.
 """
-from rehabgp_plugins.sensors.blazepose import BlazePoseSpace
-from rehabgp_plugins.sensors.openpose import OpenPoseSpace
-from rehabgp_plugins.sensors.vicon import ViconSpace
-
-__all__ = ["ViconSpace", "BlazePoseSpace", "OpenPoseSpace"]

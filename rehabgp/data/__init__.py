@@ -7,7 +7,6 @@ from rehabgp.data.vicon import VICON_TARGETS, load_vicon
 from rehabgp.data.blazepose import BLAZEPOSE_JOINTS, load_blazepose
 from rehabgp.data.openpose import OPENPOSE_JOINTS, load_openpose
 from rehabgp.data.move import load_move, save_move
-from rehabgp.data.poppy_program import keyframe_period, load_exo, load_mov
 from rehabgp.data.anvil import AnvilAnnotation, AnvilElement, load_anvil
 from rehabgp.data.loaders import detect_modality, load_recording
 from rehabgp.data.datasets import PairedSequence, SyntheticSource, training_arrays
@@ -23,7 +22,6 @@ __all__ = [
     "BLAZEPOSE_JOINTS", "load_blazepose",
     "OPENPOSE_JOINTS", "load_openpose",
     "load_move", "save_move",
-    "keyframe_period", "load_mov", "load_exo",
     "AnvilAnnotation", "AnvilElement", "load_anvil",
     "load_recording", "detect_modality",
     "PairedSequence", "SyntheticSource", "training_arrays", "align_pair", "ManifestSource", "KeraalSource",

@@ -1,12 +1,13 @@
 """One entry point for every recording file: the loader is chosen by modality, content or name.
 
-The content decides, whatever the extension: a text table is Kinect (175 or 75 values a
-line) or Vicon (119), by the name's modality (``-Kinect-``, ``-Vicon-``) or else the first
-line's width; a JSON document is BlazePose or OpenPose (by the name's ``-BP-``/``-OP-`` or
-else the schema: 3 or 2 coordinates per joint, frame keys ``"1"`` or ``"1.0"``), a pypot
-Move (``framerate`` + ``positions``), a Poppy exo (``fichierN``/``nb_fichiers``) or mov
-(keyframes ``"1".."N"``). Anything else is refused in one message saying what was expected.
-Anvil files are annotations, not recordings: :func:`rehabgp.data.anvil.load_anvil` reads them.
+The formats come from the registries: each registered sensor's (:attr:`rehabgp.spaces.SensorSpec.formats`:
+Kinect, Vicon, BlazePose, OpenPose), the formats registered under the entry-point group
+``rehabgp.formats`` (a robot plugin's programs, e.g. Poppy's mov and exo) and the core's pypot Move.
+The content decides, whatever the extension: a text table is the format whose line width it has
+(its KERAAL name's modality, ``-Kinect-``, ``-Vicon-``, breaking ties), a JSON document the format
+whose detector accepts it (or its name's ``-BP-``/``-OP-``). Anything else is refused in one
+message saying what was expected. Anvil files are annotations, not recordings:
+:func:`rehabgp.data.anvil.load_anvil` reads them.
 """
 from __future__ import annotations
 
@@ -15,72 +16,71 @@ from pathlib import Path
 from typing import Any, Callable
 
 from rehabgp.data._common import read_json, read_text
-from rehabgp.data.blazepose import blazepose_from_json, load_blazepose
 from rehabgp.data.filenames import parse_keraal_name
-from rehabgp.data.kinect import load_kinect
 from rehabgp.data.move import load_move, move_from_json
-from rehabgp.data.openpose import load_openpose, openpose_from_json
-from rehabgp.data.poppy_program import exo_from_json, load_exo, load_mov, mov_from_json
-from rehabgp.data.recording import Recording
-from rehabgp.data.vicon import load_vicon
+from rehabgp.data.recording import Recording, RecordingFormat
+from rehabgp.entry_points import EntryPointRegistry
 from rehabgp.errors import DataError
 
-__all__ = ["MODALITY_LOADERS", "EXPECTED_FORMATS", "RECORDING_SUFFIXES", "load_recording", "detect_modality",
-           "recording_paths", "load_recordings"]
-
-#: loader of each modality name :func:`load_recording` accepts
-MODALITY_LOADERS: dict[str, Callable[..., Recording]] = {
-    "kinect": load_kinect,
-    "vicon": load_vicon,
-    "blazepose": load_blazepose,
-    "openpose": load_openpose,
-    "move": load_move,
-    "mov": load_mov,
-    "exo": load_exo,
-}
-_ALIASES = {"kinect_v2": "kinect", "bp": "blazepose", "op": "openpose", "pypot": "move", "poppy_mov": "mov",
-            "poppy_exo": "exo"}
-_NAME_MODALITY = {"Kinect": "kinect", "Vicon": "vicon", "BP": "blazepose", "OP": "openpose"}
+__all__ = ["FORMATS", "recording_formats", "modality_loaders", "expected_formats", "RECORDING_SUFFIXES",
+           "load_recording", "detect_modality", "recording_paths", "load_recordings"]
 
 
-def _json_modality(doc: Any, path: Any) -> str:
+#: recording formats other than the sensors' (entry-point group ``rehabgp.formats``; the core's Move)
+FORMATS: EntryPointRegistry[RecordingFormat] = EntryPointRegistry("recording format", "rehabgp.formats",
+                                                                  expected=RecordingFormat)
+FORMATS.register("move", RecordingFormat("move", load_move, "a pypot Move ('framerate', 'positions')",
+                                         json_detect=lambda doc: "framerate" in doc, from_json=move_from_json,
+                                         aliases=("pypot",), priority=0))
+
+
+def recording_formats() -> dict[str, RecordingFormat]:
+    """``{modality: format}`` of every registered sensor's formats and every registered format."""
+    from rehabgp.spaces.registry import load_sensor, registered_sensors  # the spaces import the data layer
+
+    table: dict[str, RecordingFormat] = {}
+    for sensor in registered_sensors():
+        for fmt in load_sensor(sensor).formats:
+            table.setdefault(fmt.name, fmt)
+    for name in FORMATS.names():
+        fmt = FORMATS.build(name)
+        table.setdefault(fmt.name, fmt)
+    return table
+
+
+def modality_loaders() -> dict[str, Callable[..., Recording]]:
+    """The loader of each modality name :func:`load_recording` accepts (from the registries)."""
+    return {name: fmt.load for name, fmt in recording_formats().items()}
+
+
+def expected_formats(formats: dict[str, RecordingFormat] | None = None) -> str:
+    """What :func:`load_recording` reads, for the message when a file is none of it."""
+    formats = recording_formats() if formats is None else formats
+    text = [f.describe for f in formats.values() if f.text_widths]
+    json = [f.describe for f in sorted(formats.values(), key=lambda f: f.priority) if f.is_json]
+    return f"{', '.join(text) or 'no text format'} or JSON ({'; '.join(json) or 'none'})"
+
+
+def _json_modality(doc: Any, path: Any, formats: dict[str, RecordingFormat]) -> str:
     if not isinstance(doc, dict):
-        raise DataError(f"a JSON {type(doc).__name__} is no recording format rehabgp knows (BlazePose, "
-                        f"OpenPose, pypot Move, Poppy mov or exo)", path)
-    if "framerate" in doc:
-        return "move"
+        raise DataError(f"a JSON {type(doc).__name__} is no recording format rehabgp knows: expected "
+                        f"{expected_formats(formats)}", path)
+    for fmt in sorted((f for f in formats.values() if f.is_json), key=lambda f: f.priority):
+        if fmt.json_detect(doc):
+            return fmt.name
     if "positions" in doc:
-        positions = doc["positions"]
-        if isinstance(positions, dict):
-            for frame in positions.values():
-                if isinstance(frame, dict) and frame:
-                    coords = next(iter(frame.values()))
-                    if isinstance(coords, list) and len(coords) == 2:
-                        return "openpose"
-                    if isinstance(coords, list) and len(coords) == 3:
-                        return "blazepose"
-                    break
         raise DataError("a 'positions' object that is neither BlazePose (frame -> joint -> [x, y, z]) nor "
                         "OpenPose (frame -> joint -> [x, y]) nor a pypot Move (no 'framerate')", path, "positions")
-    if "nb_fichiers" in doc or doc.get("type") == "exo" or any(k.startswith("fichier") for k in doc):
-        return "exo"
-    if any(isinstance(k, str) and k.isdigit() for k in doc):
-        return "mov"
-    raise DataError(f"no recording format rehabgp knows has keys {list(doc)[:6]} (expected 'positions', "
-                    f"'framerate', 'fichierN' or keyframes '1'..'N')", path)
+    raise DataError(f"no recording format rehabgp knows has keys {list(doc)[:6]} (expected "
+                    f"{expected_formats(formats)})", path)
 
 
 def detect_modality(path: str | os.PathLike) -> str:
     """The modality :func:`load_recording` would use for ``path`` (reads the file if the name is silent)."""
-    return _detect(path)[0]
+    return _detect(path, recording_formats())[0]
 
 
-#: what :func:`load_recording` reads, for the message when a file is none of it
-EXPECTED_FORMATS = ("Kinect v2 text (175 or 75 values a line), Vicon text (119 values a line) or JSON "
-                    "(BlazePose or OpenPose 'positions', a pypot Move, a Poppy mov or exo)")
-
-
-def _detect(path: str | os.PathLike) -> tuple[str, Any]:
+def _detect(path: str | os.PathLike, formats: dict[str, RecordingFormat]) -> tuple[str, Any]:
     """``(modality, parsed JSON or None)``: from the content, the file's name breaking ties.
 
     The content decides between a JSON document and a text table whatever the extension (a
@@ -93,51 +93,50 @@ def _detect(path: str | os.PathLike) -> tuple[str, Any]:
     text = read_text(path)
     head = text.lstrip()[:1]
     if not head:
-        raise DataError(f"empty file: expected {EXPECTED_FORMATS}", path)
-    named = _NAME_MODALITY.get(parse_keraal_name(p).get("modality") or "")
+        raise DataError(f"empty file: expected {expected_formats(formats)}", path)
+    token = parse_keraal_name(p).get("modality") or ""
+    named = next((f for f in formats.values() if token and token in f.name_tokens), None)
     if head in "{[":
         doc = read_json(path)
-        if named in ("blazepose", "openpose"):
-            return named, doc
-        return _json_modality(doc, path), doc
+        if named is not None and named.is_json:
+            return named.name, doc
+        return _json_modality(doc, path, formats), doc
     if head == "<":
-        raise DataError(f"an XML document (an Anvil annotation?) is no recording: expected {EXPECTED_FORMATS}", path)
-    if named in ("kinect", "vicon"):
-        return named, None
+        raise DataError(f"an XML document (an Anvil annotation?) is no recording: expected "
+                        f"{expected_formats(formats)}", path)
+    if named is not None and named.text_widths:
+        return named.name, None
     first = next(line for line in text.splitlines() if line.strip())
     width = len(first.split())
-    if width in (175, 75):
-        return "kinect", None
-    if width == 119:
-        return "vicon", None
+    for fmt in formats.values():
+        if width in fmt.text_widths:
+            return fmt.name, None
     raise DataError(f"a text line of {width} values is no recording format rehabgp knows: expected "
-                    f"{EXPECTED_FORMATS}", path, "line 1")
-
-
-_FROM_JSON: dict[str, Callable[..., Recording]] = {
-    "blazepose": blazepose_from_json, "openpose": openpose_from_json, "move": move_from_json,
-    "mov": mov_from_json, "exo": exo_from_json,
-}
+                    f"{expected_formats(formats)}", path, "line 1")
 
 
 def load_recording(path: str | os.PathLike, modality: str | None = None, **kwargs: Any) -> Recording:
     """Load any supported recording file.
 
     :param path: the file.
-    :param modality: force a loader: ``kinect``, ``vicon``, ``blazepose``, ``openpose``, ``move``,
-        ``mov`` or ``exo`` (default: from the extension, the name and the content).
+    :param modality: force a loader: a format's name or alias (``kinect``, ``vicon``, ``blazepose``,
+        ``openpose``, ``move``, and those of installed plugins, e.g. ``mov``, ``exo``); default: from
+        the name and the content.
     :param kwargs: passed to the loader (e.g. ``fps``, ``max_gap``, ``mov_dir``).
     :raises DataError: an unknown type or modality, or the loader's own errors.
     """
+    formats = recording_formats()
     if modality is not None:
-        key = _ALIASES.get(modality.lower(), modality.lower())
-        if key not in MODALITY_LOADERS:
-            raise DataError(f"unknown modality {modality!r}; expected one of {sorted(MODALITY_LOADERS)}", path)
-        return MODALITY_LOADERS[key](path, **kwargs)
-    key, doc = _detect(path)
-    if doc is not None:
-        return _FROM_JSON[key](doc, path, **kwargs)
-    return MODALITY_LOADERS[key](path, **kwargs)
+        key = modality.lower()
+        fmt = formats.get(key) or next((f for f in formats.values() if key in f.aliases), None)
+        if fmt is None:
+            raise DataError(f"unknown modality {modality!r}; expected one of {sorted(formats)}", path)
+        return fmt.load(path, **kwargs)
+    key, doc = _detect(path, formats)
+    fmt = formats[key]
+    if doc is not None and fmt.from_json is not None:
+        return fmt.from_json(doc, path, **kwargs)
+    return fmt.load(path, **kwargs)
 
 
 #: the file types :func:`load_recordings` reads from a folder

@@ -2,13 +2,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
 from rehabgp.errors import DataError
 
-__all__ = ["Recording"]
+__all__ = ["Recording", "RecordingFormat"]
 
 
 @dataclass
@@ -96,3 +96,36 @@ class Recording:
         out = np.stack([np.interp(t_new, t_old, flat[:, j]) for j in range(flat.shape[1])], axis=1)
         return replace(self, frames=out.reshape((n_frames,) + self.frames.shape[1:]), fps=float(fps),
                        orientations=None, metadata=dict(self.metadata))
+
+
+@dataclass(frozen=True)
+class RecordingFormat:
+    """A file format :func:`rehabgp.data.load_recording` reads, and how it recognises one.
+
+    Sensors carry theirs (:attr:`rehabgp.spaces.SensorSpec.formats`); other formats (robot
+    programs) are registered under the entry-point group ``rehabgp.formats``.
+
+    :param name: the modality name (``load_recording(path, modality=name)``).
+    :param load: ``load(path, **kwargs) -> Recording``.
+    :param describe: what the format is, for the message when a file is none of the known ones.
+    :param text_widths: a text table: the numbers of values a line it has (detected by the first line).
+    :param json_detect: a JSON document: ``json_detect(doc) -> bool``.
+    :param from_json: ``from_json(doc, path, **kwargs) -> Recording`` (the document is read once).
+    :param name_tokens: the modality tokens of a KERAAL file name (``G3-Vicon-...``) that name it.
+    :param aliases: other modality names it answers to.
+    :param priority: JSON formats are tried in increasing priority.
+    """
+
+    name: str
+    load: Callable[..., Recording]
+    describe: str
+    text_widths: tuple[int, ...] = ()
+    json_detect: Callable[[dict], bool] | None = None
+    from_json: Callable[..., Recording] | None = None
+    name_tokens: tuple[str, ...] = ()
+    aliases: tuple[str, ...] = ()
+    priority: int = 50
+
+    @property
+    def is_json(self) -> bool:
+        return self.json_detect is not None

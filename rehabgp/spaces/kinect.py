@@ -1,9 +1,18 @@
-"""The Kinect v2 skeleton space (25 joints, metres, y up, 30 Hz)."""
+"""The Kinect v2 sensor (25 joints, metres, y up, 30 Hz), as a :class:`~rehabgp.spaces.sensor.SensorSpec`.
+
+Body frame: root SpineBase, lateral HipRight -> HipLeft, vertical +y, scale SpineBase -> SpineMid ->
+SpineShoulder (nominally 0.5 m). Arm joints are read relative to their shoulder in the chest frame
+(``arm_frame="chest"``, the default) so that arm features do not move with the trunk;
+``arm_frame="body"`` keeps every joint in the pelvis frame. The default features are the upper
+body (18 joints, 54 features): the legs are often occluded when seated.
+"""
 from __future__ import annotations
 
-from rehabgp.spaces.skeleton import SkeletonSpace
+from rehabgp.data.kinect import load_kinect
+from rehabgp.data.recording import RecordingFormat
+from rehabgp.spaces.sensor import SensorSpec, sensor_space_class
 
-__all__ = ["KINECT_V2_JOINTS", "KINECT_V2_END_JOINTS", "KINECT_V2_BONES", "KinectV2Space"]
+__all__ = ["KINECT_V2_JOINTS", "KINECT_V2_END_JOINTS", "KINECT_V2_BONES", "KINECT_V2", "KinectV2Space"]
 
 KINECT_V2_JOINTS = [
     "SpineBase", "SpineMid", "Neck", "Head",
@@ -33,50 +42,34 @@ _ARM_ROOTS = {f"{j}{side}": f"Shoulder{side}" for side in ("Left", "Right")
               for j in ("Elbow", "Wrist", "Hand", "HandTip", "Thumb")}
 
 
-class KinectV2Space(SkeletonSpace):
-    """Kinect v2 joints in the body frame (root SpineBase, scale SpineBase-SpineMid-SpineShoulder).
-
-    Arm joints are encoded relative to their shoulder in the chest frame (``arm_frame="chest"``)
-    so that arm features do not move with the trunk; ``arm_frame="body"`` keeps every joint in
-    the pelvis frame.
-
-    :param feature_joints: joints that become features (default: the upper body, 18 joints, 54 features;
-        the legs are often occluded when seated).
-    :param arm_frame: ``"chest"`` or ``"body"``.
-    """
-
-    joint_roles = {
+KINECT_V2 = SensorSpec(
+    name="kinect_v2",
+    joints=tuple(KINECT_V2_JOINTS),
+    root="SpineBase", left_hip="HipLeft", right_hip="HipRight",
+    trunk_chain=("SpineBase", "SpineMid", "SpineShoulder"),
+    up=(0.0, 1.0, 0.0),
+    nominal_scale=0.5,
+    feature_joints=tuple(_UPPER_BODY),
+    body_parts={
+        "left_arm": ["ElbowLeft", "WristLeft", "HandLeft", "HandTipLeft", "ThumbLeft"],
+        "right_arm": ["ElbowRight", "WristRight", "HandRight", "HandTipRight", "ThumbRight"],
+        "spine": ["SpineMid", "SpineShoulder", "Neck", "Head", "ShoulderLeft", "ShoulderRight"],
+    },
+    joint_roles={
         "root": "SpineBase", "spine_mid": "SpineMid", "spine_top": "SpineShoulder", "neck": "Neck", "head": "Head",
         **{f"{role}_{side.lower()}": f"{joint}{side}" for side in ("Left", "Right")
            for role, joint in (("shoulder", "Shoulder"), ("elbow", "Elbow"), ("wrist", "Wrist"), ("hand", "Hand"),
                                ("thumb", "Thumb"))},
-    }
+    },
+    limb_frame={"left": "ShoulderLeft", "right": "ShoulderRight", "bottom": "SpineMid", "top": "SpineShoulder",
+                "roots": _ARM_ROOTS},
+    max_gap=15,
+    bones=tuple(KINECT_V2_BONES),
+    formats=(RecordingFormat("kinect", load_kinect, "Kinect v2 text (175 or 75 values a line)",
+                             text_widths=(175, 75), name_tokens=("Kinect",), aliases=("kinect_v2",)),),
+)
 
-    def __init__(self, feature_joints: list[str] | None = None, name: str = "kinect_v2", arm_frame: str = "chest",
-                 **kwargs):
-        if arm_frame not in ("chest", "body"):
-            from rehabgp.errors import ConfigError
 
-            raise ConfigError(f"arm_frame must be 'chest' or 'body', got {arm_frame!r}")
-        limb = None
-        if arm_frame == "chest":
-            limb = {"left": "ShoulderLeft", "right": "ShoulderRight", "bottom": "SpineMid", "top": "SpineShoulder",
-                    "roots": _ARM_ROOTS}
-        super().__init__(
-            name=name,
-            joints=KINECT_V2_JOINTS,
-            root="SpineBase",
-            left_hip="HipLeft",
-            right_hip="HipRight",
-            trunk_chain=["SpineBase", "SpineMid", "SpineShoulder"],
-            up=(0.0, 1.0, 0.0),
-            feature_joints=feature_joints or _UPPER_BODY,
-            nominal_scale=0.5,
-            joint_parts={
-                "left_arm": ["ElbowLeft", "WristLeft", "HandLeft", "HandTipLeft", "ThumbLeft"],
-                "right_arm": ["ElbowRight", "WristRight", "HandRight", "HandTipRight", "ThumbRight"],
-                "spine": ["SpineMid", "SpineShoulder", "Neck", "Head", "ShoulderLeft", "ShoulderRight"],
-            },
-            limb_frame=limb,
-            **kwargs,
-        )
+#: ``SensorSpace("kinect_v2", ...)`` as a class, for the code and the model files that name it
+KinectV2Space = sensor_space_class("KinectV2Space", KINECT_V2,
+                                   "The Kinect v2 space: :class:`SensorSpace` of :data:`KINECT_V2`.")

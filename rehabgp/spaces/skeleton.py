@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from dataclasses import replace
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -28,9 +29,17 @@ from rehabgp.data.repair import missing_mask, repair_gaps
 from rehabgp.errors import DataError
 from rehabgp.spaces.base import ObservationSpace
 
-__all__ = ["SkeletonSpace", "body_frame", "to_body_frame", "trunk_length"]
+__all__ = ["SkeletonSpace", "body_frame", "to_body_frame", "trunk_length", "with_midpoints"]
 
 _AXES = ("x", "y", "z")
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``np.cross`` of ``(T, 3)`` rows, written out (the same products and differences, a fraction of its
+    overhead on the one-frame arrays of streaming)."""
+    a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=1)
 
 
 def body_frame(positions: np.ndarray, root: int, left_hip: int, right_hip: int,
@@ -48,7 +57,7 @@ def body_frame(positions: np.ndarray, root: int, left_hip: int, right_hip: int,
     if np.any(norm < 1e-9):
         raise DataError("the hips coincide in some frames: no body frame can be built")
     lateral = lateral / norm
-    forward = np.cross(lateral, np.broadcast_to(up, lateral.shape))
+    forward = _cross(lateral, up)
     ups = np.broadcast_to(up, lateral.shape)
     return np.stack([lateral, ups, forward], axis=1)
 
@@ -71,10 +80,27 @@ def to_body_frame(positions: np.ndarray, root: int, left_hip: int, right_hip: in
     return np.einsum("tij,tkj->tki", R, centred) / scale
 
 
+def with_midpoints(recording: Recording, midpoints: Mapping[str, Sequence[str]]) -> Recording:
+    """The recording with each ``name: (a, b)`` midpoint appended as a joint (if absent and computable)."""
+    add = {name: pair for name, pair in midpoints.items()
+           if name not in recording.names and all(j in recording.names for j in pair)}
+    if not add or recording.kind != "skeleton":
+        return recording
+    cols = [0.5 * (recording.frames[:, recording.names.index(a)] + recording.frames[:, recording.names.index(b)])
+            for a, b in add.values()]
+    frames = np.concatenate([recording.frames, np.stack(cols, axis=1)], axis=1)
+    ori = recording.orientations
+    if ori is not None:
+        ori = np.concatenate([ori, np.full((ori.shape[0], len(add), 4), np.nan)], axis=1)
+    return replace(recording, frames=frames, names=recording.names + list(add), orientations=ori,
+                   metadata=dict(recording.metadata))
+
+
 class SkeletonSpace(ObservationSpace):
     """Joint positions of a skeleton sensor in the view-invariant body frame.
 
-    Sensor plugins differ only by their joint map.
+    Sensors differ only by their joint map: :class:`rehabgp.spaces.SensorSpace` builds one from a
+    registered :class:`rehabgp.spaces.SensorSpec`.
 
     :param name: space name.
     :param joints: the sensor's joints, in file order.
@@ -93,14 +119,18 @@ class SkeletonSpace(ObservationSpace):
     :param smoothing: temporal Gaussian smoothing of the joint positions, its standard deviation in
         seconds (converted to frames at each recording's rate), applied after untracked gaps are
         filled; ``None`` or ``0``: none. Against sensor noise (Kinect: about 1 cm per joint).
+    :param midpoints: ``{derived joint: (joint a, joint b)}``: joints the sensor lacks (a pelvis, a neck
+        base), computed on the fly as the midpoint of two it has.
     """
 
     def __init__(self, name: str, joints: Sequence[str], root: str, left_hip: str, right_hip: str,
                  trunk_chain: Sequence[str], up: Sequence[float] = (0.0, 1.0, 0.0),
                  feature_joints: Sequence[str] | None = None, nominal_scale: float = 0.5,
                  joint_parts: dict[str, list[str]] | None = None, max_gap: int = 15,
-                 limb_frame: dict[str, Any] | None = None, smoothing: float | None = None):
+                 limb_frame: dict[str, Any] | None = None, smoothing: float | None = None,
+                 midpoints: Mapping[str, Sequence[str]] | None = None):
         self.name = name
+        self.midpoints = {k: tuple(v) for k, v in (midpoints or {}).items()}
         bad = isinstance(smoothing, bool) or (smoothing is not None and not isinstance(smoothing, numbers.Real))
         if bad or (smoothing is not None and not 0.0 <= float(smoothing) < math.inf):
             from rehabgp.errors import ConfigError
@@ -137,8 +167,8 @@ class SkeletonSpace(ObservationSpace):
     joint_roles: dict[str, str] = {}
 
     def with_derived(self, recording: Recording) -> Recording:
-        """The recording with the joints this space derives from others (none here) appended."""
-        return recording
+        """The recording with the joints this space derives from others (:attr:`midpoints`) appended."""
+        return with_midpoints(recording, self.midpoints) if self.midpoints else recording
 
     def role_positions(self, recording: Recording, roles: Mapping[str, str] | None = None,
                        optional: Sequence[str] = ()) -> dict[str, np.ndarray]:
@@ -183,9 +213,8 @@ class SkeletonSpace(ObservationSpace):
                             recording.metadata.get("source"))
         return {j: recording.names.index(j) for j in recording.names}
 
-    def body_positions(self, recording: Recording, scale: float | None = None) -> np.ndarray:
-        """``(T, J, 3)`` positions in the body frame, scaled; untracked joints interpolated first."""
-        idx = self._idx(recording)
+    def _prepared(self, recording: Recording, idx: dict[str, int], scale: float | None) -> tuple[np.ndarray, float]:
+        """The frames with untracked joints interpolated (and smoothed), and the body scale."""
         frames = recording.frames
         # a decoded recording holds its root at the origin on purpose: nothing is untracked
         if not recording.metadata.get("decoded") and missing_mask(frames).any():
@@ -199,7 +228,14 @@ class SkeletonSpace(ObservationSpace):
             scale = recording.metadata.get("body_scale")
         if scale is None:
             scale = trunk_length(frames, [idx[j] for j in self.trunk_chain])
-        return to_body_frame(frames, idx[self.root], idx[self.left_hip], idx[self.right_hip], self.up, float(scale))
+        return frames, float(scale)
+
+    def body_positions(self, recording: Recording, scale: float | None = None) -> np.ndarray:
+        """``(T, J, 3)`` positions in the body frame, scaled; untracked joints interpolated first."""
+        recording = self.with_derived(recording)
+        idx = self._idx(recording)
+        frames, scale = self._prepared(recording, idx, scale)
+        return to_body_frame(frames, idx[self.root], idx[self.left_hip], idx[self.right_hip], self.up, scale)
 
     def _chest_frame(self, local: np.ndarray, idx: dict[str, int]) -> np.ndarray:
         """``(T, 3, 3)`` rows (lateral, up, forward) of the chest frame from body-frame positions."""
@@ -209,19 +245,32 @@ class SkeletonSpace(ObservationSpace):
         lateral = lateral / np.maximum(np.linalg.norm(lateral, axis=1, keepdims=True), 1e-9)
         up = up - (up * lateral).sum(1, keepdims=True) * lateral
         up = up / np.maximum(np.linalg.norm(up, axis=1, keepdims=True), 1e-9)
-        return np.stack([lateral, up, np.cross(lateral, up)], axis=1)
+        return np.stack([lateral, up, _cross(lateral, up)], axis=1)
 
-    def encode(self, recording: Recording, scale: float | None = None) -> np.ndarray:
-        idx = self._idx(recording)
-        local = self.body_positions(recording, scale)
+    def encode_positions(self, frames: np.ndarray, idx: Mapping[str, int], scale: float) -> np.ndarray:
+        """``(T, D)`` features of tracked ``(T, J, 3)`` positions at a given body scale.
+
+        The one encoding: :meth:`encode` calls it on a whole recording (after repairing it), the
+        streaming predictor on one frame at a time (``T = 1``).
+
+        :param frames: positions in the sensor frame, every joint the space needs tracked.
+        :param idx: ``{joint: column of frames}`` (derived joints included).
+        :param scale: the body scale (trunk length, sensor units).
+        """
+        local = to_body_frame(frames, idx[self.root], idx[self.left_hip], idx[self.right_hip], self.up, scale)
         if self.limb_frame:
             R = self._chest_frame(local, idx)
-            local = local.copy()
-            for joint, root in self.limb_frame["roots"].items():
-                rel = local[:, idx[joint]] - local[:, idx[root]]
-                local[:, idx[joint]] = np.einsum("tij,tj->ti", R, rel)
+            limbs = [idx[j] for j in self.limb_frame["roots"]]
+            roots = [idx[r] for r in self.limb_frame["roots"].values()]
+            local[:, limbs] = np.einsum("tij,tkj->tki", R, local[:, limbs] - local[:, roots])
         cols = [idx[j] for j in self.feature_joints]
         return local[:, cols].reshape(local.shape[0], -1)
+
+    def encode(self, recording: Recording, scale: float | None = None) -> np.ndarray:
+        recording = self.with_derived(recording)
+        idx = self._idx(recording)
+        frames, scale = self._prepared(recording, idx, scale)
+        return self.encode_positions(frames, idx, scale)
 
     def decode(self, features: np.ndarray, fps: float = 30.0, metadata: dict | None = None) -> Recording:
         features = np.asarray(features, dtype=np.float64)

@@ -1,4 +1,4 @@
-"""Base test cases a robot plugin's tests subclass (as GPyTorch ships its own), e.g.::
+"""Base test cases a robot or sensor plugin's tests subclass (as GPyTorch ships its own), e.g.::
 
     from rehabgp.testing import RetargetingRoundTripContract
 
@@ -12,7 +12,8 @@ They need ``pytest`` (the ``dev`` extra); importing :mod:`rehabgp` does not impo
 """
 from rehabgp.testing.retargeting import RetargetingRoundTripContract, round_trip, smooth_motion
 from rehabgp.testing.robot_contract import RobotPluginContract, synthetic_skeleton
+from rehabgp.testing.sensor_contract import SensorPluginContract
 from rehabgp.testing.space_contract import ObservationSpaceContract
 
 __all__ = ["RetargetingRoundTripContract", "round_trip", "smooth_motion", "RobotPluginContract",
-           "synthetic_skeleton", "ObservationSpaceContract"]
+           "synthetic_skeleton", "ObservationSpaceContract", "SensorPluginContract"]

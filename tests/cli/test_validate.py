@@ -93,8 +93,9 @@ def test_a_successful_run_leaves_one_run_directory_named_after_its_command(tmp_p
 
 def test_arguments_are_read_from_the_source_without_importing_it():
     code = ("import sys; from rehabgp.cli.signature import source_arguments as a; "
-            "print(a('rehabgp.models.SharedGPLVM')[:2], a('rehabgp.spaces.kinect.KinectV2Space'), a('nowhere.X'), "
+            "print(a('rehabgp.models.SharedGPLVM')[:2], a('rehabgp.spaces.SensorSpace')[:2], "
+            "a('rehabgp.spaces.registry.load_space'), a('nowhere.X'), "
             "'torch' in sys.modules)")
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.strip() == "('latent_dim', 'kernel') ('**',) None False"
+    assert done.stdout.strip() == "('latent_dim', 'kernel') ('sensor', 'feature_joints') ('**',) None False"

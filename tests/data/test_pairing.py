@@ -7,7 +7,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from rehabgp.data import Recording, load_exo, load_kinect
+from rehabgp.data import Recording, load_kinect
+from rehabgp_plugins.poppy_humanoid.program import load_exo
 from rehabgp.data.pairing import PairAligner, align_pair, load_robot_file, robot_mirror
 from rehabgp.errors import ConfigError, DataError
 from rehabgp.robots import load_robot

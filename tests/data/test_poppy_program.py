@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from rehabgp.data.poppy_program import keyframe_period, load_exo, load_mov
+from rehabgp_plugins.poppy_humanoid.program import keyframe_period, load_exo, load_mov
 from rehabgp.errors import DataError
 from rehabgp.robots import load_robot
 
@@ -83,11 +83,11 @@ def test_first_commands_backfill_and_never_commanded_motors_warn(tmp_path, caplo
     doc = {"1": {"41": 10.0}, "2": {"41": 11.0, "31": 5.0}}
     path = write_file(tmp_path, "m.json", json.dumps(doc))
     # the loader's own logger: another test or script may have quietened it in this process
-    with caplog.at_level(logging.WARNING, logger="rehabgp.data.poppy_program"):
+    with caplog.at_level(logging.WARNING, logger="rehabgp_plugins.poppy_humanoid.program"):
         rec = load_mov(path, motors=["abs_y", "l_shoulder_y", "head_z"], initial={"head_z": 7.0})
     assert np.allclose(rec.frames[:, 0], [5, 5]) and np.allclose(rec.frames[:, 2], [7, 7])
     assert not any("never commanded" in r.getMessage() for r in caplog.records)
-    with caplog.at_level(logging.WARNING, logger="rehabgp.data.poppy_program"):
+    with caplog.at_level(logging.WARNING, logger="rehabgp_plugins.poppy_humanoid.program"):
         rec = load_mov(path, motors=["abs_y", "head_y"])
     assert np.allclose(rec.frames[:, 1], 0.0)
     assert any("never commanded" in r.getMessage() and "head_y" in r.getMessage() for r in caplog.records)
@@ -95,7 +95,7 @@ def test_first_commands_backfill_and_never_commanded_motors_warn(tmp_path, caplo
 
 def test_wrists_are_skipped_with_one_warning_per_file(keraal, caplog):
     path = need(MOV_DIR / "cacheTeteBras.json")
-    with caplog.at_level(logging.WARNING, logger="rehabgp.data.poppy_program"):
+    with caplog.at_level(logging.WARNING, logger="rehabgp_plugins.poppy_humanoid.program"):
         rec = load_mov(path)
     wrist = [r for r in caplog.records if "wrist" in r.getMessage()]
     assert len(wrist) == 1 and str(path) in wrist[0].getMessage()

@@ -19,7 +19,7 @@ def keraal() -> Path:
 
 @pytest.fixture(autouse=True)
 def _quiet_wrist_warnings():
-    logging.getLogger("rehabgp.data.poppy_program").setLevel(logging.ERROR)
+    logging.getLogger("rehabgp_plugins.poppy_humanoid.program").setLevel(logging.ERROR)
     yield
 
 

@@ -23,7 +23,7 @@ def poppy():
 @pytest.fixture(scope="module")
 def cache_tete(keraal, poppy, tmp_path_factory):
     """The 143-keyframe KERAAL cacheTeteKine exo, replayed as rehabgp-replay does (20 fps, GIF + report)."""
-    from rehabgp.data.poppy_program import load_exo
+    from rehabgp_plugins.poppy_humanoid.program import load_exo
 
     out = tmp_path_factory.mktemp("ctk")
     rec = load_exo(keraal / "poppyMovements" / "exo" / "cacheTeteKine.json", fps=30, motors=poppy.motor_names)

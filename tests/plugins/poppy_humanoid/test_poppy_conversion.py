@@ -76,7 +76,7 @@ def test_official_zero_is_a_t_pose_and_pypot_zero_has_both_arms_down(fk):
 
 def test_keraal_rest_keyframes_have_both_arms_down(keraal, poppy, fk):
     """Every KERAAL exercise starts and ends at rest: both elbows and hands below the shoulders."""
-    from rehabgp.data.poppy_program import load_exo
+    from rehabgp_plugins.poppy_humanoid.program import load_exo
 
     exos = sorted((keraal / "poppyMovements" / "exo").glob("*.json"))
     assert len(exos) == 3
@@ -93,7 +93,7 @@ def test_keraal_rest_keyframes_have_both_arms_down(keraal, poppy, fk):
 
 
 def test_keraal_ecarte_bras_spreads_both_arms(keraal, poppy, fk):
-    from rehabgp.data.poppy_program import load_mov
+    from rehabgp_plugins.poppy_humanoid.program import load_mov
 
     rec = load_mov(keraal / "poppyMovements" / "mov" / "ecarteBras.json", motors=poppy.motor_names)
     poses = fk(rec.frames[-1], rec.names)
@@ -104,7 +104,7 @@ def test_keraal_ecarte_bras_spreads_both_arms(keraal, poppy, fk):
 
 def test_keraal_lateral_stretch_bends_away_from_the_raised_arm(keraal, poppy, fk):
     """Evidence for the abs_x/bust_x sign: left arm overhead, trunk bent to the right, hand over the head."""
-    from rehabgp.data.poppy_program import load_mov
+    from rehabgp_plugins.poppy_humanoid.program import load_mov
 
     rec = load_mov(keraal / "poppyMovements" / "mov" / "etirementLatGT.json", motors=poppy.motor_names)
     bend = rec.frames[:, rec.names.index("abs_x")] + rec.frames[:, rec.names.index("bust_x")]
@@ -157,7 +157,7 @@ def test_mirrored_poses_are_mirror_images(official_urdf):
 
 
 def test_mirror_pose_of_keraal_symmetric_programs(keraal, poppy):
-    from rehabgp.data.poppy_program import load_mov
+    from rehabgp_plugins.poppy_humanoid.program import load_mov
 
     mov = keraal / "poppyMovements" / "mov"
     a = load_mov(mov / "rotationTroncG.json", motors=poppy.motor_names)

@@ -159,7 +159,7 @@ def _elevation(A, side):
 @pytest.fixture(scope="module")
 def keraal_pairs(keraal):
     from rehabgp.data.kinect import load_kinect
-    from rehabgp.data.poppy_program import load_exo
+    from rehabgp_plugins.poppy_humanoid.program import load_exo
 
     pairs = {}
     for ex, exo in (("CTK", "cacheTeteKine"), ("ELK", "etirementLaterauxKine"), ("RTK", "rotationTroncKine")):

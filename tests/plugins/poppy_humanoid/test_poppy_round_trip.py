@@ -22,10 +22,10 @@ def _programs(kind: str) -> dict[str, np.ndarray]:
         pytest.skip(f"KERAAL samples not found at {KERAAL.resolve()} (shared, read-only data)")
     import logging
 
-    from rehabgp.data.poppy_program import load_exo, load_mov
+    from rehabgp_plugins.poppy_humanoid.program import load_exo, load_mov
     from rehabgp_plugins.poppy_humanoid import UPPER_BODY_MOTORS
 
-    logging.getLogger("rehabgp.data.poppy_program").setLevel(logging.ERROR)
+    logging.getLogger("rehabgp_plugins.poppy_humanoid.program").setLevel(logging.ERROR)
     out = {}
     for path in sorted((KERAAL / "poppyMovements" / kind).glob("*.json")):
         rec = load_mov(path, motors=UPPER_BODY_MOTORS) if kind == "mov" else load_exo(path, motors=UPPER_BODY_MOTORS)

@@ -68,11 +68,9 @@ def test_every_sensor_pairs_with_the_programs_by_dtw(modality):
     from rehabgp.data.keraal import KeraalSource
 
     _sample(modality)
-    target = {"vicon": "rehabgp_plugins.sensors.vicon.ViconSpace",
-              "blazepose": "rehabgp_plugins.sensors.blazepose.BlazePoseSpace",
-              "openpose": "rehabgp_plugins.sensors.openpose.OpenPoseSpace"}[modality]
     source = KeraalSource(root=str(KERAAL.resolve()), modality=modality, labels=["correct"],
-                          robot={"name": "poppy_humanoid"}, sensor={"_target_": target})
+                          robot={"name": "poppy_humanoid"},
+                          sensor={"_target_": "rehabgp.spaces.sensor.SensorSpace", "sensor": modality})
     seqs = source.sequences()
     assert {s.exercise for s in seqs} == {"CTK", "ELK", "RTK"}
     for s in seqs:
