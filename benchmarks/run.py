@@ -15,6 +15,8 @@ Sections (see benchmarks/README.md):
 * ``latency``: single-frame and batch inference (human frame -> robot angles, three-part model);
 * ``api``: the documented API (``latent`` + ``predict``, ``map_to_robot``) one frame with its variance, fast
   variance against exact and the torch path (``benchmarks/api_latency.py``);
+* ``busy`` (not in the default list): the N = 600 single-view fit beside a CPU-bound neighbour, under each
+  thread policy (``benchmarks/busy_neighbour.py``);
 * peak memory (RSS growth during each fit) is reported by every section.
 """
 from __future__ import annotations
@@ -33,6 +35,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from api_latency import section_api  # noqa: E402
+from busy_neighbour import section_busy  # noqa: E402
 
 
 # ---------------------------------------------------------------------- measurement helpers
@@ -414,6 +417,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--sparse-n", type=int, default=20000)
     parser.add_argument("--compare-n", type=int, default=1000, help="N where exact and sparse are compared")
     parser.add_argument("--latency-n", type=int, default=2000)
+    parser.add_argument("--busy-iters", type=int, default=30, help="L-BFGS iterations of the busy-neighbour fits")
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
 
@@ -434,7 +438,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     started = time.perf_counter()
     runners = {"gpy": lambda: section_gpy(args), "scaling": lambda: section_scaling(args, keep),
                "sparse": lambda: section_sparse(args, keep), "latency": lambda: section_latency(args, keep),
-               "gmr": lambda: section_gmr(args), "api": lambda: section_api(args, keep)}
+               "gmr": lambda: section_gmr(args), "api": lambda: section_api(args, keep),
+               "busy": lambda: section_busy(args)}
     for name in sections:
         if name not in runners:
             parser.error(f"unknown section {name!r}; choose from {sorted(runners)}")

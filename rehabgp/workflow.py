@@ -21,6 +21,7 @@ from rehabgp.paths import output_path as resolve_output
 from rehabgp.robots.registry import resolve_robot
 from rehabgp.spaces.base import ObservationSpace
 from rehabgp.spaces.robot import RobotJointSpace
+from rehabgp.threadpolicy import auto_threads, available_cores  # noqa: F401  (available_cores: re-exported)
 
 __all__ = ["imitation_settings", "resolve_output", "build_checked", "configure_threads", "build_human_space", "build_robot_space", "build_source", "build_model",
            "train", "TrainedModel", "load_trained", "container"]
@@ -35,23 +36,16 @@ def container(node: Any) -> Any:
     return node
 
 
-def available_cores() -> int:
-    """Cores this process may run on (its CPU affinity: a SLURM or cgroup allocation), not the machine's."""
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except (AttributeError, OSError):  # not on Linux
-        return max(1, os.cpu_count() or 1)
-
-
 def configure_threads(cfg: DictConfig) -> int | None:
     """Set torch's and BLAS's thread counts from ``cfg.threads``.
 
-    ``null`` leaves the defaults for a single run; in a Hydra multirun with a parallel
-    launcher (``hydra.launcher.n_jobs``) each job gets ``cores // n_jobs`` threads so that
-    parallel jobs do not oversubscribe the machine.
+    ``null``: :func:`~rehabgp.threadpolicy.auto_threads`, the cores of the process' affinity left free by the
+    load (all of an allocation's), divided among a Hydra multirun's parallel jobs (``hydra.launcher.n_jobs``)
+    so that they do not oversubscribe the machine.
     """
     threads = cfg.get("threads")
     if not threads:
+        threads = auto_threads()
         try:
             from hydra.core.hydra_config import HydraConfig
             from hydra.types import RunMode
@@ -59,9 +53,9 @@ def configure_threads(cfg: DictConfig) -> int | None:
             hc = HydraConfig.get()
             if hc.mode == RunMode.MULTIRUN:
                 n_jobs = int(hc.launcher.get("n_jobs", 1) or 1)
-                threads = max(1, available_cores() // max(n_jobs, 1))
+                threads = auto_threads(jobs=n_jobs)
         except Exception:  # not running under Hydra
-            threads = None
+            pass
     if threads:
         torch.set_num_threads(int(threads))
         try:

@@ -17,12 +17,12 @@ def test_available_cores_follows_the_process_affinity():
     assert 1 <= available_cores() <= (os.cpu_count() or 1)
 
 
-def test_configure_threads_sets_torch_and_leaves_defaults_outside_a_sweep():
+def test_configure_threads_sets_torch_and_follows_the_thread_policy_when_unset():
     before = torch.get_num_threads()
     try:
         assert configure_threads(OmegaConf.create({"threads": 1})) == 1
         assert torch.get_num_threads() == 1
-        assert configure_threads(OmegaConf.create({"threads": None})) is None
-        assert torch.get_num_threads() == 1  # left as it was
+        auto = configure_threads(OmegaConf.create({"threads": None}))  # rehabgp.threadpolicy.auto_threads
+        assert 1 <= auto <= available_cores() and torch.get_num_threads() == auto
     finally:
         torch.set_num_threads(before)
