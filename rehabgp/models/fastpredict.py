@@ -4,9 +4,9 @@
 as plain numpy arrays: per part, the back constraint's centres, bandwidth, weights and bias,
 the human and robot standardisation, the robot view's kernel hyperparameters, its training
 latent points (or inducing inputs) and the GP weights ``alpha`` of its predictive mean
-``k(x, X) @ alpha``. A frame then costs one encoding of 25 joints into the body frame and,
+``k(x, X) @ alpha``. A frame then costs one encoding of its joints into the body frame and,
 per part, two small matrix-vector products: no torch call, no Recording, no allocation
-beyond a few short vectors.
+beyond a few short vectors. The frame is encoded by the space's own function (any skeleton sensor).
 
 The body scale is fixed, as the batch encoding fixes it per recording: from ``scale``, or from
 the median trunk length of the first ``calibration_frames`` frames (until then, of the frames
@@ -23,7 +23,7 @@ import numpy as np
 from rehabgp.errors import ConfigError, DataError
 from rehabgp.models.fused import kernel_vector as _kernel_vector
 
-__all__ = ["StreamingPredictor", "PartPredictor"]
+__all__ = ["StreamingPredictor", "PartPredictor", "FrameEncoder"]
 
 
 def _kernel_numpy(view: Any) -> tuple[str, float, float]:
@@ -100,64 +100,49 @@ class PartPredictor:
         return _kernel_vector(self.kind, r2, self.variance, self.lengthscale) @ self.alpha * self.r_std + self.r_mean
 
 
-class _SkeletonEncoder:
-    """``SkeletonSpace.encode`` of one ``(J, 3)`` frame at a fixed scale, in plain numpy."""
+class FrameEncoder:
+    """One frame of a sensor's joints to features, by the space's own encoding.
+
+    The batch path and this one are the same function, :meth:`SkeletonSpace.encode_positions`
+    (here on ``T = 1``), so every sensor streams: the derived joints (midpoints) are appended
+    to the frame as :meth:`SkeletonSpace.with_derived` appends them to a recording.
+
+    :param space: a :class:`~rehabgp.spaces.skeleton.SkeletonSpace`.
+    """
 
     def __init__(self, space: Any):
         self.space = space
-        joints = list(space.joints)
-        self.n_joints = len(joints)
-        idx = {j: k for k, j in enumerate(joints)}
-        self.root, self.lhip, self.rhip = idx[space.root], idx[space.left_hip], idx[space.right_hip]
+        derived = dict(space.midpoints)
+        #: the joints a frame holds, in order: the sensor's own (its file's), without the derived ones
+        self.joints = [j for j in space.joints if j not in derived]
+        self.n_joints = len(self.joints)
+        idx = {j: k for k, j in enumerate(self.joints)}
+        self.pairs = np.asarray([[idx[a], idx[b]] for a, b in derived.values()], dtype=np.intp).reshape(-1, 2)
+        for k, name in enumerate(derived):
+            idx[name] = self.n_joints + k
+        self.idx = idx
         self.chain = np.asarray([idx[j] for j in space.trunk_chain], dtype=np.intp)
-        up = np.asarray(space.up, dtype=np.float64)
-        self.up = up / np.linalg.norm(up)
-        self.cols = np.asarray([idx[j] for j in space.feature_joints], dtype=np.intp)
-        lf = space.limb_frame
-        if lf:
-            self.lf = (idx[lf["left"]], idx[lf["right"]], idx[lf["bottom"]], idx[lf["top"]])
-            self.limb_joints = np.asarray([idx[j] for j in lf["roots"]], dtype=np.intp)
-            self.limb_roots = np.asarray([idx[r] for r in lf["roots"].values()], dtype=np.intp)
-        else:
-            self.lf = None
+
+    def with_derived(self, P: np.ndarray) -> np.ndarray:
+        """``(J + derived, 3)``: the frame with its derived joints appended."""
+        if not len(self.pairs):
+            return P
+        return np.concatenate([P, 0.5 * (P[self.pairs[:, 0]] + P[self.pairs[:, 1]])], axis=0)
 
     def trunk(self, P: np.ndarray) -> float:
+        """The trunk length of one frame (derived joints included)."""
         return float(np.linalg.norm(np.diff(P[self.chain], axis=0), axis=1).sum())
 
     def encode(self, P: np.ndarray, scale: float) -> np.ndarray:
-        up = self.up
-        lateral = P[self.lhip] - P[self.rhip]
-        lateral = lateral - (lateral @ up) * up
-        norm = math.sqrt(float(lateral @ lateral))
-        if norm < 1e-9:
-            raise DataError("the hips coincide: no body frame can be built for this frame")
-        lateral = lateral / norm
-        R = np.empty((3, 3))
-        R[0] = lateral
-        R[1] = up
-        R[2] = np.cross(lateral, up)
-        local = (P - P[self.root]) @ R.T
-        local /= scale
-        if self.lf is not None:
-            left, right, bottom, top = self.lf
-            lat = local[left] - local[right]
-            lat = lat / max(math.sqrt(float(lat @ lat)), 1e-9)
-            u = local[top] - local[bottom]
-            u = u - (u @ lat) * lat
-            u = u / max(math.sqrt(float(u @ u)), 1e-9)
-            C = np.empty((3, 3))
-            C[0] = lat
-            C[1] = u
-            C[2] = np.cross(lat, u)
-            local[self.limb_joints] = (local[self.limb_joints] - local[self.limb_roots]) @ C.T
-        return local[self.cols].reshape(-1)
+        """``(D,)`` features of one frame with its derived joints (see :meth:`with_derived`)."""
+        return self.space.encode_positions(P[None], self.idx, scale)[0]
 
 
 class StreamingPredictor:
     """Robot angles frame by frame from a trained body-part model.
 
     >>> sp = StreamingPredictor(load_trained("model.pt"))          # doctest: +SKIP
-    >>> sp.predict_frame(positions)  # (25, 3) Kinect joints -> (13,) degrees   # doctest: +SKIP
+    >>> sp.predict_frame(positions)  # (J, 3) the sensor's joints -> (13,) degrees   # doctest: +SKIP
 
     :param trained: a :class:`~rehabgp.workflow.TrainedModel` (or anything with ``model``,
         ``human_space`` and ``robot_space``).
@@ -190,7 +175,7 @@ class StreamingPredictor:
             self.low, self.high = np.asarray(low, dtype=np.float64), np.asarray(high, dtype=np.float64)
         from rehabgp.spaces.skeleton import SkeletonSpace
 
-        self.encoder = _SkeletonEncoder(self.human_space) if isinstance(self.human_space, SkeletonSpace) else None
+        self.encoder = FrameEncoder(self.human_space) if isinstance(self.human_space, SkeletonSpace) else None
         self.scale = None if scale is None else float(scale)
         self.calibration_frames = max(1, int(calibration_frames))
         self._trunks: list[float] = []
@@ -231,7 +216,7 @@ class StreamingPredictor:
             return self._generic_features(P)
         if P.shape != (self.encoder.n_joints, 3):
             raise DataError(f"a frame must hold ({self.encoder.n_joints}, 3) joint positions, got shape {P.shape}")
-        P = self._repair(P)
+        P = self.encoder.with_derived(self._repair(P))
         return self.encoder.encode(P, self.current_scale(P))
 
     def _generic_features(self, P: np.ndarray) -> np.ndarray:

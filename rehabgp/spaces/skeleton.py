@@ -34,12 +34,30 @@ __all__ = ["SkeletonSpace", "body_frame", "to_body_frame", "trunk_length", "with
 _AXES = ("x", "y", "z")
 
 
+# The helpers below write out what np.cross, np.linalg.norm and np.stack compute, with the same
+# arithmetic (so every result is bit-identical), without their overhead on the one-frame arrays of
+# streaming.
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``np.cross`` of ``(T, 3)`` rows, written out (the same products and differences, a fraction of its
-    overhead on the one-frame arrays of streaming)."""
+    """``np.cross`` of ``(T, 3)`` rows with ``(T, 3)`` rows or one 3-vector."""
     a0, a1, a2 = a[:, 0], a[:, 1], a[:, 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=1)
+    out = np.empty(a.shape)
+    out[:, 0] = a1 * b2 - a2 * b1
+    out[:, 1] = a2 * b0 - a0 * b2
+    out[:, 2] = a0 * b1 - a1 * b0
+    return out
+
+
+def _row_norms(x: np.ndarray) -> np.ndarray:
+    """``np.linalg.norm(x, axis=1, keepdims=True)`` of real ``(T, 3)`` rows."""
+    return np.sqrt(np.add.reduce(x * x, axis=1, keepdims=True))
+
+
+def _frames(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """``np.stack([a, b, c], axis=1)``: ``(T, 3, 3)`` whose rows are ``a``, ``b``, ``c``."""
+    out = np.empty((a.shape[0], 3, 3))
+    out[:, 0], out[:, 1], out[:, 2] = a, b, c
+    return out
 
 
 def body_frame(positions: np.ndarray, root: int, left_hip: int, right_hip: int,
@@ -53,13 +71,11 @@ def body_frame(positions: np.ndarray, root: int, left_hip: int, right_hip: int,
     up = up / np.linalg.norm(up)
     lateral = positions[:, left_hip] - positions[:, right_hip]
     lateral = lateral - (lateral @ up)[:, None] * up[None, :]
-    norm = np.linalg.norm(lateral, axis=1, keepdims=True)
-    if np.any(norm < 1e-9):
+    norm = _row_norms(lateral)
+    if (norm < 1e-9).any():
         raise DataError("the hips coincide in some frames: no body frame can be built")
     lateral = lateral / norm
-    forward = _cross(lateral, up)
-    ups = np.broadcast_to(up, lateral.shape)
-    return np.stack([lateral, ups, forward], axis=1)
+    return _frames(lateral, up, _cross(lateral, up))
 
 
 def trunk_length(positions: np.ndarray, chain: Sequence[int]) -> float:
@@ -242,10 +258,10 @@ class SkeletonSpace(ObservationSpace):
         lf = self.limb_frame
         lateral = local[:, idx[lf["left"]]] - local[:, idx[lf["right"]]]
         up = local[:, idx[lf["top"]]] - local[:, idx[lf["bottom"]]]
-        lateral = lateral / np.maximum(np.linalg.norm(lateral, axis=1, keepdims=True), 1e-9)
+        lateral = lateral / np.maximum(_row_norms(lateral), 1e-9)
         up = up - (up * lateral).sum(1, keepdims=True) * lateral
-        up = up / np.maximum(np.linalg.norm(up, axis=1, keepdims=True), 1e-9)
-        return np.stack([lateral, up, _cross(lateral, up)], axis=1)
+        up = up / np.maximum(_row_norms(up), 1e-9)
+        return _frames(lateral, up, _cross(lateral, up))
 
     def encode_positions(self, frames: np.ndarray, idx: Mapping[str, int], scale: float) -> np.ndarray:
         """``(T, D)`` features of tracked ``(T, J, 3)`` positions at a given body scale.

@@ -107,7 +107,7 @@ class SensorPluginContract(ObservationSpaceContract):
                                        (rec.frames[:, rec.index(a)] + rec.frames[:, rec.index(b)]) / 2)
         np.testing.assert_array_equal(space.encode(derived), space.encode(rec))
 
-    # ------------------------------------------------------------------ files
+    # ------------------------------------------------------------------ files and streaming
     def test_sample_is_detected_loaded_and_upright(self):
         if not self.have_sample():
             pytest.skip(f"no sample file of {self.sensor_name!r} ({self.sample})")
@@ -121,3 +121,16 @@ class SensorPluginContract(ObservationSpaceContract):
                                            "top": spec.joint_roles["spine_top"]})
         assert np.median(roles["top"][:, 1]) > 0.5        # the trunk points up
         assert np.median(roles["left"][:, 0]) > 0.05      # the subject's left is +lateral
+
+    def test_streaming_encodes_as_the_batch_path(self):
+        """Frame by frame at a fixed scale, the streaming encoder gives the batch encoding."""
+        from rehabgp.models.fastpredict import FrameEncoder
+
+        space = self.make_space()
+        rec = self.make_recording().select(list(self.spec().joints))
+        tracked = np.isfinite(rec.frames).all(axis=(1, 2)) & ~(rec.frames == 0.0).all(axis=2).any(axis=1)
+        rec = replace(rec, frames=rec.frames[tracked], orientations=None, metadata=dict(rec.metadata))
+        encoder = FrameEncoder(space)
+        assert encoder.joints == list(self.spec().joints)
+        streamed = np.stack([encoder.encode(encoder.with_derived(P), 0.3) for P in rec.frames])
+        np.testing.assert_allclose(streamed, space.encode(rec, scale=0.3), rtol=0, atol=1e-12)
