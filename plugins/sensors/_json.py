@@ -1,9 +1,15 @@
-"""What the pose-estimation JSON formats share: the coordinates a joint has in ``positions``."""
+"""What the pose-estimation JSON formats (BlazePose, OpenPose) share: their detection and their metadata."""
 from __future__ import annotations
 
-from typing import Any
+import os
+from typing import Any, Sequence
 
-__all__ = ["positions_width"]
+import numpy as np
+
+from rehabgp.data._common import finish_skeleton, name_metadata
+from rehabgp.data.recording import Recording
+
+__all__ = ["positions_width", "image_skeleton"]
 
 
 def positions_width(doc: Any) -> int | None:
@@ -16,3 +22,16 @@ def positions_width(doc: Any) -> int | None:
                 coords = next(iter(frame.values()))
                 return len(coords) if isinstance(coords, list) else None
     return None
+
+
+def image_skeleton(frames: np.ndarray, names: Sequence[str], fps: float, path: str | os.PathLike, modality: str,
+                   aspect: float, repair: bool, max_gap: int, min_frames: int, joints: Sequence[str] | None,
+                   **facts: Any) -> Recording:
+    """The skeleton recording of ``(T, J, 3)`` image-coordinate frames (y down), its metadata and repair."""
+    meta = name_metadata(path, modality)
+    meta["units"] = "normalised image coordinates"
+    meta["up"] = [0.0, -1.0, 0.0]
+    meta.update(facts)
+    meta["aspect"] = float(aspect)
+    return finish_skeleton(frames, list(names), fps, path, meta, repair=repair, max_gap=max_gap,
+                           min_frames=min_frames, joints=joints)

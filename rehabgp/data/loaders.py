@@ -69,8 +69,8 @@ def _json_modality(doc: Any, path: Any, formats: dict[str, RecordingFormat]) -> 
         if fmt.json_detect(doc):
             return fmt.name
     if "positions" in doc:
-        raise DataError("a 'positions' object that is neither BlazePose (frame -> joint -> [x, y, z]) nor "
-                        "OpenPose (frame -> joint -> [x, y]) nor a pypot Move (no 'framerate')", path, "positions")
+        known = " nor ".join(f.describe for f in sorted(formats.values(), key=lambda f: f.priority) if f.is_json)
+        raise DataError(f"a 'positions' object that is neither {known}", path, "positions")
     raise DataError(f"no recording format rehabgp knows has keys {list(doc)[:6]} (expected "
                     f"{expected_formats(formats)})", path)
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from rehabgp.data.blazepose import BLAZEPOSE_JOINTS, load_blazepose
+from rehabgp_plugins.sensors.blazepose import BLAZEPOSE_JOINTS, load_blazepose
 from rehabgp.errors import DataError
 
 from .conftest import KERAAL, keraal_files, need, smooth_skeleton, write_file

@@ -72,7 +72,7 @@ def test_refusals(tmp_path, keraal):
         load_recording(write_file(tmp_path, "empty.json", "  \n"))
     with pytest.raises(DataError, match="no recording format"):
         load_recording(write_file(tmp_path, "x.json", json.dumps({"hello": 1})))
-    with pytest.raises(DataError, match="neither BlazePose"):
+    with pytest.raises(DataError, match="'positions' object that is neither.*BlazePose"):
         load_recording(write_file(tmp_path, "y.json", json.dumps({"positions": {"1": {"a": [1, 2, 3, 4]}}})))
 
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
 
-from rehabgp.data.openpose import OPENPOSE_JOINTS, load_openpose
+from rehabgp_plugins.sensors.openpose import OPENPOSE_JOINTS, load_openpose
 from rehabgp.errors import DataError
 
 from .conftest import KERAAL, keraal_files, need, smooth_skeleton, write_file

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from hypothesis.extra.numpy import arrays
 
-from rehabgp.data.vicon import VICON_TARGETS, load_vicon
+from rehabgp_plugins.sensors.vicon import VICON_TARGETS, load_vicon
 from rehabgp.errors import DataError
 
 from .conftest import KERAAL, keraal_files, need, smooth_skeleton, table_text, write_file
