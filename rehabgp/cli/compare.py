@@ -6,7 +6,7 @@
 
 Each row shows the run, its command (the first word of the run's name), its MLflow status
 (``FINISHED``, ``FAILED``, ``RUNNING``), its overrides and metrics. ``metrics: null`` picks the
-columns from the runs listed: each command's ``headline`` metrics (``conf/compare.yaml``) that
+columns from the runs listed: each command's ``headline`` metrics (:class:`rehabgp.schema.Compare`) that
 one of them has, else the metrics most of them have.
 """
 from __future__ import annotations
@@ -82,15 +82,15 @@ def run(cfg: DictConfig) -> list[dict[str, Any]]:
     from rehabgp.tracking.mlflow_run import resolve_tracking_uri
     from rehabgp.workflow import container
 
-    uri = resolve_tracking_uri(cfg.tracking.get("uri"), launch_dir(cfg))
+    uri = resolve_tracking_uri(cfg.tracking.uri, launch_dir(cfg))
     if uri.startswith("sqlite:///") and not Path(uri[len("sqlite:///"):]).is_file():  # opening it would create it
         print(f"Runs of experiment {cfg.tracking.experiment!r} in {uri}: no runs (no command has logged one here)")
         return []
-    command = cfg.get("command") or cfg.get("run_name")
-    rows, metrics = compare_runs(uri, str(cfg.tracking.experiment), container(cfg.get("metrics")), cfg.get("sort"),
-                                 bool(cfg.get("descending")), int(cfg.get("limit", 100)), command,
-                                 cfg.get("status"), container(cfg.get("headline")) or {})
-    which = " ".join(f"{k}={v}" for k, v in (("command", command), ("status", cfg.get("status"))) if v)
+    command = cfg.command or cfg.run_name
+    rows, metrics = compare_runs(uri, str(cfg.tracking.experiment), container(cfg.metrics), cfg.sort,
+                                 bool(cfg.descending), int(cfg.limit), command, cfg.status,
+                                 container(cfg.headline) or {})
+    which = " ".join(f"{k}={v}" for k, v in (("command", command), ("status", cfg.status)) if v)
     title = f"Runs of experiment {cfg.tracking.experiment!r}" + (f" ({which})" if which else "") + f" in {uri}"
     if not rows:
         print(f"{title}: no runs")
