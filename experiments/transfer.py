@@ -106,7 +106,7 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
              ) -> tuple[dict[str, Any], str]:
     """Table 2 and the specificity check: ``({"transfer", "specificity", "transfer_details"}, table text)``."""
     st = transfer_settings(cfg)
-    strategy = build_strategy(cfg.get("adaptation"))
+    strategy = build_strategy(cfg.adaptation)
     model = trained.model
     therapist = model.human_view
     role = str(st["role"])

@@ -89,9 +89,9 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
     exercise = str(_required(cfg, "exercise"))
     patient_paths = recording_paths(cfg, _required(cfg, "patient"), "patient")
-    role = str(cfg.get("role") or "patient")
-    out = output_path(cfg, cfg.get("output") or "adapted.pt")
-    overwrite = bool(cfg.get("overwrite", False))
+    role = str(cfg.role)
+    out = output_path(cfg, cfg.output)
+    overwrite = bool(cfg.overwrite)
     check_output(out, overwrite)
 
     from rehabgp.adaptation import align_ideal, build_strategy, fit_ideal
@@ -100,25 +100,24 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     from rehabgp.workflow import configure_threads, container, load_trained
 
     configure_threads(cfg)
-    strategy = build_strategy(cfg.get("adaptation"))
-    ideal_cfg = dict(container(cfg.get("ideal")) or {})
-    alignment = str(ideal_cfg.get("alignment") or "resample")
+    strategy = build_strategy(cfg.adaptation)
+    ideal_cfg = container(cfg.ideal)
+    alignment = str(ideal_cfg["alignment"])
     trained = load_trained(model_path)
     if role == trained.model.human_view:
         raise ConfigError(f"role={role!r} is the therapist's back constraint; name the patient's (e.g. role=patient)")
     with tracked_run(cfg, run_name="adapt", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
         patient = [trained.human_space.encode(load_recording(p)) for p in patient_paths]
-        if cfg.get("demonstrations"):
+        if cfg.demonstrations:
             demo_paths = recording_paths(cfg, cfg.demonstrations, "demonstrations")
             demos = [trained.human_space.encode(load_recording(p)) for p in demo_paths]
         else:
             demos = therapist_demonstrations(trained, exercise)
         ideal = fit_ideal(trained.model, demos, exercise=exercise,
-                          n_components=ideal_cfg.get("n_components", "bic"),
-                          candidates=ideal_cfg.get("candidates") or range(2, 11),
-                          seed=int(ideal_cfg.get("seed", cfg.get("seed", 0)) or 0))
-        targets = align_ideal(ideal, patient, trained.model, alignment=alignment, window=ideal_cfg.get("window"))
-        adapted = strategy.adapt(trained.model, patient, targets, role=role, reset=bool(cfg.get("reset", False)))
+                          n_components=ideal_cfg["n_components"], candidates=ideal_cfg["candidates"],
+                          seed=int(ideal_cfg["seed"]))
+        targets = align_ideal(ideal, patient, trained.model, alignment=alignment, window=ideal_cfg["window"])
+        adapted = strategy.adapt(trained.model, patient, targets, role=role, reset=bool(cfg.reset))
         report = strategy.report
         metadata = dict(trained.metadata)
         entry = {"role": role, "exercise": exercise, "strategy": strategy.config(), "alignment": alignment,

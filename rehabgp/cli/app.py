@@ -12,7 +12,6 @@ removed (:func:`rehabgp.paths.discard_run_dir`); ``--debug`` (or
 from __future__ import annotations
 
 import logging
-import os
 import sys
 from pathlib import Path
 from typing import Any, Callable

@@ -31,8 +31,8 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     start = time.perf_counter()
     with tracked_run(cfg, run_name="demo", base_dir=launch_dir(cfg), output_dir=out_dir) as logger:
         trained, train_metrics, source = train(cfg)
-        model_path = resolve_output(cfg, cfg.get("output", "model.pt"))
-        trained.save(model_path, overwrite=bool(cfg.get("overwrite", False)))
+        model_path = resolve_output(cfg, cfg.output)
+        trained.save(model_path, overwrite=bool(cfg.overwrite))
         logger.metrics({f"train.{k}": v for k, v in train_metrics.items()})
         results: dict[str, Any] = {"train": train_metrics}
         for evaluate in experiments.values():

@@ -34,23 +34,23 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     from rehabgp.tracking import tracked_run
     from rehabgp.workflow import build_source, configure_threads, container, load_trained, train
 
-    exercise = cfg.get("exercise")
+    exercise = cfg.exercise
     if not exercise:
         raise ConfigError("exercise=... is required (e.g. rehabgp-imitate exercise=CTK output=ideal.json)")
-    out = resolve_input(cfg, cfg.get("output") or f"ideal_{exercise}.json")
-    overwrite = bool(cfg.get("overwrite", False))
+    out = resolve_input(cfg, cfg.output or f"ideal_{exercise}.json")
+    overwrite = bool(cfg.overwrite)
     check_output(out, overwrite)
-    mode = check_mode(str(cfg.get("safety", "limit")))
-    recordings = load_recordings(resolve_input(cfg, cfg.demos)) if cfg.get("demos") else None
+    mode = check_mode(str(cfg.safety))
+    recordings = load_recordings(resolve_input(cfg, cfg.demos)) if cfg.demos else None
     model_path = None
-    if cfg.get("model_path"):
+    if cfg.model_path:
         model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
     else:
         print("no model_path=: training a model on the configured data first (minutes; rehabgp-train writes one "
               "to reuse)", file=sys.stderr)
     configure_threads(cfg)
     with tracked_run(cfg, run_name="imitate", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
-        if not cfg.get("model_path"):
+        if model_path is None:
             trained, _, source = train(cfg)
         else:
             trained = load_trained(model_path)
@@ -72,7 +72,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
                 raise ConfigError(f"no correct {trained.model.human_view} demonstrations of {exercise} to learn from")
             fps = source.sequences()[0].human.fps
             seconds = float(np.median([(len(d) - 1) / fps for d in demos]))
-        rate = float(cfg.get("rate", 30.0))
+        rate = float(cfg.rate)
         st = imitation_settings(cfg)
         ideal = ideal_robot_motion(trained.model, demos, n_out=int(round(seconds * rate)) + 1, exercise=exercise,
                                    n_components=st["n_components"], init=st["init"], alignment=st["alignment"],
@@ -80,7 +80,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
                                    latent_uncertainty=st["latent_uncertainty"])
         spec = trained.robot_space.spec
         angles, safety = make_safe(ideal.robot_mean, trained.robot_space.motors, spec, rate,
-                                   container(cfg.get("max_speed")), mode)
+                                   container(cfg.max_speed), mode)
         print(safety.line(), file=sys.stderr)
         save_move(angles, trained.robot_space.motors, out, fps=rate, overwrite=overwrite)
         logger.artifact(out)

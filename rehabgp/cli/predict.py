@@ -31,7 +31,7 @@ __all__ = ["run", "main"]
 def _max_speed(cfg: DictConfig) -> Any:
     from rehabgp.workflow import container
 
-    return container(cfg.get("max_speed"))
+    return container(cfg.max_speed)
 
 
 def familiarity_warning(trained: Any, features: Any, source: str) -> str | None:
@@ -94,26 +94,25 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
         from threadpoolctl import threadpool_limits
 
         threadpool_limits(1)
-    out_name = cfg.get("output")
-    overwrite = bool(cfg.get("overwrite", False))
+    out_name = cfg.output
+    overwrite = bool(cfg.overwrite)
     if out_name not in (None, "", "???", "-"):
         check_output(resolve_input(cfg, str(out_name)), overwrite)
     model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
     source = _required(cfg, "input")
     if source != "-":
         input_file(cfg, "input", "recording", "Kinect text, one frame per line")
-    mode = check_mode(str(cfg.get("safety", "limit")))
-    follow = bool(cfg.get("follow", False))
-    idle_timeout = float(cfg.get("idle_timeout", 2.0) or 0.0)
+    mode = check_mode(str(cfg.safety))
+    follow = bool(cfg.follow)
+    idle_timeout = float(cfg.idle_timeout or 0.0)
     trained = load_trained(model_path)
-    role = cfg.get("role") or trained.model.human_view
+    role = cfg.role or trained.model.human_view
     if role not in trained.model.roles:
         raise ConfigError(f"role {role!r} is not in the model at {model_path} (it has {trained.model.roles}); "
                           "adapt the model with rehabgp-adapt first")
-    predictor = StreamingPredictor(trained, role=role, scale=cfg.get("scale"),
-                                   calibration_frames=int(cfg.get("calibration_frames", 30) or 1),
+    predictor = StreamingPredictor(trained, role=role, scale=cfg.scale, calibration_frames=int(cfg.calibration_frames or 1),
                                    clip_to_limits=False)
-    fps = float(cfg.get("fps") or KINECT_FPS)
+    fps = float(cfg.fps or KINECT_FPS)
     guard = StreamGuard(trained.robot_space.spec, trained.robot_space.motors, fps, _max_speed(cfg), mode)
     if source == "-":
         handle, name = sys.stdin, "<stdin>"
@@ -160,7 +159,7 @@ def _required(cfg: DictConfig, key: str) -> Any:
 
 def run(cfg: DictConfig) -> dict[str, Any]:
     """Map ``cfg.input`` through the model at ``cfg.model_path`` and write ``cfg.output``."""
-    if cfg.get("stream") or cfg.get("follow") or str(cfg.get("input")) == "-":
+    if cfg.stream or cfg.follow or str(cfg.get("input")) == "-":  # input may be missing: refused below
         return run_stream(cfg)
     import sys
 
@@ -168,11 +167,11 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     from rehabgp.robots.safety import check_mode, make_safe
 
     out = resolve_input(cfg, _required(cfg, "output"))
-    overwrite = bool(cfg.get("overwrite", False))
+    overwrite = bool(cfg.overwrite)
     check_output(out, overwrite)
     model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
     input_path = input_file(cfg, "input", "recording", "Kinect or Vicon .txt, BlazePose or OpenPose .json")
-    mode = check_mode(str(cfg.get("safety", "limit")))
+    mode = check_mode(str(cfg.safety))
 
     import numpy as np  # the heavy imports once the inputs are known to be there
 
@@ -183,7 +182,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
 
     configure_threads(cfg)
     trained = load_trained(model_path)
-    role = cfg.get("role") or trained.model.human_view
+    role = cfg.role or trained.model.human_view
     if role not in trained.model.roles:
         raise ConfigError(f"role {role!r} is not in the model at {model_path} (it has {trained.model.roles}); "
                           "adapt the model with rehabgp-adapt first")
@@ -193,7 +192,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     if warning:  # on standard error beside the safety line (Hydra's log goes to standard output)
         print(f"warning: {warning}", file=sys.stderr)
     mean, var = trained.model.map_to_robot(features, role)
-    fps = float(cfg.get("fps") or recording.fps)
+    fps = float(cfg.fps or recording.fps)
     spec = trained.robot_space.spec
     mean, report = make_safe(mean, trained.robot_space.motors, spec, fps, _max_speed(cfg), mode)
     print(report.line(), file=sys.stderr)

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from rehabgp.cli.app import hydra_command, input_file, output_dir, resolve_input
+from rehabgp.cli.app import hydra_command, input_file, launch_dir, resolve_input
 from rehabgp.errors import ConfigError, DataError
 
 __all__ = ["run", "main", "robot_from_config"]
@@ -43,42 +43,42 @@ def run(cfg: DictConfig) -> dict:
 
     src = input_file(cfg, "input", "file",
                      "a Move JSON, a Poppy mov/exo, a .npz/.csv trajectory or a skeleton recording")
-    out = Path(str(cfg.get("output_dir") or output_dir(cfg)))
+    out = Path(str(cfg.output_dir))
     if out.exists() and not out.is_dir():
         raise DataError("output_dir= names a file; expected a directory", out)
-    name = str(cfg.get("name") or src.stem)
-    overwrite = bool(cfg.get("overwrite", False))
-    outputs = [out / f"{name}_report.json"] + [out / f"{name}.{ext}" for ext in ("gif", "mp4") if cfg.get(ext, True)]
+    name = str(cfg.name or src.stem)
+    overwrite = bool(cfg.overwrite)
+    outputs = [out / f"{name}_report.json"] + [out / f"{name}.{ext}" for ext in ("gif", "mp4") if cfg[ext]]
     for path in outputs:
         check_output(path, overwrite)
     spec = robot_from_config(cfg, lambda p: resolve_input(cfg, p))
-    recording = load_input(src, exo_fps=float(cfg.get("exo_fps", 30.0)))
+    recording = load_input(src, exo_fps=float(cfg.exo_fps))
     robot_rec, skeleton = to_robot_recording(recording, spec)
-    if cfg.get("skeleton"):
+    if cfg.skeleton:
         skel_path = resolve_input(cfg, cfg.skeleton)
         skeleton = load_input(skel_path)
         if skeleton.kind != "skeleton":
             raise DataError("skeleton= must be a skeleton recording", skel_path)
-    if cfg.get("motors"):
+    if cfg.motors:
         robot_rec = robot_rec.select(list(cfg.motors))
     out.mkdir(parents=True, exist_ok=True)
-    camera = dict(OmegaConf.to_container(cfg.get("camera") or {}, resolve=True))
-    camera["width"], camera["height"] = int(cfg.get("width", 320)), int(cfg.get("height", 240))
-    with tracked_run(cfg, run_name=f"replay {name}", base_dir=str(cfg.paths.launch_dir), output_dir=out) as log:
+    camera = dict(OmegaConf.to_container(cfg.camera, resolve=True))
+    camera["width"], camera["height"] = int(cfg.width), int(cfg.height)
+    with tracked_run(cfg, run_name=f"replay {name}", base_dir=launch_dir(cfg), output_dir=out) as log:
         result = replay(
             robot_rec, None, spec,
-            render_fps=float(cfg.get("fps", 20)),
+            render_fps=float(cfg.fps),
             camera=camera,
             skeleton=skeleton,
-            skeleton_mode=str(cfg.get("skeleton_mode", "side")),
-            gif_path=out / f"{name}.gif" if cfg.get("gif", True) else None,
-            mp4_path=out / f"{name}.mp4" if cfg.get("mp4", True) else None,
+            skeleton_mode=str(cfg.skeleton_mode),
+            gif_path=out / f"{name}.gif" if cfg.gif else None,
+            mp4_path=out / f"{name}.mp4" if cfg.mp4 else None,
             report_path=out / f"{name}_report.json",
-            frame_dir=out / f"{name}_frames" if cfg.get("frames", False) else None,
-            gui=bool(cfg.get("gui", False)),
-            renderer=str(cfg.get("renderer", "auto")),
-            check_collisions=bool(cfg.get("collisions", True)),
-            progress=cfg.get("progress"),
+            frame_dir=out / f"{name}_frames" if cfg.frames else None,
+            gui=bool(cfg.gui),
+            renderer=str(cfg.renderer),
+            check_collisions=bool(cfg.collisions),
+            progress=cfg.progress,
             overwrite=overwrite,
             source_name=str(src),
         )

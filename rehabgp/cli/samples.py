@@ -65,7 +65,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     if value in (None, "", "???"):
         raise ConfigError("output_dir=DIR is required (the folder to write the recordings and manifest.csv into)")
     out_dir = resolve_input(cfg, str(value))
-    overwrite = bool(cfg.get("overwrite", False))
+    overwrite = bool(cfg.overwrite)
     if out_dir.exists() and not out_dir.is_dir():
         raise DataError("output_dir= names a file; expected a folder", out_dir)
     if out_dir.is_dir() and any(out_dir.iterdir()) and not overwrite:

@@ -20,8 +20,8 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     from rehabgp.tracking import tracked_run
     from rehabgp.workflow import resolve_output, train
 
-    out = resolve_output(cfg, cfg.get("output", "model.pt"))
-    overwrite = bool(cfg.get("overwrite", False))
+    out = resolve_output(cfg, cfg.output)
+    overwrite = bool(cfg.overwrite)
     check_output(out, overwrite)
     with tracked_run(cfg, run_name="train", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
         trained, metrics, _ = train(cfg)
