@@ -1,7 +1,7 @@
 """Kinect v2 skeleton text files (KERAAL ``kinect/*.txt``).
 
 One line per frame, whitespace separated: the 25 joints of
-:data:`rehabgp.spaces.kinect.KINECT_V2_JOINTS` in order, each as
+:data:`KINECT_V2_JOINTS` in order, each as
 ``x y z qx qy qz qw`` (175 values: positions in metres in the camera frame, y up,
 z away from the camera; global orientation quaternions) or as ``x y z`` only
 (75 values). 30 frames per second. The SDK reports an untracked joint as an
@@ -21,17 +21,26 @@ from rehabgp.data.recording import Recording
 from rehabgp.errors import DataError
 from rehabgp.io import atomic_write_text
 
-__all__ = ["KINECT_FPS", "parse_kinect_line", "parse_kinect_frame", "load_kinect", "save_kinect"]
+__all__ = ["KINECT_V2_JOINTS", "KINECT_V2_END_JOINTS", "KINECT_FPS", "parse_kinect_line", "parse_kinect_frame",
+           "load_kinect", "save_kinect"]
 
 KINECT_FPS = 30.0
+#: the 25 joints of a Kinect v2 skeleton, in file order
+KINECT_V2_JOINTS = [
+    "SpineBase", "SpineMid", "Neck", "Head",
+    "ShoulderLeft", "ElbowLeft", "WristLeft", "HandLeft",
+    "ShoulderRight", "ElbowRight", "WristRight", "HandRight",
+    "HipLeft", "KneeLeft", "AnkleLeft", "FootLeft",
+    "HipRight", "KneeRight", "AnkleRight", "FootRight",
+    "SpineShoulder", "HandTipLeft", "ThumbLeft", "HandTipRight", "ThumbRight",
+]
+#: joints whose orientation the Kinect SDK always reports as a zero quaternion
+KINECT_V2_END_JOINTS = ["Head", "FootLeft", "FootRight", "HandTipLeft", "ThumbLeft", "HandTipRight", "ThumbRight"]
 _N_JOINTS = 25
 _LAYOUTS = {_N_JOINTS * 7: "25 joints x x y z qx qy qz qw", _N_JOINTS * 3: "25 joints x x y z"}
 
 
 def _joints() -> tuple[list[str], list[str]]:
-    # imported here: rehabgp.spaces imports rehabgp.data, not the other way round at import time
-    from rehabgp.spaces.kinect import KINECT_V2_END_JOINTS, KINECT_V2_JOINTS
-
     return list(KINECT_V2_JOINTS), list(KINECT_V2_END_JOINTS)
 
 

@@ -8,22 +8,12 @@ body (18 joints, 54 features): the legs are often occluded when seated.
 """
 from __future__ import annotations
 
-from rehabgp.data.kinect import load_kinect
+from rehabgp.data.kinect import KINECT_V2_END_JOINTS, KINECT_V2_JOINTS, load_kinect
 from rehabgp.data.recording import RecordingFormat
 from rehabgp.spaces.sensor import SensorSpec, sensor_space_class
 
 __all__ = ["KINECT_V2_JOINTS", "KINECT_V2_END_JOINTS", "KINECT_V2_BONES", "KINECT_V2", "KinectV2Space"]
 
-KINECT_V2_JOINTS = [
-    "SpineBase", "SpineMid", "Neck", "Head",
-    "ShoulderLeft", "ElbowLeft", "WristLeft", "HandLeft",
-    "ShoulderRight", "ElbowRight", "WristRight", "HandRight",
-    "HipLeft", "KneeLeft", "AnkleLeft", "FootLeft",
-    "HipRight", "KneeRight", "AnkleRight", "FootRight",
-    "SpineShoulder", "HandTipLeft", "ThumbLeft", "HandTipRight", "ThumbRight",
-]
-#: joints whose orientation the Kinect SDK always reports as a zero quaternion
-KINECT_V2_END_JOINTS = ["Head", "FootLeft", "FootRight", "HandTipLeft", "ThumbLeft", "HandTipRight", "ThumbRight"]
 #: (parent, child) pairs of the Kinect v2 skeleton tree
 KINECT_V2_BONES = [
     ("SpineBase", "SpineMid"), ("SpineMid", "SpineShoulder"), ("SpineShoulder", "Neck"), ("Neck", "Head"),

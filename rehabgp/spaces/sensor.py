@@ -3,8 +3,8 @@
 A sensor is its joint table, its body frame (root, hips, up axis, scale), its body parts, the
 anatomical role of its joints, and the file formats it writes (a loader and how a file of it
 is recognised). :class:`SensorSpace` turns any spec into the skeleton observation space; the
-specs are registered by name (:mod:`rehabgp.spaces.registry`, entry-point group
-``rehabgp.sensors``), as robots are. See ``docs/sensor_plugins.md``.
+specs are registered by name (:data:`SENSORS`, entry-point group ``rehabgp.sensors``), as
+robots are; :mod:`rehabgp.spaces.registry` holds the functions around it. See ``docs/sensor_plugins.md``.
 """
 from __future__ import annotations
 
@@ -12,10 +12,11 @@ from dataclasses import dataclass, field
 from typing import Any, Mapping, Sequence
 
 from rehabgp.data.recording import RecordingFormat
+from rehabgp.entry_points import EntryPointRegistry
 from rehabgp.errors import ConfigError, PluginError
 from rehabgp.spaces.skeleton import SkeletonSpace
 
-__all__ = ["SensorSpec", "SensorSpace", "check_sensor", "sensor_space_class"]
+__all__ = ["SensorSpec", "SensorSpace", "SENSORS", "load_sensor", "check_sensor", "sensor_space_class"]
 
 
 @dataclass(frozen=True)
@@ -66,6 +67,17 @@ class SensorSpec:
     def all_joints(self) -> list[str]:
         """The file's joints, then the derived ones."""
         return list(self.joints) + [j for j in self.midpoints if j not in self.joints]
+
+
+#: the sensors' registry: name -> a :class:`SensorSpec` (or a function returning one), group ``rehabgp.sensors``
+SENSORS: EntryPointRegistry[SensorSpec] = EntryPointRegistry("sensor", "rehabgp.sensors", expected=SensorSpec)
+# the core's own sensor (its embedded synthetic data and the Kinect text format) needs no installed metadata
+SENSORS.register("kinect_v2", "rehabgp.spaces.kinect:KINECT_V2")
+
+
+def load_sensor(name: str) -> SensorSpec:
+    """The :class:`SensorSpec` registered as ``name`` (``name-vN`` checks the version)."""
+    return SENSORS.build(name)
 
 
 def check_sensor(spec: SensorSpec) -> None:
@@ -119,8 +131,6 @@ class SensorSpace(SkeletonSpace):
                  name: str | None = None, arm_frame: str | None = None, max_gap: int | None = None,
                  smoothing: float | None = None):
         if not isinstance(sensor, SensorSpec):
-            from rehabgp.spaces.registry import load_sensor
-
             sensor = load_sensor(str(sensor))
         if arm_frame not in (None, "chest", "body"):
             raise ConfigError(f"arm_frame must be 'chest', 'body' or null, got {arm_frame!r}")
