@@ -209,7 +209,8 @@ def refine(q0: np.ndarray, target: np.ndarray, forward, lows: np.ndarray, highs:
 
 def solve_arm(d: np.ndarray, f: np.ndarray, limits: Sequence[tuple[float, float]], h: np.ndarray | None = None,
               natural_shoulder_y: float = -60.0, natural_weight: float = 1.0, thumb_weight: float = 0.3,
-              twist_weight: float = 0.3, smoothness: float = 3e-6, singular_cos: float = 0.1) -> np.ndarray:
+              twist_weight: float = 0.3, smoothness: float = 3e-6, singular_cos: float = 0.1,
+              reliable: np.ndarray | None = None) -> np.ndarray:
     """Left-arm motor angles ``(T, 4)`` (shoulder_y, shoulder_x, arm_z, elbow_y) for directions in the chest frame.
 
     :param d: upper-arm directions ``(T, 3)`` (shoulder -> elbow).
@@ -225,6 +226,8 @@ def solve_arm(d: np.ndarray, f: np.ndarray, limits: Sequence[tuple[float, float]
     :param smoothness: the trajectory penalty per squared degree of motion between frames.
     :param singular_cos: frames whose ``|cos shoulder_x|`` is below it (the arm sideways) take the
         branch and starting angles of their neighbours.
+    :param reliable: ``(T,)`` booleans, ``False`` where the arm's joints are not to be believed (a tracking
+        error): such frames neither choose the branch nor pull on the angles, which follow their neighbours.
     """
     d = np.asarray(d, dtype=np.float64)
     f = np.asarray(f, dtype=np.float64)
@@ -241,16 +244,19 @@ def solve_arm(d: np.ndarray, f: np.ndarray, limits: Sequence[tuple[float, float]
     cands, bend = arm_candidates(d, f, h)
     # within about 6 degrees of pointing sideways, shoulder_y (and arm_z with it) is noise: such frames
     # neither choose the branch nor pay for motion; they start from their neighbours' solution
-    kept = np.flatnonzero(np.abs(np.cos(np.radians(cands[0, :, 1]))) >= singular_cos)
+    trusted = np.ones(len(d), dtype=bool) if reliable is None else np.asarray(reliable, dtype=bool)
+    if not trusted.any():
+        trusted = np.ones(len(d), dtype=bool)
+    kept = np.flatnonzero((np.abs(np.cos(np.radians(cands[0, :, 1]))) >= singular_cos) & trusted)
     if len(kept) == 0:
-        kept = np.arange(len(d))
+        kept = np.flatnonzero(trusted)
     path = choose_branches(cands[:, kept], bend[:, kept], lows, highs, natural_shoulder_y, natural_weight)
     q_kept = _unwrapped(cands[path, kept], lows, highs)
     q0 = np.stack([np.interp(np.arange(len(d)), kept, q_kept[:, j]) for j in range(4)], axis=1)
     # the thumb only speaks where the forearm cannot (a straight elbow): elsewhere a sensor's thumb,
     # placed by its own convention, would pull the arm away from the directions it measures
     w_side = weight * np.clip(1.0 - bend[0] / 0.3, 0.0, 1.0)
-    w = np.concatenate([np.ones((len(d), 6)), np.repeat(w_side[:, None], 3, axis=1)], axis=1)
+    w = np.concatenate([np.ones((len(d), 6)), np.repeat(w_side[:, None], 3, axis=1)], axis=1) * trusted[:, None]
     target = np.concatenate([d, f, h], axis=1) * w
     return refine(q0, target, lambda q: arm_forward(q) * w, lows, highs, smoothness=smoothness)
 

@@ -22,6 +22,10 @@ chest frame from the upper-arm (shoulder -> elbow) and forearm (elbow -> wrist) 
 (:func:`.ik.solve_arm`: the shoulder branch chosen over the whole recording, an arm raised
 sideways or overhead on ``shoulder_x`` as the KERAAL programs do, and the angles the
 directions leave undetermined kept continuous). Angles are clipped to the motor limits.
+A frame where an arm's upper-arm or forearm length strays more than ``bone_tolerance`` (20%)
+from its median over the recording is a tracking error, not a pose (bones do not stretch;
+the Kinect's inferred elbows and wrists do): that arm's angles there follow the frames around
+it (:func:`bone_reliability`; a planar skeleton, whose lengths change with the view, is trusted).
 The round trip (the robot's own poses, :func:`.kinematics.pose_skeleton`, retargeted) gives
 every KERAAL program's angles back (``tests/plugins/poppy_humanoid``).
 """
@@ -35,7 +39,7 @@ from rehabgp.data.recording import Recording
 from rehabgp.errors import DataError
 
 __all__ = ["KINECT_JOINTS", "rx", "ry", "rz", "chest_rotation", "arm_directions", "solve_trunk", "solve_arm",
-           "retarget", "retarget_positions"]
+           "retarget", "retarget_positions", "bone_reliability"]
 
 from rehabgp_plugins.poppy_humanoid.ik import _rot, solve_arm, solve_trunk  # noqa: E402  (re-exported)
 
@@ -115,10 +119,33 @@ def _positions(recording: Recording, roles: dict[str, str], space) -> dict[str, 
                         recording.metadata.get("source")) from None
 
 
+def bone_reliability(P: Mapping[str, np.ndarray], side: str, tolerance: float | None = 0.2) -> np.ndarray:
+    """``(T,)`` booleans: the frames where both bones of an arm are within ``tolerance`` of their median length.
+
+    :param P: body-frame joint positions ``{role: (T, 3)}``.
+    :param side: ``"left"`` or ``"right"``.
+    :param tolerance: the largest relative departure from the recording's median length (``None``: no
+        check); a skeleton without depth (a 2-D sensor's, ``z = 0``) is trusted everywhere.
+    """
+    joints = [P[f"{j}_{side}"] for j in ("shoulder", "elbow", "wrist")]
+    ok = np.ones(len(joints[0]), dtype=bool)
+    if tolerance is None or all(np.abs(j[:, 2]).max(initial=0.0) < 1e-12 for j in joints):
+        return ok
+    for a, b in zip(joints[:-1], joints[1:]):
+        length = np.linalg.norm(b - a, axis=1)
+        median = float(np.median(length))
+        if median > 0.0:
+            ok &= np.abs(length / median - 1.0) <= tolerance
+    return ok
+
+
 def retarget_positions(P: Mapping[str, np.ndarray], motor_names: Sequence[str],
-                       limits: Mapping[str, tuple[float, float]]) -> np.ndarray:
+                       limits: Mapping[str, tuple[float, float]], bone_tolerance: float | None = 0.2) -> np.ndarray:
     """Motor angles ``(T, M)`` from body-frame joint positions ``{role: (T, 3)}`` (roles of :data:`KINECT_JOINTS`;
-    ``spine_mid``, ``neck`` and ``head`` optional)."""
+    ``spine_mid``, ``neck`` and ``head`` optional).
+
+    :param bone_tolerance: see :func:`bone_reliability`.
+    """
     mid = P.get("spine_mid")
     up = _unit(P["spine_top"] - (P["root"] if mid is None else mid))
     lat = P["shoulder_left"] - P["shoulder_right"]
@@ -145,7 +172,7 @@ def retarget_positions(P: Mapping[str, np.ndarray], motor_names: Sequence[str],
             d, f = d @ _MIRROR, f @ _MIRROR
             h = None if h is None else h @ _MIRROR
             lims = [lims[0], (-lims[1][1], -lims[1][0]), (-lims[2][1], -lims[2][0]), lims[3]]
-        a = solve_arm(d, f, lims, h=h)
+        a = solve_arm(d, f, lims, h=h, reliable=bone_reliability(P, side, bone_tolerance))
         if side == "right":
             a[:, 1], a[:, 2] = -a[:, 1], -a[:, 2]
         values.update(dict(zip(names, a.T)))
@@ -170,7 +197,9 @@ def retarget(recording: Recording, motor_names: Sequence[str] | None = None,
         motors get ``head_y`` from the neck -> head direction and ``head_z = 0``.
     :param limits: motor limits (default: the plugin's).
     :param joints: ``{role: joint name}`` overriding the space's ``joint_roles`` (roles of :data:`KINECT_JOINTS`).
-    :param space: the skeleton space giving body-frame positions and the joint roles (default: Kinect v2).
+    :param space: the skeleton space giving body-frame positions and the joint roles (default: Kinect v2);
+        its ``bone_tolerance`` attribute, where it has one, replaces the 20% of :func:`bone_reliability`
+        (``None``: every frame trusted, for markers that sit on the segments rather than at the joints).
     """
     from rehabgp_plugins.poppy_humanoid import UPPER_BODY_MOTORS
     from rehabgp_plugins.poppy_humanoid.conversion import motor_limits
@@ -185,4 +214,4 @@ def retarget(recording: Recording, motor_names: Sequence[str] | None = None,
     if not any(m.startswith("head") for m in motor_names):
         roles = {k: n for k, n in roles.items() if k not in ("head", "neck")}
     P = _positions(recording, roles, space)
-    return retarget_positions(P, motor_names, limits)
+    return retarget_positions(P, motor_names, limits, bone_tolerance=getattr(space, "bone_tolerance", 0.2))

@@ -208,3 +208,49 @@ def test_bad_skeletons_are_data_errors():
         retarget(Recording(np.zeros((3, 2)), 30.0, ["a", "b"], kind="robot"))
     with pytest.raises(DataError, match="needs the joints"):
         retarget(Recording(np.zeros((3, 2, 3)), 30.0, ["a", "b"], kind="skeleton"))
+
+
+def _bending_arm(T: int = 90) -> np.ndarray:
+    """The left arm raising sideways while its elbow bends, at a constant rate (the rest of the robot still)."""
+    A = np.zeros((T, len(M)))
+    A[:, M.index("l_shoulder_x")] = np.linspace(10.0, 60.0, T)
+    A[:, M.index("l_elbow_y")] = np.linspace(-20.0, -90.0, T)
+    A[:, M.index("r_elbow_y")] = -30.0
+    return A
+
+
+def test_a_stretched_bone_is_a_tracking_error_the_arm_follows_its_neighbours():
+    """A wrist mis-tracked for half a second (forearm folded back and 50% too long) does not move the angles."""
+    from rehabgp_plugins.poppy_humanoid.retarget import bone_reliability
+
+    A = _bending_arm()
+    P = _model_skeleton(A)
+    bad = np.arange(40, 55)
+    d = P["elbow_left"][bad] - P["shoulder_left"][bad]
+    P["wrist_left"][bad] = P["elbow_left"][bad] - 1.5 * 0.55 * d / np.linalg.norm(d, axis=1, keepdims=True)
+    assert np.array_equal(np.flatnonzero(~bone_reliability(P, "left")), bad)
+    assert bone_reliability(P, "right").all()
+    lims = motor_limits()
+    trusting = retarget_positions(P, M, lims, bone_tolerance=None)
+    checked = retarget_positions(P, M, lims)
+    truth = _col(A, "l_elbow_y")[bad]
+    assert np.abs(_col(trusting, "l_elbow_y")[bad] - truth).max() > 60.0
+    np.testing.assert_allclose(_col(checked, "l_elbow_y")[bad], truth, atol=2.0)
+    np.testing.assert_allclose(_col(checked, "l_shoulder_x")[bad], _col(A, "l_shoulder_x")[bad], atol=2.0)
+    # the frames around the error are as without it
+    good = np.setdiff1d(np.arange(len(A)), bad)
+    np.testing.assert_allclose(checked[good], retarget_positions(_model_skeleton(A), M, lims)[good], atol=1e-3)
+
+
+def test_a_planar_skeleton_is_trusted_whatever_its_bone_lengths():
+    """A 2-D sensor's bones shorten as they turn out of the image plane: that is the view, not an error."""
+    from rehabgp_plugins.poppy_humanoid.retarget import bone_reliability
+
+    P = {k: v.copy() for k, v in _model_skeleton(_bending_arm()).items()}
+    for v in P.values():
+        v[:, 2] = 0.0
+    P["wrist_left"][40:55, 0] += 0.5
+    assert bone_reliability(P, "left").all()
+    P["wrist_left"][40:55, 2] = 0.01   # with depth the same lengths are errors
+    assert not bone_reliability(P, "left")[40:55].any()
+    assert bone_reliability(P, "left", tolerance=None).all()
