@@ -34,6 +34,16 @@ def _max_speed(cfg: DictConfig) -> Any:
     return container(cfg.max_speed)
 
 
+def _role(cfg: DictConfig, trained: Any, model_path: Any) -> str:
+    """The back constraint to read the human with (``role=``, else the model's therapist), refused unless the
+    model has it."""
+    role = cfg.role or trained.model.human_view
+    if role not in trained.model.roles:
+        raise ConfigError(f"role {role!r} is not in the model at {model_path} (it has {trained.model.roles}); "
+                          "adapt the model with rehabgp-adapt first")
+    return str(role)
+
+
 def familiarity_warning(trained: Any, features: Any, source: str) -> str | None:
     """One line when a recording's features lie outside the model's training data, else ``None``."""
     from rehabgp.evaluation.coverage import FeatureDensity
@@ -106,10 +116,7 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
     follow = bool(cfg.follow)
     idle_timeout = float(cfg.idle_timeout or 0.0)
     trained = load_trained(model_path)
-    role = cfg.role or trained.model.human_view
-    if role not in trained.model.roles:
-        raise ConfigError(f"role {role!r} is not in the model at {model_path} (it has {trained.model.roles}); "
-                          "adapt the model with rehabgp-adapt first")
+    role = _role(cfg, trained, model_path)
     predictor = StreamingPredictor(trained, role=role, scale=cfg.scale, calibration_frames=int(cfg.calibration_frames or 1),
                                    clip_to_limits=False)
     fps = float(cfg.fps or KINECT_FPS)
@@ -182,10 +189,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
 
     configure_threads(cfg)
     trained = load_trained(model_path)
-    role = cfg.role or trained.model.human_view
-    if role not in trained.model.roles:
-        raise ConfigError(f"role {role!r} is not in the model at {model_path} (it has {trained.model.roles}); "
-                          "adapt the model with rehabgp-adapt first")
+    role = _role(cfg, trained, model_path)
     recording = load_recording(input_path)
     features = trained.human_space.encode(recording)
     warning = familiarity_warning(trained, features, str(input_path))
