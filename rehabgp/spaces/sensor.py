@@ -41,6 +41,8 @@ class SensorSpec:
         ``top``, ``roots``: ``{joint: its limb's root}``), or ``None``: every joint in the body frame.
     :param max_gap: longest run of untracked frames interpolated per joint.
     :param bones: ``(parent, child)`` pairs, for drawing.
+    :param bone_tolerance: how far (a fraction) a limb bone's length may stray from the recording's
+        median before a robot's retargeting treats the frame as a tracking error (``None``: never).
     :param formats: the file formats it writes.
     :param version: the spec's version.
     """
@@ -60,6 +62,7 @@ class SensorSpec:
     limb_frame: Mapping[str, Any] | None = None
     max_gap: int = 15
     bones: tuple[tuple[str, str], ...] = ()
+    bone_tolerance: float | None = 0.2
     formats: tuple[RecordingFormat, ...] = ()
     version: int = 1
 
@@ -97,6 +100,8 @@ def check_sensor(spec: SensorSpec) -> None:
         problems.append(f"names joints it does not have: {unknown}")
     if len(spec.up) != 3 or not any(spec.up):
         problems.append(f"up {tuple(spec.up)} is not a 3-D direction")
+    if spec.bone_tolerance is not None and not spec.bone_tolerance > 0:
+        problems.append(f"bone_tolerance {spec.bone_tolerance} is not positive (or None)")
     if not spec.nominal_scale > 0:
         problems.append(f"nominal_scale {spec.nominal_scale} is not positive")
     if len(spec.trunk_chain) < 2:
@@ -138,6 +143,7 @@ class SensorSpace(SkeletonSpace):
             raise ConfigError(f"sensor {sensor.name!r} has no chest frame: use arm_frame=body or null")
         self.spec = sensor
         self.joint_roles = dict(sensor.joint_roles)
+        self.bone_tolerance = sensor.bone_tolerance
         limb = None if arm_frame == "body" or not sensor.limb_frame else dict(sensor.limb_frame)
         super().__init__(
             name=name or sensor.name, joints=sensor.all_joints, root=sensor.root, left_hip=sensor.left_hip,
