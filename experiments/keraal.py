@@ -31,7 +31,11 @@ recordings out, so the experiment says plainly what each number is:
   contiguous blocks; block j of every recording is mapped frame by frame by a shared
   GP-LVM and a GP regression trained on the other blocks (all exercises), and the
   errors are pooled over the blocks. This is the honest generalisation figure the
-  sample allows (a new portion of the motion, by the same participant).
+  sample allows (a new portion of the motion, by the same participant). The same
+  errors are also given over the *tracked* frames alone (``keraal_holdout.tracked``):
+  those where both arms' bones keep their lengths within 20% of the recording's median
+  (the robot plugin's ``bone_reliability``; elsewhere the sensor mis-tracked an elbow or
+  a wrist, and the frame's features are no pose the models have seen).
 
 RMSE is in degrees over every frame and motor of the robot space (Poppy's 13 upper-body
 motors); normalised RMSE divides it by the program's spread (mean over motors of each
@@ -192,6 +196,21 @@ def _block(n: int, fold: int, folds: int) -> tuple[int, int]:
     return int(edges[fold]), int(edges[fold + 1])
 
 
+def _tracked(space: Any, recording: Any) -> np.ndarray | None:
+    """``(T,)`` booleans: frames whose arms keep their bone lengths (``None``: no such check for this robot)."""
+    try:
+        from rehabgp_plugins.poppy_humanoid.retarget import bone_reliability
+    except ImportError:  # pragma: no cover - the Poppy plugin ships with the project
+        return None
+    arm = [f"{j}_{side}" for side in ("left", "right") for j in ("shoulder", "elbow", "wrist")]
+    roles = {k: v for k, v in (getattr(space, "joint_roles", None) or {}).items() if k in arm}
+    if len(roles) < len(arm):
+        return None
+    P = space.role_positions(recording, roles)
+    tolerance = getattr(space, "bone_tolerance", 0.2)
+    return bone_reliability(P, "left", tolerance) & bone_reliability(P, "right", tolerance)
+
+
 def holdout(cfg: DictConfig, source: Any, folds: int, trained_space: Any = None) -> dict[str, Any]:
     """Blocked k-fold errors of the frame-wise mappings (see the module docstring)."""
     from rehabgp.workflow import train
@@ -218,18 +237,34 @@ def holdout(cfg: DictConfig, source: Any, folds: int, trained_space: Any = None)
                     preds[m][s.name] = np.zeros((s.human.n_frames, pred.shape[1]))
                 preds[m][s.name][lo:hi] = pred
     results: dict[str, dict[str, dict[str, float]]] = {m: {} for m in _HOLDOUT_METHODS}
+    tracked: dict[str, dict[str, dict[str, float]]] = {m: {} for m in _HOLDOUT_METHODS}
+    fractions: dict[str, float] = {}
     exercises = [ex for ex in source.exercises if any(s.exercise == ex for s in seqs)]
     for ex in exercises:
         per: dict[str, list[tuple[float, float]]] = {m: [] for m in _HOLDOUT_METHODS}
+        per_tracked: dict[str, list[tuple[float, float]]] = {m: [] for m in _HOLDOUT_METHODS}
+        kept = total = 0
         for s in (s for s in seqs if s.exercise == ex):
             truth = trained.robot_space.encode(s.robot)
-            per["gplvm_framewise"].append(_scores(preds["gplvm_framewise"][s.name], truth))
-            per["gpr"].append(_scores(preds["gpr"][s.name], truth))
-            per["retargeting"].append(_scores(_retarget(trained, s), truth))
+            pred = {"gplvm_framewise": preds["gplvm_framewise"][s.name], "gpr": preds["gpr"][s.name],
+                    "retargeting": _retarget(trained, s)}
+            ok = _tracked(trained.human_space, s.human)
+            kept, total = kept + (len(truth) if ok is None else int(ok.sum())), total + len(truth)
+            for m in _HOLDOUT_METHODS:
+                per[m].append(_scores(pred[m], truth))
+                if ok is None:
+                    per_tracked[m].append(per[m][-1])
+                elif ok.sum() >= 2:
+                    per_tracked[m].append(_scores(pred[m][ok], truth[ok]))
+        fractions[ex] = kept / total
         for m in _HOLDOUT_METHODS:
             results[m][ex] = _entry(per[m])
+            if per_tracked[m]:
+                tracked[m][ex] = _entry(per_tracked[m])
     _with_mean(results, exercises)
-    return {"results": results, "exercises": exercises, "folds": folds}
+    _with_mean(tracked, exercises)
+    return {"results": results, "exercises": exercises, "folds": folds,
+            "tracked": {"results": tracked, "fraction": fractions}}
 
 
 def format_results(results: dict[str, dict[str, dict[str, float]]], exercises: list[str], title: str) -> str:
@@ -277,11 +312,17 @@ def run(cfg: DictConfig) -> dict[str, Any]:
             print()
             print(format_results(held["results"], held["exercises"],
                                  f"KERAAL: held-out frames ({folds}-fold, contiguous blocks of every recording)"))
+            share = ", ".join(f"{ex} {f:.0%}" for ex, f in held["tracked"]["fraction"].items())
+            print()
+            print(format_results(held["tracked"]["results"], held["exercises"],
+                                 f"KERAAL: the same, over the frames whose arms are tracked ({share} of them: "
+                                 f"bone lengths within 20% of the recording's)"))
         out["seconds"] = time.perf_counter() - start
         atomic_write_text(results_path, json.dumps(out, indent=2, default=_jsonable), overwrite=overwrite)
         logger.metrics({f"train.{k}": v for k, v in train_metrics.items()})
-        logger.metrics(flatten_metrics({"keraal": out["keraal"], **({"keraal_holdout": out["keraal_holdout"]["results"]}
-                                                                    if folds else {})}))
+        held_metrics = {"keraal_holdout": out["keraal_holdout"]["results"],
+                        "keraal_holdout_tracked": out["keraal_holdout"]["tracked"]["results"]} if folds else {}
+        logger.metrics(flatten_metrics({"keraal": out["keraal"], **held_metrics}))
         logger.metrics({"seconds": out["seconds"]})
         logger.artifact(results_path)
     print(f"results written to {results_path} ({out['seconds']:.0f} s)")
