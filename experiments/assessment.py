@@ -117,6 +117,27 @@ def _patient(cfg: DictConfig, trained: TrainedModel, source: Any, st: dict[str, 
     return out
 
 
+#: bins of how far an error lies outside the correct repetitions' amplitude spread, degrees
+EXCESS_BINS = (0.0, 5.0, 10.0, float("inf"))
+
+
+def _details(cases: list, results: list, kinds: list[str]) -> dict[str, Any]:
+    """Detection rates by severity and by excess over the correct spread; recognition among the flagged."""
+    def rate(chosen: list) -> float:
+        return float(np.mean([r.label == "incorrect" for _, r in chosen])) if chosen else float("nan")
+
+    wrong = [(c, r) for c, r in zip(cases, results) if c.label != "correct"]
+    flagged = [(c, r) for c, r in wrong if c.label in kinds and r.label == "incorrect"]
+    return {"cases": len(cases), "error_kinds": kinds,
+            "by_severity": {f"{s:g}": rate([(c, r) for c, r in wrong if c.severity == s])
+                            for s in sorted({c.severity for c, _ in wrong})},
+            "by_excess_deg": {f"{lo:g}-{hi:g}": rate(inside) for lo, hi in zip(EXCESS_BINS[:-1], EXCESS_BINS[1:])
+                              if (inside := [(c, r) for c, r in wrong if lo <= c.excess_deg < hi])},
+            "cases_by_excess_deg": {f"{lo:g}-{hi:g}": n for lo, hi in zip(EXCESS_BINS[:-1], EXCESS_BINS[1:])
+                                    if (n := sum(lo <= c.excess_deg < hi for c, _ in wrong))},
+            **({"error_accuracy_flagged": float(np.mean([r.error == c.label for c, r in flagged]))} if flagged else {})}
+
+
 def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = None, out_dir: Any = None
              ) -> tuple[dict[str, Any], str]:
     """Table 3 and the patient check: ``({"assessment": ...}, table text)``."""
@@ -141,11 +162,9 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
             results = [assessor.assess(f, name=c.name) for f, c in zip(feats, mine)]
             tables[method][ex] = task_metrics(mine, results, error_kinds=list(errors))
             tables[method][ex]["threshold"] = float(assessor.threshold)
+            tables[method][ex].update({f"threshold.{p}": v for p, v in assessor.part_thresholds.items()})
             if method == next(iter(methods)):
-                details[ex] = {"cases": len(mine), "error_kinds": list(errors),
-                               "by_severity": {f"{s:g}": float(np.mean([r.label == "incorrect" for c, r in
-                                                                         zip(mine, results) if c.severity == s]))
-                                               for s in sorted({c.severity for c in mine if c.label != "correct"})}}
+                details[ex] = _details(mine, results, list(errors))
     patient = _patient(cfg, trained, source, st, cfg.get("assessment"))
     results_out = {"assessment": {"tables": tables, "patient": patient, "details": details,
                                   "strategy": next(iter(methods))}}
@@ -158,6 +177,12 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
                         [f"{np.nanmean(values):.3f}" if not np.all(np.isnan(values)) else "nan"])
     table = format_table(header, rows, title="Table 3: movement assessment (synthetic labelled test set; thresholds "
                                              "calibrated on the correct demonstrations alone)")
+    for ex, d in details.items():
+        table += (f"\n{ex} detection by severity " + ", ".join(f"{k}: {v:.2f}" for k, v in d["by_severity"].items())
+                  + "; by excess over the correct spread (deg) " + ", ".join(
+                      f"{k}: {v:.2f} (n={d['cases_by_excess_deg'][k]})" for k, v in d["by_excess_deg"].items())
+                  + (f"; error accuracy among the flagged {d['error_accuracy_flagged']:.2f}"
+                     if "error_accuracy_flagged" in d else ""))
     if patient:
         table += (f"\nadapted patient ({patient['exercise']}): flag rate of {patient['adapted']} "
                   f"{patient[patient['adapted'] + '.before']:.0%} before, {patient[patient['adapted'] + '.after']:.0%}"
@@ -172,6 +197,16 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
     return results_out, table
 
 
+def _same_file(path: Any) -> tuple[int, int] | str:
+    """A key that is equal for two names of the same file (device and inode; the resolved path where not a file)."""
+    p = Path(path)
+    try:
+        st = p.stat()
+        return st.st_dev, st.st_ino
+    except OSError:
+        return str(p.resolve())
+
+
 def _recorded(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any) -> tuple[dict[str, Any], str]:
     """A KERAAL folder: its recordings of every exercise assessed, its doctors' annotations parsed."""
     from rehabgp.assessment.report import from_anvil
@@ -183,7 +218,7 @@ def _recorded(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any) 
         log.warning("assessment: the source is neither synthetic nor a KERAAL folder; nothing to assess")
         return {"assessment": {}}, "Table 3: skipped (the data source is neither synthetic nor a KERAAL folder)"
     root = source.path
-    trained_on = {Path(str(s.human.metadata.get("source", ""))).name for s in source.sequences()}
+    trained_on = {_same_file(s.extra["file"]) for s in source.sequences() if s.split == "train" and "file" in s.extra}
     reports: dict[str, Any] = {}
     rows = []
     for ex in source.exercises:
@@ -193,14 +228,16 @@ def _recorded(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any) 
         for entry in entries:
             rec = load_recording(entry.path)
             assessor.fps = float(rec.fps)
-            r = assessor.assess(trained.human_space.encode(rec), name=entry.path.name).to_dict()
+            name = entry.path.relative_to(root).as_posix()  # two groups may hold recordings of the same name
+            r = assessor.assess(trained.human_space.encode(rec), name=name).to_dict()
             r.pop("frame_scores")
-            r.update({"truth": entry.label, "in_training": entry.path.name in trained_on})
-            reports[entry.path.name] = r
+            r.update({"truth": entry.label, "in_training": _same_file(entry.path) in trained_on})
+            reports[name] = r
             spans = ", ".join(f"{s['start_s']:.1f}-{s['end_s']:.1f}" for s in r["segments"][:3])
-            rows.append([entry.path.name, entry.label, "yes" if r["in_training"] else "no", f"{r['score']:.2f}",
+            rows.append([name, entry.label, "yes" if r["in_training"] else "no", f"{r['score']:.2f}",
                          f"{r['threshold']:.2f}", r["label"], r["body_part"] or "-", spans or "-"])
-    annotations = {f.name: from_anvil(load_anvil(f)) for f in sorted(root.glob("group*/annotator*/*.anvil"))}
+    annotations = {f.relative_to(root).as_posix(): from_anvil(load_anvil(f))
+                   for f in sorted(root.glob("group*/annotator*/*.anvil"))}
     table = format_table(["recording", "truth", "trained on", "score", "threshold", "verdict", "part", "spans (s)"],
                          rows, title="Assessment of the recorded data (thresholds from the correct recordings)")
     if annotations:

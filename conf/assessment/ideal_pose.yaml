@@ -11,9 +11,12 @@ strategy:
   candidates: [2, 3, 4, 5, 6, 7, 8, 9, 10]
   floor: 0.1            # added to the GMR covariance, fraction of each latent dimension's spread
   spread: 1.0           # weight of the demonstrations' spread about the ideal pose in the variance
+  tolerance: 0.0        # discount along the demonstrations' main direction of variation (0: none)
+  align_parts: false    # true: each part's pose aligned with its own ideal (false: the latent trajectories together)
   seed: 0
 false_alarm: 0.05       # rate of correct repetitions the threshold is set to flag
 smoothing_s: 0.5        # moving average of the frame scores, seconds
 merge_gap_s: 0.3        # out-of-bound runs closer than this are one segment
 min_spread: 0.15        # least log-spread of the left-out scores
-calibration: parts     # parts: a threshold per part (scores in its units: 1 is the threshold) | overall
+calibration: parts     # parts: a threshold per part (scores in its units: 1 is the threshold) | pooled | overall
+min_match: 0.5          # least cosine between a repetition's deviation and an error kind's template

@@ -24,10 +24,14 @@ responsible is the part of largest score; a part is out of bounds over the frame
 calibrated score exceeds the threshold (the segments, runs closer than ``merge_gap_s`` merged).
 
 Error recognition, where training holds labelled incorrect demonstrations: the strategy fits
-one reference per error kind, and on the out-of-bound parts and frames (the segments) the
-repetition is compared with each (calibrated like the correct reference); the recognised error
-is the kind of lowest mean score there, provided it is lower than the correct reference's (else
-``None``: an error the training data has no example of).
+one reference per error kind (its ideal, as for the correct one). With a strategy that gives pose
+residuals (``ideal_pose``), on the out-of-bound parts and frames (the segments) the repetition's
+deviation from the correct ideal is compared with each kind's template deviation (that kind's
+ideal minus the correct one) by their cosine, so that an error a third the size of the labelled
+example is still that error; the recognised error is the kind of largest cosine, provided it
+reaches ``min_match`` (else ``None``: an error the training data has no example of). With other
+strategies, the kind of lowest mean calibrated score there, provided it is lower than the
+correct reference's.
 """
 from __future__ import annotations
 
@@ -81,6 +85,9 @@ class Assessment:
     frame_scores: dict[str, np.ndarray] = field(repr=False)
     input: str = ""
     worst_frame: int = 0
+    #: each part's threshold in the strategy's raw units (a part is out of bounds where its smoothed raw score
+    #: exceeds it; the calibrated scores are the raw ones over it, times ``threshold``)
+    part_thresholds: dict[str, float] = field(default_factory=dict)
 
     @property
     def label(self) -> str:
@@ -97,6 +104,7 @@ class Assessment:
     def to_dict(self) -> dict[str, Any]:
         return {"input": self.input, "exercise": self.exercise, "fps": float(self.fps), "label": self.label,
                 "score": float(self.score), "threshold": float(self.threshold),
+                "part_thresholds": {p: float(v) for p, v in self.part_thresholds.items()},
                 "body_parts": {p: float(v) for p, v in self.body_parts.items()}, "body_part": self.body_part,
                 "error": self.error, "segments": [dict(s) for s in self.segments],
                 "frame_scores": {p: [round(float(v), 6) for v in s] for p, s in self.frame_scores.items()}}
@@ -113,20 +121,24 @@ class Assessor:
     :param calibration: ``"parts"``: each part's own threshold from its left-out scores, at
         ``false_alarm`` over the number of parts, scores in units of it (the threshold is 1);
         ``"overall"``: scores in units of each part's median left-out score, one threshold on their maximum.
+    :param min_match: the least cosine between a repetition's deviation and an error kind's template
+        for the kind to be recognised (strategies with residuals; see :meth:`recognise`).
     """
 
     def __init__(self, strategy: ScoreStrategy, false_alarm: float = 0.05, smoothing_s: float = 0.5,
-                 merge_gap_s: float = 0.3, min_spread: float = 0.15, calibration: str = "parts"):
+                 merge_gap_s: float = 0.3, min_spread: float = 0.15, calibration: str = "parts",
+                 min_match: float = 0.5):
         if not 0.0 < float(false_alarm) < 0.5:
             raise ConfigError(f"false_alarm must be in (0, 0.5), got {false_alarm!r}")
-        if calibration not in ("parts", "overall"):
-            raise ConfigError(f"calibration must be 'parts' or 'overall', got {calibration!r}")
+        if calibration not in ("parts", "pooled", "overall"):
+            raise ConfigError(f"calibration must be 'parts', 'pooled' or 'overall', got {calibration!r}")
         self.calibration = calibration
         self.strategy = strategy
         self.false_alarm = float(false_alarm)
         self.smoothing_s = float(smoothing_s)
         self.merge_gap_s = float(merge_gap_s)
         self.min_spread = float(min_spread)
+        self.min_match = float(min_match)
         self.exercise = ""
         self.fps = 30.0
 
@@ -157,10 +169,15 @@ class Assessor:
             left_out.append({p: float(v.max()) for p, v in s.items()})
         parts = list(left_out[0])
         self.left_out_raw = left_out
-        if self.calibration == "parts":
+        if self.calibration in ("parts", "pooled"):
             # each part its own threshold, at false_alarm / parts so that the repetition's rate stays false_alarm
             rate = self.false_alarm / len(parts)
-            self.scales = {p: self._bound(np.log([max(lo[p], 1e-12) for lo in left_out]), rate) for p in parts}
+            logs = {p: np.log([max(lo[p], 1e-12) for lo in left_out]) for p in parts}
+            pooled = None
+            if self.calibration == "pooled" and len(left_out) > 1:  # one log-spread from every part's deviations
+                pooled = float(np.sqrt(sum(((v - v.mean()) ** 2).sum() for v in logs.values())
+                                       / (len(parts) * (len(left_out) - 1))))
+            self.scales = {p: self._bound(v, rate, pooled) for p, v in logs.items()}
             self.threshold = 1.0
         else:
             self.scales = {p: max(float(np.median([lo[p] for lo in left_out])), 1e-9) for p in parts}
@@ -171,11 +188,18 @@ class Assessor:
                                  for kind, ds in (errors or {}).items() if len(ds)}
         return self
 
-    def _bound(self, logs: np.ndarray, rate: float) -> float:
+    def _bound(self, logs: np.ndarray, rate: float, spread: float | None = None) -> float:
         from scipy import stats
 
-        spread = max(float(logs.std(ddof=1)) if logs.size > 1 else 0.0, self.min_spread)
+        if spread is None:
+            spread = float(logs.std(ddof=1)) if logs.size > 1 else 0.0
+        spread = max(spread, self.min_spread)
         return float(np.exp(logs.mean() + stats.norm.ppf(1.0 - rate) * spread))
+
+    @property
+    def part_thresholds(self) -> dict[str, float]:
+        """Each part's threshold in the strategy's raw units (``scales`` times ``threshold``)."""
+        return {p: float(v * self.threshold) for p, v in self.scales.items()}
 
     # ------------------------------------------------------------------ assessment
     def calibrated(self, reference: Any, features: np.ndarray, role: str | None) -> dict[str, np.ndarray]:
@@ -202,7 +226,7 @@ class Assessor:
         segments.sort(key=lambda s: (s["start_s"], s["body_part"]))
         worst = int(np.argmax(scores[part] if part else np.max(np.stack(list(scores.values())), axis=0)))
         result = Assessment(self.exercise, self.fps, score, self.threshold, body_parts, part, None, segments, scores,
-                            input=name, worst_frame=worst)
+                            input=name, worst_frame=worst, part_thresholds=self.part_thresholds)
         if flagged and self.error_references:
             result.error = self.recognise(features, result, role)
         return result
@@ -220,6 +244,9 @@ class Assessor:
         if not masks:
             masks = {p: np.ones(T, dtype=bool) for p in result.frame_scores}
 
+        if hasattr(self.strategy, "residuals"):
+            return self._nearest_template(features, masks, role)
+
         def distance(scores: Mapping[str, np.ndarray]) -> float:
             return float(np.mean(np.concatenate([scores[p][m] for p, m in masks.items()])))
 
@@ -227,3 +254,24 @@ class Assessor:
         kinds = {k: distance(self.calibrated(ref, features, role)) for k, ref in self.error_references.items()}
         best = min(kinds, key=kinds.get)
         return best if kinds[best] < correct else None
+
+    def _nearest_template(self, features: np.ndarray, masks: Mapping[str, np.ndarray], role: str | None) -> str | None:
+        """The kind whose deviation from the ideal points the way the repetition's does, whatever its size.
+
+        On the out-of-bound parts and frames, the repetition's residual from the correct ideal ``z``
+        and each kind's template deviation ``d`` (its ideal pose minus the correct one, both at their
+        matched times; whitened by the correct reference's variance) are compared by their cosine: a
+        small error is a fraction of its kind's deviation. ``None`` under ``min_match``.
+        """
+        own = self.strategy.residuals(self.reference, self.trained, features, role)
+        cosines = {}
+        for kind, ref in self.error_references.items():
+            theirs = self.strategy.residuals(ref, self.trained, features, role)
+            zz = zd = dd = 0.0
+            for p, m in masks.items():
+                r, var, _ = own[p]
+                z, d = r[m] / np.sqrt(var[m]), (r[m] - theirs[p][0][m]) / np.sqrt(var[m])
+                zz, zd, dd = zz + float((z * z).sum()), zd + float((z * d).sum()), dd + float((d * d).sum())
+            cosines[kind] = zd / np.sqrt(zz * dd) if zz > 0 and dd > 0 else 0.0
+        best = max(cosines, key=cosines.get)
+        return best if cosines[best] >= self.min_match else None

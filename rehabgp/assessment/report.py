@@ -14,7 +14,8 @@ import numpy as np
 from rehabgp.assessment.assessor import Assessment
 from rehabgp.data.anvil import AnvilAnnotation, AnvilElement
 
-__all__ = ["to_anvil", "from_anvil", "figure", "summary_rows", "write_summary", "html_page", "SUMMARY_COLUMNS"]
+__all__ = ["to_anvil", "from_anvil", "figure", "summary_columns", "summary_rows", "write_summary", "html_page",
+           "SUMMARY_COLUMNS"]
 
 SUMMARY_COLUMNS = ["input", "label", "score", "threshold", "body_part", "error", "start_s", "end_s"]
 EVALUATION_TRACK, ERROR_TRACK = "Global evaluation", "Global error"
@@ -39,7 +40,8 @@ def to_anvil(result: Assessment, duration_s: float, video: str | None = None) ->
     errors = [e.attributes["type"] for e in elements if e.track == ERROR_TRACK and e.attributes["type"] != "none"]
     parts = [e.attributes["bodyPart"] for e in elements if "bodyPart" in e.attributes]
     info = {"score": repr(float(result.score)), "threshold": repr(float(result.threshold)),
-            "body_part": result.body_part or "none", "exercise": result.exercise}
+            "body_part": result.body_part or "none", "exercise": result.exercise,
+            **{f"threshold_{p}": repr(float(v)) for p, v in result.part_thresholds.items()}}
     return AnvilAnnotation(evaluation=evaluation, errors=errors, body_parts=parts, severities=[], elements=elements,
                            tracks={EVALUATION_TRACK: "primary", ERROR_TRACK: "primary"}, video=video, info=info)
 
@@ -68,6 +70,9 @@ def from_anvil(annotation: AnvilAnnotation) -> dict[str, Any]:
     for key in ("score", "threshold"):
         if key in annotation.info:
             out[key] = float(annotation.info[key])
+    raw = {k[len("threshold_"):]: float(v) for k, v in annotation.info.items() if k.startswith("threshold_")}
+    if raw:
+        out["part_thresholds"] = raw
     return out
 
 
@@ -119,21 +124,28 @@ def figure(result: Assessment, recording: Any = None, ideal: np.ndarray | None =
     return fig
 
 
+def summary_columns(results: Sequence[Assessment]) -> list[str]:
+    """:data:`SUMMARY_COLUMNS`, then ``threshold_<part>`` per body part: its threshold in raw score units."""
+    parts = list(dict.fromkeys(p for r in results for p in r.part_thresholds))
+    return SUMMARY_COLUMNS + [f"threshold_{p}" for p in parts]
+
+
 def summary_rows(results: Sequence[Assessment]) -> list[dict[str, Any]]:
-    """One row per assessment: :data:`SUMMARY_COLUMNS` (the span of the responsible part's segments)."""
+    """One row per assessment: :func:`summary_columns` (the span of the responsible part's segments)."""
     rows = []
     for r in results:
         spans = [s for s in r.segments if s["body_part"] == r.body_part]
         rows.append({"input": r.input, "label": r.label, "score": round(float(r.score), 4),
                      "threshold": round(float(r.threshold), 4), "body_part": r.body_part or "",
                      "error": r.error or "", "start_s": min(s["start_s"] for s in spans) if spans else "",
-                     "end_s": max(s["end_s"] for s in spans) if spans else ""})
+                     "end_s": max(s["end_s"] for s in spans) if spans else "",
+                **{f"threshold_{p}": round(float(v), 6) for p, v in r.part_thresholds.items()}})
     return rows
 
 
 def write_summary(results: Sequence[Assessment], path: str | os.PathLike) -> None:
     with open(path, "w", newline="", encoding="utf-8") as handle:
-        writer = csv.DictWriter(handle, fieldnames=SUMMARY_COLUMNS)
+        writer = csv.DictWriter(handle, fieldnames=summary_columns(results), restval="")
         writer.writeheader()
         writer.writerows(summary_rows(results))
 
@@ -147,10 +159,10 @@ def _png(fig: Any) -> str:
 def html_page(results: Sequence[Assessment], figures: Sequence[Any], title: str = "Movement assessment") -> str:
     """One self-contained page: the summary table, then each repetition's verdict and figure (inline PNG)."""
     esc = html.escape
-    rows = summary_rows(results)
-    head = "".join(f"<th>{esc(c)}</th>" for c in SUMMARY_COLUMNS)
-    body = "".join("<tr class='{}'>{}</tr>".format(r["label"], "".join(f"<td>{esc(str(r[c]))}</td>"
-                                                                        for c in SUMMARY_COLUMNS)) for r in rows)
+    rows, columns = summary_rows(results), summary_columns(results)
+    head = "".join(f"<th>{esc(c)}</th>" for c in columns)
+    body = "".join("<tr class='{}'>{}</tr>".format(r["label"], "".join(f"<td>{esc(str(r.get(c, '')))}</td>"
+                                                                        for c in columns)) for r in rows)
     sections = []
     for k, (r, fig) in enumerate(zip(results, figures)):
         verdict = esc(r.label) + (f" &mdash; {esc(r.body_part)}" if r.body_part else "") + \

@@ -29,6 +29,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from rehabgp.assessment.variation import principal_variation, tolerant_distance
 from rehabgp.errors import ConfigError, DataError
 
 __all__ = ["ScoreStrategy", "LatentGMRScore", "IdealPoseScore", "DataGMMScore", "DTWMeanScore", "align_index"]
@@ -188,6 +189,12 @@ class IdealPoseScore(LatentGMRScore):
     residual over the GP's predictive variance (noise included) at the matched ideal point plus
     ``spread`` times the demonstrations' variance about the ideal pose; the frame's score is their mean.
 
+    :param tolerance: with a positive value, the residual's component along the direction the
+        demonstrations vary along at that moment (:mod:`rehabgp.assessment.variation`) is scored under
+        ``1 + tolerance`` times their variance along it (0: every direction alike).
+    :param align_parts: align each part's pose with its own ideal pose (an error of one part cannot
+        shift another's timing) instead of all latent trajectories together.
+
     Read through another back constraint than the therapist's (a patient's, after adaptation),
     the pose judged is the model's reading of the observed one through that constraint, the human
     GP's mean ``mu_Y(h_P(y))``: a limitation the adaptation maps onto the ideal is judged as the
@@ -200,9 +207,34 @@ class IdealPoseScore(LatentGMRScore):
 
     def __init__(self, alignment: str = "dtw", window: float | None = 0.15, n_components: int | str = "cv",
                  candidates: Sequence[int] = tuple(range(2, 11)), floor: float = 0.1, spread: float = 1.0,
-                 seed: int = 0):
+                 tolerance: float = 0.0, align_parts: bool = False, seed: int = 0):
         super().__init__(alignment, window, n_components, candidates, floor, seed)
         self.spread = float(spread)
+        self.tolerance = float(tolerance)
+        self.align_parts = bool(align_parts)
+
+    def _poses(self, reference: dict[str, Any], trained: Any, features: np.ndarray, role: str | None
+               ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+        """``({part: (T, d) pose as read}, {part: (T,) matched ideal index})``.
+
+        The index is one for all parts (the latent trajectories aligned together) or, with
+        ``align_parts``, each part's own (its pose aligned with its ideal pose): an error of one
+        part then cannot shift the others' timing.
+        """
+        model = trained.model
+        latents = model.latent(features, role)
+        other = role not in (None, model.human_view)
+        poses = {}
+        for part, ref in reference.items():
+            y = features[:, ref["columns"]]
+            if other:  # the pose as the model reads it through the role's own back constraint
+                y = model.parts[part].predict(model.human_view, latents[part])[0][:, ref["keep"]]
+            poses[part] = y
+        if not self.align_parts:
+            index = self.aligned(reference, latents)
+            return poses, {p: index for p in reference}
+        return poses, {p: align_index(ref["pose"] / ref["scale"], poses[p] / ref["scale"], self.alignment,
+                                      self.window) for p, ref in reference.items()}
 
     def fit(self, trained: Any, demonstrations: Sequence[np.ndarray], role: str | None = None) -> dict[str, Any]:
         ref = super().fit(trained, demonstrations, role)
@@ -215,32 +247,45 @@ class IdealPoseScore(LatentGMRScore):
             keep = [cols.index(c) for c in columns[part] if c in cols]
             entry["pose"], entry["var"] = mu[:, keep], var[:, keep]
             entry["columns"], entry["keep"] = [cols[k] for k in keep], keep
-        if self.spread:
-            # the demonstrations' own spread about the ideal pose, pooled over time: the GP's variance
-            # is the sensor noise at a point, not how much correct repetitions differ from each other
-            residuals: dict[str, list[np.ndarray]] = {p: [] for p in ref}
-            for d in demonstrations:
-                latents = model.latent(d, role)
-                index = self.aligned(ref, latents)
-                for part, entry in ref.items():
-                    residuals[part].append(d[:, entry["columns"]] - _at(entry["pose"], index))
+            entry["scale"] = np.sqrt(entry["pose"].var(axis=0).mean() + entry["var"].mean())
+        if not (self.spread or self.tolerance):
+            return ref
+        residuals: dict[str, list[np.ndarray]] = {p: [] for p in ref}
+        matched: dict[str, list[np.ndarray]] = {p: [] for p in ref}
+        for d in demonstrations:
+            poses, index = self._poses(ref, trained, d, role)
             for part, entry in ref.items():
+                residuals[part].append(poses[part] - _at(entry["pose"], index[part]))
+                matched[part].append(index[part])
+        for part, entry in ref.items():
+            indices = matched[part]
+            if self.spread:
+                # the demonstrations' own spread about the ideal pose, pooled over time: the GP's variance
+                # is the sensor noise at a point, not how much correct repetitions differ from each other
                 entry["var"] = entry["var"] + self.spread * np.vstack(residuals[part]).var(axis=0)[None]
+            if self.tolerance:  # the direction correct repetitions vary along, at each ideal frame
+                whitened = [r / np.sqrt(_at(entry["var"], i)) for r, i in zip(residuals[part], indices)]
+                entry["u"], entry["lam"] = principal_variation(whitened, indices, entry["pose"].shape[0])
         return ref
+
+    def residuals(self, reference: dict[str, Any], trained: Any, features: np.ndarray, role: str | None = None
+                  ) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """``{part: (r, var, index)}``: the pose's residual from the matched ideal pose ``(T, d)``, its
+        variance there ``(T, d)`` and the matched ideal index ``(T,)``."""
+        poses, index = self._poses(reference, trained, features, role)
+        return {part: (poses[part] - _at(ref["pose"], index[part]), _at(ref["var"], index[part]), index[part])
+                for part, ref in reference.items()}
 
     def frame_scores(self, reference: dict[str, Any], trained: Any, features: np.ndarray, role: str | None = None
                      ) -> dict[str, np.ndarray]:
-        model = trained.model
-        latents = model.latent(features, role)
-        index = self.aligned(reference, latents)
-        other = role not in (None, model.human_view)
         out = {}
-        for part, ref in reference.items():
-            y = features[:, ref["columns"]]
-            if other:  # the pose as the model reads it through the role's own back constraint
-                y = model.parts[part].predict(model.human_view, latents[part])[0][:, ref["keep"]]
-            r = y - _at(ref["pose"], index)
-            out[part] = (r ** 2 / _at(ref["var"], index)).mean(axis=1)
+        for part, (r, var, index) in self.residuals(reference, trained, features, role).items():
+            ref, z = reference[part], r / np.sqrt(var)
+            if self.tolerance and "u" in ref:
+                near = np.clip(np.rint(index).astype(int), 0, ref["u"].shape[0] - 1)
+                out[part] = tolerant_distance(z, ref["u"][near], ref["lam"][near], self.tolerance)
+            else:
+                out[part] = (z ** 2).mean(axis=1)
         return out
 
 

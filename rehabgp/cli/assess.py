@@ -150,13 +150,15 @@ def run(cfg: DictConfig) -> dict[str, Any]:
             shutil.rmtree(staging, ignore_errors=True)
         flagged = [r.label == "incorrect" for r in results]
         metrics = {"inputs": float(len(results)), "incorrect": float(sum(flagged)),
-                   "mean_score": float(np.mean([r.score for r in results])), "threshold": float(assessor.threshold)}
+                   "mean_score": float(np.mean([r.score for r in results])), "threshold": float(assessor.threshold),
+                   **{f"threshold.{p}": v for p, v in assessor.part_thresholds.items()}}
         logger.metrics(metrics)
         for f in sorted(out.iterdir()) if several else [t for t in targets if t.exists()]:
             logger.artifact(f, artifact_path="assessment")
     for r in results:
         verdict = r.label + (f" ({r.body_part}" + (f", {r.error}" if r.error else "") + ")" if r.body_part else "")
-        print(f"{Path(r.input).name}: {verdict}, score {r.score:.2f} (threshold {r.threshold:.2f})")
+        print(f"{Path(r.input).name}: {verdict}, score {r.score:.2f} (threshold {r.threshold:.2f}; raw per part: "
+              + ", ".join(f"{p} {v:.3g}" for p, v in r.part_thresholds.items()) + ")")
     print(f"{len(results)} repetition(s) of {exercise} assessed, {sum(flagged)} incorrect; written to {out}")
     return {"output": str(out), **metrics}
 

@@ -27,8 +27,8 @@ from rehabgp.data.synthetic import (ANGLES, DURATIONS, ERRORS, EXERCISES, REST, 
 from rehabgp.errors import ConfigError
 from rehabgp.spaces.kinect import KINECT_V2_JOINTS
 
-__all__ = ["PART_ANGLES", "EXTRA_ERRORS", "AssessmentCase", "error_angles", "generate_assessment_set",
-           "error_repetitions"]
+__all__ = ["PART_ANGLES", "EXTRA_ERRORS", "AssessmentCase", "error_angles", "excess_deviation",
+           "generate_assessment_set", "error_repetitions"]
 
 #: anatomical angles of each body part
 PART_ANGLES: dict[str, list[str]] = {"left_arm": [a for a in ANGLES if a.startswith("l_")],
@@ -50,6 +50,8 @@ class AssessmentCase:
     :ivar window: the phase window of the error (``(0, 1)``: the whole repetition).
     :ivar mask: ``(T,)`` bool, the frames of the error's time span.
     :ivar known: whether the training data hold examples of this error kind.
+    :ivar excess_deg: degrees by which its angles lie outside the correct repetitions' amplitude spread
+        (:func:`excess_deviation`; 0 when correct).
     """
 
     exercise: str
@@ -60,6 +62,7 @@ class AssessmentCase:
     human: Recording
     mask: np.ndarray = field(repr=False)
     known: bool = True
+    excess_deg: float = 0.0
 
     @property
     def name(self) -> str:
@@ -105,6 +108,19 @@ def error_angles(exercise: str, phase: np.ndarray, kind: str, severity: float = 
     weight = np.minimum(up, down)[:, None]
     deviation = float(severity) * weight * columns * (wrong - correct)
     return correct + deviation, deviation
+
+
+def excess_deviation(exercise: str, phase: np.ndarray, angles: np.ndarray, low: float, high: float,
+                     steps: int = 41) -> float:
+    """Degrees by which a repetition's angles lie outside the correct repetitions' natural spread.
+
+    The least, over correct repetitions of the same timing and any amplitude in ``[low, high]`` (the
+    spread the generator draws correct repetitions from), of the largest absolute angle difference:
+    an error whose excess is about the sensor's noise cannot be told from a correct repetition by
+    any score, whatever the model.
+    """
+    return float(min(np.abs(angles - exercise_angles(exercise, phase, "correct", a)).max()
+                     for a in np.linspace(low, high, steps)))
 
 
 def _affected(deviation: np.ndarray, threshold_deg: float = 1.0) -> list[str]:
@@ -179,11 +195,14 @@ def generate_assessment_set(seed: int = 0, n_correct: int = 4, severities: Seque
             mask = size >= 0.5 * size.max() if size.max() > 0 else np.zeros(n, dtype=bool)
             affected = _affected(dev) if label != "correct" else []
             tag = "all" if parts is None else "+".join(parts)
+            low, high = (subject.amplitude * (1.0 + f * amplitude_variability) for f in (-1.0, 1.0))
+            excess = 0.0 if label == "correct" else excess_deviation(ex, phase, angles, low, high)
             meta = {"exercise": ex, "label": label, "role": subject.name, "subject": subject.name,
+                    "excess_deg": excess,
                     "source": f"assess:{subject.name}:{ex}:{label}:{severity:g}:{tag}:{window[0]:g}-{window[1]:g}:{k}",
                     "severity": severity, "parts": affected, "amplitude": amplitude}
             human = Recording(frames, fps, KINECT_V2_JOINTS, kind="skeleton", metadata=meta)
             if label != "correct" and not affected:
                 continue  # this window of the movement does not deviate (e.g. a rest phase)
-            cases.append(AssessmentCase(ex, label, affected, severity, window, human, mask, known))
+            cases.append(AssessmentCase(ex, label, affected, severity, window, human, mask, known, excess))
     return cases

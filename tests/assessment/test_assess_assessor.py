@@ -27,6 +27,7 @@ def test_smoothing_runs_and_alignment():
 
 def test_calibrated_on_the_demonstrations_left_out(fitted, shrunk):
     assert set(fitted.scales) == {"left_arm", "right_arm", "spine"} and fitted.threshold == 1.0
+    assert fitted.part_thresholds == fitted.scales  # per part, in raw units: the calibrated threshold is 1
     assert len(fitted.left_out_raw) == 3  # one score per demonstration left out
     for part, scale in fitted.scales.items():
         raw = np.log([lo[part] for lo in fitted.left_out_raw])
@@ -38,8 +39,13 @@ def test_calibrated_on_the_demonstrations_left_out(fitted, shrunk):
 
     overall = Assessor(IdealPoseScore(candidates=[2, 3, 4]), calibration="overall").fit(*_trained(shrunk))
     assert np.median(overall.left_out) >= 1.0 - 1e-9 and overall.threshold > 1.0
+    assert overall.part_thresholds == pytest.approx({p: v * overall.threshold for p, v in overall.scales.items()})
+    # each part its own location, one log-spread pooled over the parts: every threshold a common factor above it
+    pooled = Assessor(IdealPoseScore(candidates=[2, 3, 4]), calibration="pooled").fit(*_trained(shrunk))
+    ratios = [np.log(pooled.scales[p]) - np.log([lo[p] for lo in pooled.left_out_raw]).mean() for p in pooled.scales]
+    assert pooled.threshold == 1.0 and np.ptp(ratios) < 1e-9 and ratios[0] > 0
     with pytest.raises(ConfigError, match="calibration"):
-        Assessor(IdealPoseScore(), calibration="pooled")
+        Assessor(IdealPoseScore(), calibration="median")
 
 
 def _trained(shrunk):
@@ -57,6 +63,9 @@ def test_verdicts_parts_spans_and_errors(shrunk, fitted):
     results = {c.name: (c, fitted.assess(encode(c.human), name=c.name)) for c in cases}
     for c, r in results.values():
         assert (r.label == "incorrect") == (r.score > r.threshold)
+        raw = fitted.strategy.frame_scores(fitted.reference, trained, encode(c.human))
+        for p, v in fitted._smoothed(raw).items():  # the contract in raw units: out of bounds above the part's own
+            assert (v.max() > r.part_thresholds[p]) == (r.body_parts[p] > r.threshold)
         assert r.score == pytest.approx(max(r.body_parts.values()))
         assert set(r.frame_scores) == set(r.body_parts) and all(len(v) == c.human.n_frames
                                                                 for v in r.frame_scores.values())
@@ -71,8 +80,8 @@ def test_verdicts_parts_spans_and_errors(shrunk, fitted):
         assert overlap > 0.5, (c.name, overlap)
     assert any(r.error == "arms_not_raised" for _, r in whole)
     report = whole[0][1].to_dict()
-    assert set(report) == {"input", "exercise", "fps", "label", "score", "threshold", "body_parts", "body_part",
-                           "error", "segments", "frame_scores"}
+    assert set(report) == {"input", "exercise", "fps", "label", "score", "threshold", "part_thresholds",
+                           "body_parts", "body_part", "error", "segments", "frame_scores"}
     assert all(set(s) == {"start_s", "end_s", "body_part"} and s["end_s"] > s["start_s"] for s in report["segments"])
 
 

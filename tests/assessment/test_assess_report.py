@@ -26,7 +26,8 @@ def _result(label: str = "incorrect") -> Assessment:
                       "left_arm" if label == "incorrect" else None, "arms_not_raised" if label == "incorrect"
                       else None, segments, scores if label == "incorrect" else {p: v * 0 + 0.5 for p, v in
                                                                                  scores.items()},
-                      input=f"/data/{label}.txt", worst_frame=59)
+                      input=f"/data/{label}.txt", worst_frame=59,
+                      part_thresholds={"left_arm": 6.0, "right_arm": 1.5, "spine": 0.9})
 
 
 @pytest.mark.parametrize("label", ["incorrect", "correct"])
@@ -41,8 +42,8 @@ def test_anvil_round_trip(tmp_path, label):
         (annotation.evaluation, annotation.errors, annotation.body_parts, annotation.video, annotation.info)
     parsed = from_anvil(back)
     report = result.to_dict()
-    assert {k: parsed[k] for k in ("label", "error", "body_part", "segments", "score", "threshold")} == \
-        {k: report[k] for k in ("label", "error", "body_part", "segments", "score", "threshold")}
+    keys = ("label", "error", "body_part", "segments", "score", "threshold", "part_thresholds")
+    assert {k: parsed[k] for k in keys} == {k: report[k] for k in keys}
     with pytest.raises(Exception, match="exists"):
         save_anvil(annotation, path)
 
@@ -63,11 +64,13 @@ def test_summary_and_page(tmp_path):
     results = [_result("incorrect"), _result("correct")]
     write_summary(results, tmp_path / "summary.csv")
     rows = list(csv.DictReader(open(tmp_path / "summary.csv", encoding="utf-8")))
-    assert list(rows[0]) == SUMMARY_COLUMNS
+    assert list(rows[0]) == SUMMARY_COLUMNS + ["threshold_left_arm", "threshold_right_arm", "threshold_spine"]
+    assert float(rows[0]["threshold_left_arm"]) == 6.0 and float(rows[1]["threshold_spine"]) == 0.9
     assert rows[0]["label"] == "incorrect" and rows[0]["body_part"] == "left_arm" and float(rows[0]["start_s"]) == 1.2
     assert rows[1]["label"] == "correct" and rows[1]["start_s"] == ""
     figs = [figure(r) for r in results]
     page = html_page(results, figs)
+    assert "<th>threshold_left_arm</th>" in page
     assert page.count("<section") == 2 and page.count("data:image/png;base64,") == 2 and "<script" not in page
 
 

@@ -55,3 +55,18 @@ def test_error_repetitions_are_whole_errors():
     reps = error_repetitions("RTK", "arms_not_outstretched", 3, subject=PATIENT)
     assert len(reps) == 3 and all(r.parts == ["left_arm", "right_arm"] and r.window == (0.0, 1.0) for r in reps)
     assert all(r.human.metadata["subject"] == "patient" for r in reps)
+
+
+def test_how_far_each_error_lies_outside_the_correct_spread():
+    from rehabgp.data.synthetic import exercise_angles
+    from rehabgp.data.synthetic_assessment import excess_deviation
+
+    phase = np.linspace(0, 1, 200)
+    # a correct repetition of any amplitude inside the spread has no excess; one outside it has
+    assert excess_deviation("CTK", phase, exercise_angles("CTK", phase, "correct", 1.05), 0.9, 1.1) < 0.5
+    assert excess_deviation("CTK", phase, exercise_angles("CTK", phase, "correct", 1.3), 0.9, 1.1) > 10
+    cases = generate_assessment_set(seed=3, n_correct=1, severities=(0.3, 1.0), exercises=["CTK"])
+    excess = {(c.label, c.severity): c.excess_deg for c in cases if "all:0-1" in c.name}
+    assert excess[("correct", 0.0)] == 0.0
+    assert 0 < excess[("arms_not_raised", 0.3)] < excess[("arms_not_raised", 1.0)]
+    assert all(c.human.metadata["excess_deg"] == c.excess_deg for c in cases)

@@ -45,6 +45,7 @@ def test_one_recording(setup, launch_dir):
     assert "bad.txt: incorrect" in proc.stdout
     run = runs_named(launch_dir, "assess")[-1]
     assert run.info.status == "FINISHED" and run.data.metrics["incorrect"] == 1.0
+    assert run.data.metrics["threshold.left_arm"] == pytest.approx(report["part_thresholds"]["left_arm"])
     assert {"assessment/bad_report.json", "assessment/bad_report.anvil"} <= \
         artifact_paths(mlflow_client(launch_dir), run.info.run_id)
     again = run_cli("rehabgp-assess", f"model_path={model}", "exercise=CTK", f"input={recs / 'bad.txt'}",
@@ -65,7 +66,10 @@ def test_several_recordings(setup, launch_dir, pattern):
                      "summary.csv"]
     rows = {r["input"].split("/")[-1]: r for r in csv.DictReader(open(out / "summary.csv", encoding="utf-8"))}
     assert list(next(iter(rows.values()))) == ["input", "label", "score", "threshold", "body_part", "error",
-                                               "start_s", "end_s"]
+                                               "start_s", "end_s", "threshold_left_arm", "threshold_right_arm",
+                                               "threshold_spine"]
+    assert float(rows["bad.txt"]["threshold_left_arm"]) == pytest.approx(json.loads((out / "bad.json").read_text())[
+        "part_thresholds"]["left_arm"], rel=1e-5)
     assert rows["bad.txt"]["label"] == "incorrect" and rows["good.txt"]["label"] == "correct"
     assert json.loads((out / "good.json").read_text())["label"] == "correct"
     assert (out / "report.html").read_text().count("<section") == 2

@@ -1,6 +1,7 @@
 """The assessment experiment (Table 3 and the adapted patient's check) on a shrunk synthetic set."""
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +41,41 @@ def test_table_three_with_its_baselines(evaluated):
     assert results["assessment"]["details"]["CTK"]["error_kinds"] == ["arms_not_raised"]
 
 
+def test_the_part_thresholds_are_reported_in_raw_units(evaluated):
+    """The calibrated threshold is 1; each part's raw threshold (the assessor's scale) is reported beside it."""
+    m = evaluated[0]["assessment"]["tables"]["rehabgp_ideal_pose"]["CTK"]
+    raw = {k: v for k, v in m.items() if k.startswith("threshold.")}
+    assert set(raw) == {"threshold.left_arm", "threshold.right_arm", "threshold.spine"}
+    assert m["threshold"] == 1.0 and all(v > 0 for v in raw.values()) and len(set(raw.values())) == 3
+
+
+def test_the_demo_logs_table_three_to_mlflow(tmp_path, monkeypatch, run_main):
+    """rehabgp-demo, shrunk, with the assessment experiment: Table 3 printed and its metrics in the real store."""
+    from mlflow.tracking import MlflowClient
+
+    from rehabgp.cli.demo import main
+
+    monkeypatch.chdir(tmp_path)  # the store is <launch dir>/mlflow.db
+    shrunk = [o for o in SHRUNK if o != "tracking.enabled=false"]
+    proc = run_main(main, "rehabgp-demo", *shrunk, "experiments=[assessment]", f"hydra.run.dir={tmp_path / 'run'}")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "Table 3" in proc.stdout
+    client = MlflowClient(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    experiment = client.get_experiment_by_name("rehabgp")
+    runs = [r for r in client.search_runs([experiment.experiment_id]) if r.info.run_name == "demo"]
+    assert len(runs) == 1 and runs[0].info.status == "FINISHED"
+    metrics = runs[0].data.metrics
+    for method in ("rehabgp_ideal_pose", "data_gmm", "dtw_mean"):
+        for key in ("auc", "balanced_accuracy", "body_part_accuracy", "temporal_iou", "threshold.left_arm"):
+            value = metrics[f"assessment.{method}.CTK.{key}"]
+            assert np.isfinite(value) and value >= 0.0
+    assert 0.0 <= metrics["assessment.rehabgp_ideal_pose.CTK.auc"] <= 1.0
+    assert metrics["assessment.patient.arms_not_raised.before"] == 1.0
+    results = json.loads(next((tmp_path / "run").rglob("results.json")).read_text(encoding="utf-8"))
+    assert results["assessment"]["tables"]["rehabgp_ideal_pose"]["CTK"]["auc"] == \
+        pytest.approx(metrics["assessment.rehabgp_ideal_pose.CTK.auc"])
+
+
 def test_the_adapted_patient_check(evaluated):
     results, table = evaluated
     patient = results["assessment"]["patient"]
@@ -74,5 +110,6 @@ def test_the_keraal_sample(tmp_path):
     errors = {n: r for n, r in reports.items() if r["truth"] != "correct"}
     assert {n.split("-")[-2] for n in errors} == {"E1B1", "E2B1", "E3B1"}
     assert all(not r["in_training"] and r["label"] == "incorrect" for r in errors.values())
-    assert results["assessment"]["annotations"]["G1A-CTK-R1-Brest-022.anvil"]["error"] == "Error1"
+    annotations = {n.split("/")[-1]: a for n, a in results["assessment"]["annotations"].items()}  # keyed by path
+    assert annotations["G1A-CTK-R1-Brest-022.anvil"]["error"] == "Error1"
     assert "G3-Vicon-CTK-P1T2-Unknown-E2B1-0.txt" in table
