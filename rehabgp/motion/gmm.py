@@ -206,27 +206,32 @@ class GaussianMixture:
 
     def _fit_k(self, X: np.ndarray, k: int, reg: np.ndarray) -> dict:
         n = X.shape[0]
-        resp = self._initial_resp(X, k)
-        w, mu, cov, chol = self._m_step(X, resp, reg)
-        log_resp, ll = self._e_step(X, w, mu, chol)
+        # EM is translation-equivariant: on centred data the moment form of the steps (below) loses
+        # few digits to cancellation; the means are shifted back at the end
+        shift = X.mean(axis=0)
+        Xc = X - shift
+        moments = _Moments(Xc)
+        resp = np.ascontiguousarray(self._initial_resp(X, k).T)
+        w, mu, cov, chol = moments.m_step(resp, reg)
+        resp, ll = moments.e_step(w, mu, chol)
         history = [ll]
         converged = False
         for _ in range(self.max_iter):
-            step = self._m_step(X, np.exp(log_resp), reg)
-            new_log_resp, ll_new = self._e_step(X, step[0], step[1], step[3])
+            step = moments.m_step(resp, reg)
+            new_resp, ll_new = moments.e_step(step[0], step[1], step[3])
             # Exact EM never lowers the likelihood; the regularised covariances can, near a
             # degenerate component. Such a step is rejected and ends the fit.
             if ll_new < ll:
                 converged = True
                 break
             w, mu, cov, chol = step
-            log_resp = new_log_resp
+            resp = new_resp
             history.append(ll_new)
             if ll_new - ll < self.tol * n:
                 converged = True
                 break
             ll = ll_new
-        return dict(w=w, mu=mu, cov=cov, chol=chol, ll=history[-1], history=history,
+        return dict(w=w, mu=mu + shift, cov=cov, chol=chol, ll=history[-1], history=history,
                     converged=converged, n_iter=len(history) - 1)
 
     def _initial_resp(self, X: np.ndarray, k: int) -> np.ndarray:
@@ -241,25 +246,6 @@ class GaussianMixture:
         resp = np.zeros((n, k))
         resp[np.arange(n), labels] = 1.0
         return resp
-
-    def _m_step(self, X: np.ndarray, resp: np.ndarray, reg: np.ndarray):
-        n = X.shape[0]
-        nk = resp.sum(axis=0)
-        keep = nk >= _COLLAPSE_FRACTION * n
-        resp, nk = resp[:, keep], nk[keep]
-        mu = (resp.T @ X) / nk[:, None]
-        cov = np.empty((mu.shape[0], X.shape[1], X.shape[1]))
-        for j in range(mu.shape[0]):
-            diff = X - mu[j]
-            cov[j] = (resp[:, j, None] * diff).T @ diff / nk[j]
-        cov = 0.5 * (cov + np.swapaxes(cov, 1, 2))
-        cov[:, np.arange(X.shape[1]), np.arange(X.shape[1])] += reg
-        return nk / nk.sum(), mu, cov, _cholesky(cov)
-
-    def _e_step(self, X: np.ndarray, w: np.ndarray, mu: np.ndarray, chol: np.ndarray):
-        weighted = _log_gauss(X, mu, chol) + np.log(w)
-        log_norm = logsumexp_rows(weighted)
-        return weighted - log_norm[:, None], float(log_norm.sum())
 
     # ------------------------------------------------------------------ queries
 
@@ -366,16 +352,68 @@ def _inverse_factor(chol: np.ndarray) -> np.ndarray:
     return np.tril(out)
 
 
-def _log_gauss(X: np.ndarray, means: np.ndarray, chol: np.ndarray) -> np.ndarray:
-    """(N, K) log densities of each point under each component, from Cholesky factors."""
-    n, d = X.shape
+class _Moments:
+    """EM's two steps for all components at once, through the points' second moments ``x x^T`` (computed once per
+    fit): the M-step's sums are one ``(K, N) x (N, D^2)`` product, and the E-step's Mahalanobis distances
+    ``<x x^T, P_k> - 2 x^T P_k mu_k + mu_k^T P_k mu_k`` (``P_k`` the precision) two products, instead of a pass
+    over ``(K, N, D)`` deviations per step. Responsibilities are ``(K, N)``: their sums over components run along
+    long rows. Meant for centred points (:meth:`GaussianMixture._fit_k`)."""
+
+    def __init__(self, X: np.ndarray):
+        n, d = X.shape
+        self.X = X
+        self.outer = (X[:, :, None] * X[:, None, :]).reshape(n, d * d)
+        self.X_t = np.ascontiguousarray(X.T)
+        self.outer_t = np.ascontiguousarray(self.outer.T)
+
+    def m_step(self, resp: np.ndarray, reg: np.ndarray):
+        """Weights, means, covariances and their factors from ``(K, N)`` responsibilities."""
+        n, d = self.X.shape
+        nk = resp.sum(axis=1)
+        keep = nk >= _COLLAPSE_FRACTION * n
+        if not keep.all():
+            resp, nk = resp[keep], nk[keep]
+        mu = (resp @ self.X) / nk[:, None]
+        second = (resp @ self.outer).reshape(-1, d, d) / nk[:, None, None]
+        cov = second - mu[:, :, None] * mu[:, None, :]
+        cov = 0.5 * (cov + np.swapaxes(cov, 1, 2))
+        cov[:, np.arange(d), np.arange(d)] += reg
+        return nk / nk.sum(), mu, cov, _cholesky(cov)
+
+    def e_step(self, w: np.ndarray, mu: np.ndarray, chol: np.ndarray) -> tuple[np.ndarray, float]:
+        """``(K, N)`` responsibilities and the total log-likelihood."""
+        k, d = mu.shape
+        inv_chol = _inverse_factor(chol)
+        precision = np.swapaxes(inv_chol, 1, 2) @ inv_chol
+        p_mu = np.einsum("kij,kj->ki", precision, mu)
+        maha = precision.reshape(k, d * d) @ self.outer_t
+        maha -= 2.0 * (p_mu @ self.X_t)
+        maha += (mu * p_mu).sum(axis=1)[:, None]
+        np.maximum(maha, 0.0, out=maha)
+        half_logdet = np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)
+        maha *= -0.5
+        maha += (np.log(w) - half_logdet - 0.5 * d * _LOG_2PI)[:, None]
+        top = maha.max(axis=0)
+        maha -= top
+        resp = np.exp(maha, out=maha)
+        total = resp.sum(axis=0)
+        resp /= total
+        return resp, float((np.log(total) + top).sum())
+
+
+def _log_gauss_diff(diff: np.ndarray, chol: np.ndarray) -> np.ndarray:
+    """(N, K) log densities from the ``(K, N, D)`` deviations of each point from each mean and the factors."""
+    d = diff.shape[2]
     inv_chol = _inverse_factor(chol)
     half_logdet = np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)
-    out = np.empty((n, means.shape[0]))
-    for k in range(means.shape[0]):
-        z = (X - means[k]) @ inv_chol[k].T
-        out[:, k] = -0.5 * np.einsum("ij,ij->i", z, z) - half_logdet[k] - 0.5 * d * _LOG_2PI
-    return out
+    z = np.matmul(diff, np.swapaxes(inv_chol, 1, 2))
+    maha = np.einsum("knd,knd->nk", z, z)
+    return -0.5 * maha - (half_logdet + 0.5 * d * _LOG_2PI)
+
+
+def _log_gauss(X: np.ndarray, means: np.ndarray, chol: np.ndarray) -> np.ndarray:
+    """(N, K) log densities of each point under each component, from Cholesky factors."""
+    return _log_gauss_diff(X[None, :, :] - means[:, None, :], chol)
 
 
 def _kmeans(X: np.ndarray, k: int, rng: np.random.Generator) -> np.ndarray:

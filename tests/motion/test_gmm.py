@@ -230,3 +230,21 @@ def test_logsumexp_rows_is_scipys_to_the_last_bit():
             a[::11] = -np.inf  # a whole row of zero probability
             assert np.array_equal(logsumexp_rows(a), logsumexp(a, axis=1))
             assert np.array_equal(logsumexp_rows(a, keepdims=True), logsumexp(a, axis=1, keepdims=True))
+
+
+@pytest.mark.parametrize("offset", [0.0, 1e5])
+def test_one_em_step_is_the_textbook_step_even_far_from_the_origin(offset):
+    # the EM steps go through second moments of the centred points: no digits lost to an offset
+    X = random_clusters(7) + offset
+    once = GaussianMixture(3, init="kmeans", reg_covar=0.0, max_iter=1, tol=0.0).fit(X)
+    start = GaussianMixture(3, init="kmeans", reg_covar=0.0, max_iter=0).fit(X)
+    r = start.predict_proba(X)  # the E-step at the initial parameters, in the direct (deviation) form
+    nk = r.sum(axis=0)
+    means = r.T @ X / nk[:, None]
+    np.testing.assert_allclose(once.weights_, nk / len(X), rtol=1e-10)
+    np.testing.assert_allclose(once.means_, means, rtol=1e-12, atol=1e-10)
+    for k in range(3):
+        diff = X - means[k]
+        cov = (r[:, k, None] * diff).T @ diff / nk[k]
+        np.testing.assert_allclose(once.covariances_[k], cov, rtol=1e-9, atol=1e-10)
+    assert once.log_likelihood_history_[0] == pytest.approx(start.log_likelihood(X), rel=1e-12)
