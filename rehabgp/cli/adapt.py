@@ -30,7 +30,8 @@ from typing import Any
 
 from omegaconf import DictConfig, ListConfig
 
-from rehabgp.cli.app import hydra_command, input_file, launch_dir, output_dir, output_path, required, resolve_input
+from rehabgp.cli.app import hydra_command, required
+from rehabgp.paths import input_file, launch_dir, output_dir, output_path, resolve_input
 from rehabgp.errors import ConfigError, DataError
 
 __all__ = ["run", "main", "recording_paths", "therapist_demonstrations"]

@@ -19,7 +19,7 @@ from typing import Any, Callable
 from omegaconf import DictConfig, OmegaConf
 
 from rehabgp.errors import RehabgpError
-from rehabgp.paths import discard_run_dir, input_file, launch_dir, output_dir, output_path, resolve_input
+from rehabgp.paths import discard_run_dir, input_file, launch_dir, output_dir, output_path, resolve_input  # re-exported
 
 __all__ = ["hydra_command", "output_dir", "output_path", "launch_dir", "resolve_input", "input_file", "required"]
 

@@ -17,7 +17,8 @@ from typing import Any, Mapping, Sequence
 
 from omegaconf import DictConfig
 
-from rehabgp.cli.app import hydra_command, launch_dir
+from rehabgp.cli.app import hydra_command
+from rehabgp.paths import launch_dir
 from rehabgp.errors import ConfigError
 
 __all__ = ["run", "main", "compare_runs", "pick_metrics"]

@@ -11,7 +11,8 @@ from typing import Any
 
 from omegaconf import DictConfig
 
-from rehabgp.cli.app import hydra_command, input_file, launch_dir, output_dir, resolve_input
+from rehabgp.cli.app import hydra_command
+from rehabgp.paths import input_file, launch_dir, output_dir, resolve_input
 from rehabgp.errors import ConfigError
 
 __all__ = ["run", "main"]

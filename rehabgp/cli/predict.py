@@ -22,7 +22,8 @@ from typing import Any
 
 from omegaconf import DictConfig
 
-from rehabgp.cli.app import hydra_command, input_file, launch_dir, output_dir, required, resolve_input
+from rehabgp.cli.app import hydra_command, required
+from rehabgp.paths import input_file, launch_dir, output_dir, resolve_input
 from rehabgp.errors import ConfigError
 
 __all__ = ["run", "main"]
@@ -104,14 +105,13 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
         from threadpoolctl import threadpool_limits
 
         threadpool_limits(1)
-    out_name = cfg.output
     overwrite = bool(cfg.overwrite)
-    if out_name not in (None, "", "???", "-"):
-        check_output(resolve_input(cfg, str(out_name)), overwrite)
+    out = None if cfg.output in (None, "", "-") else resolve_input(cfg, str(cfg.output))
+    if out is not None:
+        check_output(out, overwrite)
     model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
     source = _required(cfg, "input")
-    if source != "-":
-        input_file(cfg, "input", "recording", "Kinect text, one frame per line")
+    path = None if source == "-" else input_file(cfg, "input", "recording", "Kinect text, one frame per line")
     mode = check_mode(str(cfg.safety))
     follow = bool(cfg.follow)
     idle_timeout = float(cfg.idle_timeout or 0.0)
@@ -121,16 +121,10 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
                                    clip_to_limits=False)
     fps = float(cfg.fps or KINECT_FPS)
     guard = StreamGuard(trained.robot_space.spec, trained.robot_space.motors, fps, _max_speed(cfg), mode)
-    if source == "-":
-        handle, name = sys.stdin, "<stdin>"
-    else:
-        path = resolve_input(cfg, source)
-        handle, name = open(path, encoding="utf-8"), str(path)
+    handle, name = (sys.stdin, "<stdin>") if path is None else (open(path, encoding="utf-8"), str(path))
     sink = sys.stdout
-    out = None
-    if out_name not in (None, "", "???", "-"):
-        out = resolve_input(cfg, str(out_name))
-        check_output(out, overwrite)
+    if out is not None:
+        check_output(out, overwrite)  # again: it may have appeared while the model loaded
         sink = open(out, "w", encoding="utf-8")
     frames = 0
     latencies = []

@@ -19,7 +19,8 @@ from pathlib import Path
 
 from omegaconf import DictConfig, OmegaConf
 
-from rehabgp.cli.app import hydra_command, input_file, launch_dir, resolve_input
+from rehabgp.cli.app import hydra_command
+from rehabgp.paths import input_file, launch_dir, resolve_input
 from rehabgp.errors import ConfigError, DataError
 
 __all__ = ["run", "main", "robot_from_config"]

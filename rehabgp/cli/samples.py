@@ -22,7 +22,8 @@ from typing import Any
 
 from omegaconf import DictConfig
 
-from rehabgp.cli.app import hydra_command, resolve_input
+from rehabgp.cli.app import hydra_command
+from rehabgp.paths import resolve_input
 from rehabgp.errors import ConfigError, DataError
 
 __all__ = ["run", "main", "write_samples"]

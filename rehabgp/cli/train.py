@@ -7,7 +7,8 @@ from typing import Any
 
 from omegaconf import DictConfig
 
-from rehabgp.cli.app import hydra_command, launch_dir, output_dir
+from rehabgp.cli.app import hydra_command
+from rehabgp.paths import launch_dir, output_dir
 
 __all__ = ["run", "main"]
 
