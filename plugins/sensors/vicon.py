@@ -25,11 +25,11 @@ import os
 
 import numpy as np
 
-from rehabgp.data._common import finish_skeleton, name_metadata, read_rows
+from rehabgp.data._common import finish_skeleton, name_metadata, parse_row, read_rows
 from rehabgp.data.recording import Recording, RecordingFormat
 from rehabgp.spaces.sensor import SensorSpec, sensor_space_class
 
-__all__ = ["VICON_TARGETS", "VICON_FPS", "load_vicon", "VICON", "ViconSpace"]
+__all__ = ["VICON_TARGETS", "VICON_FPS", "load_vicon", "parse_vicon_frame", "VICON", "ViconSpace"]
 
 #: the 17 ART targets, in file order (readme section 1.1)
 VICON_TARGETS = [
@@ -65,6 +65,11 @@ def load_vicon(path: str | os.PathLike, fps: float = VICON_FPS, repair: bool = T
                            min_frames=min_frames, orientations=orientations)
 
 
+def parse_vicon_frame(line: str, source: str | os.PathLike | None = None, lineno: int | None = None) -> np.ndarray:
+    """The ``(17, 3)`` target positions (metres) of one frame line, as :func:`load_vicon` reads them."""
+    return parse_row(line, _LAYOUT, source, lineno).reshape(len(VICON_TARGETS), 7)[:, :3] / 1000.0
+
+
 VICON = SensorSpec(
     name="vicon",
     joints=tuple(VICON_TARGETS),
@@ -86,7 +91,7 @@ VICON = SensorSpec(
                     for role, target in (("shoulder", "Shoulder"), ("elbow", "Forearm"), ("wrist", "Hand"))}},
     max_gap=30,
     formats=(RecordingFormat("vicon", load_vicon, "Vicon text (119 values a line)", text_widths=(119,),
-                             name_tokens=("Vicon",)),),
+                             name_tokens=("Vicon",), parse_line=parse_vicon_frame, fps=VICON_FPS),),
 )
 
 #: ``SensorSpace("vicon", ...)`` as a class, for model files that name it

@@ -22,8 +22,8 @@ from rehabgp.data.recording import Recording, RecordingFormat
 from rehabgp.entry_points import EntryPointRegistry
 from rehabgp.errors import DataError
 
-__all__ = ["FORMATS", "recording_formats", "modality_loaders", "expected_formats", "RECORDING_SUFFIXES",
-           "load_recording", "detect_modality", "recording_paths", "load_recordings"]
+__all__ = ["FORMATS", "recording_formats", "modality_loaders", "expected_formats", "line_format",
+           "RECORDING_SUFFIXES", "load_recording", "detect_modality", "recording_paths", "load_recordings"]
 
 
 #: recording formats other than the sensors' (entry-point group ``rehabgp.formats``; the core's Move)
@@ -59,6 +59,21 @@ def expected_formats(formats: dict[str, RecordingFormat] | None = None) -> str:
     text = [f.describe for f in formats.values() if f.text_widths]
     json = [f.describe for f in sorted(formats.values(), key=lambda f: f.priority) if f.is_json]
     return f"{', '.join(text) or 'no text format'} or JSON ({'; '.join(json) or 'none'})"
+
+
+def line_format(space: Any) -> RecordingFormat:
+    """The format of one frame a line a skeleton space's sensor writes (what a stream reads).
+
+    :raises DataError: the space has no sensor spec or its sensor writes no such format.
+    """
+    spec = getattr(space, "spec", None)
+    formats = list(getattr(spec, "formats", ()))
+    for fmt in formats:
+        if fmt.parse_line is not None:
+            return fmt
+    raise DataError(f"sensor {getattr(space, 'name', space)!r} writes no format of one frame a line to stream "
+                    f"(its formats: {', '.join(f.describe for f in formats) or 'none'}); predict the whole file "
+                    "instead (stream=false)")
 
 
 def _json_modality(doc: Any, path: Any, formats: dict[str, RecordingFormat]) -> str:

@@ -114,6 +114,9 @@ class RecordingFormat:
     :param name_tokens: the modality tokens of a KERAAL file name (``G3-Vicon-...``) that name it.
     :param aliases: other modality names it answers to.
     :param priority: JSON formats are tried in increasing priority.
+    :param parse_line: a format of one frame a line: ``parse_line(line, source, lineno) -> (J, 3)``
+        positions, in the sensor's joint order (``rehabgp-predict`` streams such a format).
+    :param fps: the format's frame rate, where it has one.
     """
 
     name: str
@@ -125,6 +128,8 @@ class RecordingFormat:
     name_tokens: tuple[str, ...] = ()
     aliases: tuple[str, ...] = ()
     priority: int = 50
+    parse_line: Callable[..., Any] | None = None
+    fps: float | None = None
 
     @property
     def is_json(self) -> bool:

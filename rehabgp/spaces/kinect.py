@@ -8,7 +8,7 @@ body (18 joints, 54 features): the legs are often occluded when seated.
 """
 from __future__ import annotations
 
-from rehabgp.data.kinect import KINECT_V2_END_JOINTS, KINECT_V2_JOINTS, load_kinect
+from rehabgp.data.kinect import KINECT_FPS, KINECT_V2_END_JOINTS, KINECT_V2_JOINTS, load_kinect, parse_kinect_frame
 from rehabgp.data.recording import RecordingFormat
 from rehabgp.spaces.sensor import SensorSpec, sensor_space_class
 
@@ -56,7 +56,8 @@ KINECT_V2 = SensorSpec(
     max_gap=15,
     bones=tuple(KINECT_V2_BONES),
     formats=(RecordingFormat("kinect", load_kinect, "Kinect v2 text (175 or 75 values a line)",
-                             text_widths=(175, 75), name_tokens=("Kinect",), aliases=("kinect_v2",)),),
+                             text_widths=(175, 75), name_tokens=("Kinect",), aliases=("kinect_v2",),
+                             parse_line=parse_kinect_frame, fps=KINECT_FPS),),
 )
 
 

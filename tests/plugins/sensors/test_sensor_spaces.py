@@ -47,3 +47,28 @@ for _name in registered_sensors():
     for _sample in (SAMPLES.get(_name), None):
         if _sample is not None or _name in SAMPLES:
             globals()[_contract(_name, _sample).__name__] = _contract(_name, _sample)
+
+
+@pytest.mark.parametrize("name", ["kinect_v2", "vicon"])
+def test_a_line_format_parses_each_line_as_the_loader_reads_it(name):
+    import numpy as np
+
+    from rehabgp.data.loaders import line_format
+
+    if not SAMPLES[name].is_file():
+        pytest.skip(f"KERAAL sample {SAMPLES[name]} absent (shared, read-only data)")
+    fmt = line_format(SensorSpace(name))
+    assert fmt.fps and fmt.name == {"kinect_v2": "kinect", "vicon": "vicon"}[name]
+    rec = fmt.load(SAMPLES[name], repair=False)
+    lines = [line for line in SAMPLES[name].read_text().splitlines() if line.strip()]
+    parsed = np.stack([fmt.parse_line(line, SAMPLES[name], k + 1) for k, line in enumerate(lines)])
+    tracked = ~(parsed == 0.0).all(axis=2).any(axis=1)
+    np.testing.assert_array_equal(parsed[tracked], rec.frames[tracked])
+
+
+def test_a_sensor_without_a_line_format_is_refused_for_streaming():
+    from rehabgp.data.loaders import line_format
+    from rehabgp.errors import DataError
+
+    with pytest.raises(DataError, match="'blazepose' writes no format of one frame a line.*BlazePose JSON"):
+        line_format(SensorSpace("blazepose"))
