@@ -1,8 +1,9 @@
 """``rehabgp-predict``: map a human recording to robot angles and write a pypot Move JSON.
 
-Streaming (``stream=true``, ``input=-`` or ``follow=true``): read one Kinect frame per line from a
-file, standard input (``input=-``) or a file that is still being written (``follow=true``: tail it
-until it has not grown for ``idle_timeout`` seconds) and emit one JSON line per frame,
+Streaming (``stream=true``, ``input=-`` or ``follow=true``): read one frame per line, in the model's
+sensor's line format (Kinect or Vicon text), from a file, standard input (``input=-``) or a file that
+is still being written (``follow=true``: tail it until it has not grown for ``idle_timeout``
+seconds) and emit one JSON line per frame,
 ``{"t": seconds, "angles": {motor: degrees}}``, to standard output or to ``output`` (JSON lines),
 flushed frame by frame. The body scale is fixed by ``scale`` or calibrated on the first
 ``calibration_frames`` frames (see :class:`rehabgp.models.fastpredict.StreamingPredictor`).
@@ -88,14 +89,14 @@ def _lines(handle: Any, follow: bool, idle_timeout: float, poll: float = 0.01) -
 
 
 def run_stream(cfg: DictConfig) -> dict[str, Any]:
-    """Frame-by-frame prediction of a Kinect line stream; one JSON line per frame."""
+    """Frame-by-frame prediction of a line stream in the model's sensor's format; one JSON line per frame."""
     import json
     import sys
     import time
 
     import numpy as np
 
-    from rehabgp.data.kinect import KINECT_FPS, parse_kinect_frame
+    from rehabgp.data.loaders import line_format
     from rehabgp.io import check_output
     from rehabgp.models.fastpredict import StreamingPredictor
     from rehabgp.robots.safety import StreamGuard, check_mode
@@ -111,7 +112,7 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
         check_output(out, overwrite)
     model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
     source = _required(cfg, "input")
-    path = None if source == "-" else input_file(cfg, "input", "recording", "Kinect text, one frame per line")
+    path = None if source == "-" else input_file(cfg, "input", "recording", "a text recording, one frame per line")
     mode = check_mode(str(cfg.safety))
     follow = bool(cfg.follow)
     idle_timeout = float(cfg.idle_timeout or 0.0)
@@ -119,7 +120,8 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
     role = _role(cfg, trained, model_path)
     predictor = StreamingPredictor(trained, role=role, scale=cfg.scale, calibration_frames=int(cfg.calibration_frames or 1),
                                    clip_to_limits=False)
-    fps = float(cfg.fps or KINECT_FPS)
+    fmt = line_format(trained.human_space)
+    fps = float(cfg.fps or fmt.fps or 30.0)
     guard = StreamGuard(trained.robot_space.spec, trained.robot_space.motors, fps, _max_speed(cfg), mode)
     handle, name = (sys.stdin, "<stdin>") if path is None else (open(path, encoding="utf-8"), str(path))
     sink = sys.stdout
@@ -133,7 +135,7 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
             if not line.strip():
                 continue
             start = time.perf_counter()
-            positions = parse_kinect_frame(line, name, lineno)
+            positions = fmt.parse_line(line, name, lineno)
             angles = guard(predictor.predict_frame(positions))
             latencies.append(time.perf_counter() - start)
             sink.write(json.dumps({"t": round(frames / fps, 6), "angles": predictor.angles_dict(angles)}) + "\n")
