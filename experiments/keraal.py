@@ -31,7 +31,11 @@ recordings out, so the experiment says plainly what each number is:
   contiguous blocks; block j of every recording is mapped frame by frame by a shared
   GP-LVM and a GP regression trained on the other blocks (all exercises), and the
   errors are pooled over the blocks. This is the honest generalisation figure the
-  sample allows (a new portion of the motion, by the same participant). The same
+  sample allows (a new portion of the motion, by the same participant).
+  ``holdout_protocol=recordings`` holds out whole recordings instead: each exercise's
+  correct recordings are dealt round the k folds in name order, and fold j's are mapped
+  by models trained on every other recording (exercises with one recording train but
+  are not scored; the shared sample has one per exercise, so it refuses there). The same
   errors are also given over the *tracked* frames alone (``keraal_holdout.tracked``):
   those where both arms' bones keep their lengths within 20% of the recording's median
   (the robot plugin's ``bone_reliability``; elsewhere the sensor mis-tracked an elbow or
@@ -172,12 +176,12 @@ def evaluate(cfg: DictConfig, trained: Any, source: Any, logger: Any = None, out
 
 
 class _Blocks:
-    """A paired source holding the frames of every sequence outside (or inside) one block."""
+    """A paired source holding the frames of every sequence outside its held-out range ``{name: (lo, hi)}``."""
 
-    def __init__(self, sequences: list[PairedSequence], fold: int, folds: int):
+    def __init__(self, sequences: list[PairedSequence], held: dict[str, tuple[int, int]]):
         self._seqs: list[PairedSequence] = []
         for s in sequences:
-            lo, hi = _block(s.human.n_frames, fold, folds)
+            lo, hi = held.get(s.name, (0, 0))
             for a, b in ((0, lo), (hi, s.human.n_frames)):
                 if b - a >= 2:
                     self._seqs.append(PairedSequence(s.exercise, s.role, s.label, s.subject, s.human.slice(a, b),
@@ -196,6 +200,16 @@ def _block(n: int, fold: int, folds: int) -> tuple[int, int]:
     return int(edges[fold]), int(edges[fold + 1])
 
 
+def _held_out(seqs: list[PairedSequence], fold: int, folds: int, protocol: str) -> dict[str, tuple[int, int]]:
+    """Fold ``fold``'s held-out frames ``{name: (lo, hi)}``: a block of every recording (``blocks``), or whole
+    recordings, each exercise's dealt round the folds in name order (``recordings``)."""
+    if protocol == "blocks":
+        return {s.name: _block(s.human.n_frames, fold, folds) for s in seqs}
+    chosen = {name for ex in dict.fromkeys(s.exercise for s in seqs)
+              for i, name in enumerate(sorted(s.name for s in seqs if s.exercise == ex)) if i % folds == fold}
+    return {s.name: (0, s.human.n_frames) for s in seqs if s.name in chosen}
+
+
 def _tracked(space: Any, recording: Any) -> np.ndarray | None:
     """``(T,)`` booleans: frames whose arms keep their bone lengths (``None``: no such check for this robot)."""
     try:
@@ -211,26 +225,47 @@ def _tracked(space: Any, recording: Any) -> np.ndarray | None:
     return bone_reliability(P, "left", tolerance) & bone_reliability(P, "right", tolerance)
 
 
-def holdout(cfg: DictConfig, source: Any, folds: int, trained_space: Any = None) -> dict[str, Any]:
-    """Blocked k-fold errors of the frame-wise mappings (see the module docstring)."""
+def _holdout_sequences(source: Any, role: str, folds: int, protocol: str
+                       ) -> tuple[list[PairedSequence], list[PairedSequence]]:
+    """``(every paired recording, those scored)`` for a hold-out protocol; refuses what the data cannot do."""
+    if protocol not in ("blocks", "recordings"):
+        raise ConfigError(f"holdout_protocol must be 'blocks' or 'recordings', got {protocol!r}")
+    everything = [s for s in select(source.sequences(), role=role, split="train", label="correct")
+                  if s.robot is not None]
+    if protocol == "blocks":
+        if any(s.human.n_frames < 2 * folds for s in everything):
+            raise DataError(f"recordings too short for {folds} hold-out blocks")
+        return everything, everything
+    counts = {ex: sum(s.exercise == ex for s in everything) for ex in dict.fromkeys(s.exercise for s in everything)}
+    scored = [s for s in everything if counts[s.exercise] >= 2]
+    if not scored:
+        raise DataError(f"holdout_protocol=recordings needs two correct {role} recordings of an exercise; the data "
+                        f"have {', '.join(f'{n} of {ex}' for ex, n in counts.items()) or 'none'}")
+    return everything, scored
+
+
+def holdout(cfg: DictConfig, source: Any, folds: int, trained_space: Any = None,
+            protocol: str = "blocks") -> dict[str, Any]:
+    """k-fold errors of the frame-wise mappings on held-out blocks or recordings (see the module docstring)."""
     from rehabgp.workflow import train
 
     if folds < 2:
         raise ConfigError(f"holdout_folds must be 0 (off) or at least 2, got {folds}")
     role = str(_get(cfg, "human_role", "therapist"))
-    seqs = [s for s in select(source.sequences(), role=role, split="train", label="correct") if s.robot is not None]
-    if any(s.human.n_frames < 2 * folds for s in seqs):
-        raise DataError(f"recordings too short for {folds} hold-out blocks")
+    everything, seqs = _holdout_sequences(source, role, folds, protocol)
     preds = {m: {s.name: np.zeros((s.human.n_frames, 0)) for s in seqs} for m in ("gplvm_framewise", "gpr")}
     stride = int(_get(cfg.get("data"), "stride", 1) or 1)
     trained = None
     for fold in range(folds):
-        part = _Blocks(seqs, fold, folds)
+        held = _held_out(seqs, fold, folds, protocol)
+        if not held:
+            continue
+        part = _Blocks(everything, held)
         trained, _, _ = train(cfg, source=part, progress=False)
         H, R = training_arrays(part.sequences(), trained.human_space, trained.robot_space, stride=stride)
         gpr = _fit_gpr(cfg, H, R)
-        for s in seqs:
-            lo, hi = _block(s.human.n_frames, fold, folds)
+        for s in (s for s in seqs if s.name in held):
+            lo, hi = held[s.name]
             f = trained.human_space.encode(s.human)[lo:hi]
             for m, pred in (("gplvm_framewise", trained.model.map_to_robot(f, role)[0]), ("gpr", gpr.predict(f)[0])):
                 if preds[m][s.name].shape[1] == 0:
@@ -263,7 +298,7 @@ def holdout(cfg: DictConfig, source: Any, folds: int, trained_space: Any = None)
                 tracked[m][ex] = _entry(per_tracked[m])
     _with_mean(results, exercises)
     _with_mean(tracked, exercises)
-    return {"results": results, "exercises": exercises, "folds": folds,
+    return {"results": results, "exercises": exercises, "folds": folds, "protocol": protocol,
             "tracked": {"results": tracked, "fraction": fractions}}
 
 
@@ -300,6 +335,9 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     folds = int(cfg.get("holdout_folds") or 0)
     with tracked_run(cfg, run_name="keraal", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
         source = build_source(cfg.data)
+        protocol = str(cfg.get("holdout_protocol") or "blocks")
+        if folds:  # what the data cannot do is refused before any training
+            _holdout_sequences(source, str(_get(cfg, "human_role", "therapist")), folds, protocol)
         trained, train_metrics, source = train(cfg, source=source)
         if model_path is not None:
             trained.save(model_path, overwrite=overwrite)
@@ -307,11 +345,12 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         out: dict[str, Any] = {"train": train_metrics, **part}
         print(table)
         if folds:
-            held = holdout(cfg, source, folds)
+            held = holdout(cfg, source, folds, protocol=protocol)
             out["keraal_holdout"] = held
+            what = "contiguous blocks of every recording" if protocol == "blocks" else \
+                "whole recordings, each exercise's dealt round the folds"
             print()
-            print(format_results(held["results"], held["exercises"],
-                                 f"KERAAL: held-out frames ({folds}-fold, contiguous blocks of every recording)"))
+            print(format_results(held["results"], held["exercises"], f"KERAAL: held-out frames ({folds}-fold, {what})"))
             share = ", ".join(f"{ex} {f:.0%}" for ex, f in held["tracked"]["fraction"].items())
             print()
             print(format_results(held["tracked"]["results"], held["exercises"],

@@ -98,6 +98,7 @@ class Keraal(Training):
     gmr: Any = MISSING
     gpr: Any = MISSING
     holdout_folds: int = 3  # blocked k-fold hold-out of the frame-wise mappings (0: off)
+    holdout_protocol: str = "blocks"  # blocks of every recording, or whole recordings (two of an exercise needed)
 
 
 @dataclass

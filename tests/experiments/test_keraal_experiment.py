@@ -48,6 +48,26 @@ def test_prints_the_table_and_writes_results(tmp_path, run_main):
     assert proc.returncode == 2 and "overwrite=true" in proc.stderr and "Traceback" not in proc.stderr
 
 
+def test_whole_recordings_held_out_where_an_exercise_has_several(tmp_path, run_main):
+    """holdout_protocol=recordings: on the synthetic default (three recordings an exercise) each is mapped
+    by models trained on the others; on the sample (one each) it is refused before any work."""
+    run_dir = tmp_path / "run"
+    proc = run_main(main, "keraal.py", "data=synthetic", "~data.labels", "holdout_protocol=recordings",
+                    "data.exercises=[CTK,ELK]", f"hydra.run.dir={run_dir}", *SHRUNK)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "held-out frames (2-fold, whole recordings" in proc.stdout
+    held = json.loads((run_dir / "keraal_results.json").read_text(encoding="utf-8"))["keraal_holdout"]
+    assert held["protocol"] == "recordings" and held["exercises"] == ["CTK", "ELK"]
+    assert all(0 < held["results"][m]["mean"]["rmse_deg"] < 180 for m in ("gplvm_framewise", "gpr"))
+    if not KERAAL.is_dir():
+        pytest.skip(f"KERAAL samples not found at {KERAAL.resolve()} (shared, read-only data)")
+    proc = run_main(main, "keraal.py", f"data.root={KERAAL}", "holdout_protocol=recordings",
+                    f"hydra.run.dir={tmp_path / 'sample'}", *SHRUNK)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr and "RMSE" not in proc.stdout  # no table
+    assert "needs two correct therapist recordings of an exercise; the data have 1 of CTK" in proc.stderr
+    assert not (tmp_path / "sample").exists()
+
+
 def test_without_a_root_says_so(tmp_path, run_main):
     proc = run_main(main, "keraal.py", f"hydra.run.dir={tmp_path}", *SHRUNK)
     lines = [line for line in proc.stderr.splitlines() if line.strip()]
