@@ -19,11 +19,10 @@ class PrepareTracking(Callback):
     """
 
     def _prepare(self, config: DictConfig) -> None:
-        tracking = config.get("tracking") or {}
-        if not tracking.get("enabled", True):
+        tracking = config.get("tracking")  # a command without tracking has no store to prepare
+        if tracking is None or not tracking.enabled:
             return
-        base = config.hydra.runtime.cwd
-        prepare_experiment(resolve_tracking_uri(tracking.get("uri"), base), tracking.get("experiment", "rehabgp"))
+        prepare_experiment(resolve_tracking_uri(tracking.uri, config.hydra.runtime.cwd), str(tracking.experiment))
 
     def on_multirun_start(self, config: DictConfig, **kwargs: Any) -> None:
         self._prepare(config)
