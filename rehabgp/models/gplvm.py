@@ -24,7 +24,7 @@ from rehabgp.models.kernels import kernel_spec, make_kernel, prior_spec
 from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal
 from rehabgp.models.persistence import ModelFile
 from rehabgp.models.sparse import SparseGPView, kmeans
-from rehabgp.models.training import FitResult, optimise
+from rehabgp.models.training import FitResult, exact_warm_start, optimise, sparse_warm_frames
 from rehabgp.models.uncertain import expected_rbf_mean, is_squared_exponential
 from rehabgp.models.views import GPView
 
@@ -94,6 +94,10 @@ class SharedGPLVM(ModelFile, Parameterized):
         there. A float in ``(0, 1)`` is the fraction of the frames (default ``0.5``; only where that is at
         least :data:`~rehabgp.models.training.WARM_START_MIN` frames), an int a number of frames (at most ``N / 2``), ``None`` none.
         On the benchmark data it reaches a given objective in about half the full evaluations.
+        Sparse model: first the exact model on that many evenly spaced frames (a fraction capped at
+        :data:`~rehabgp.models.training.SPARSE_WARM_MAX`), for ``warm_iters`` of the iterations; its kernel
+        hyperparameters and noises, and every frame's latent point through its back constraint (hence the
+        k-means inducing inputs), start the sparse fit.
     :param warm_levels: warm-start stages: the last on ``warm_start``'s frames, each earlier one on half the frames
         of the next (while at least :data:`~rehabgp.models.training.WARM_START_MIN`), smallest first.
     :param warm_iters: each warm-start stage's iteration budget, as a fraction of ``max_iter``.
@@ -316,10 +320,12 @@ class SharedGPLVM(ModelFile, Parameterized):
             return float(self._joint_log_marginal(X))
 
     # ------------------------------------------------------------------ fitting
-    def build(self, views: Mapping[str, Any], back_view: str, restart: int = 0) -> "SharedGPLVM":
+    def build(self, views: Mapping[str, Any], back_view: str, restart: int = 0,
+              initial_latent: torch.Tensor | None = None) -> "SharedGPLVM":
         """Set up standardisation, views and back constraint for ``views`` without optimising.
 
         :param restart: ``0`` starts from PCA; ``r > 0`` from PCA plus the ``r``-th seeded mix of leading components.
+        :param initial_latent: ``(N, Q)`` latent points to start from instead (e.g. a warm start's).
         """
         data = self._validate(views)
         if back_view not in data:
@@ -339,7 +345,7 @@ class SharedGPLVM(ModelFile, Parameterized):
                 std = torch.full_like(std, float(torch.sqrt((std ** 2).mean())))
             self._stds[k] = torch.where(std > 1e-8 * (1.0 + v.abs().max()), std, torch.ones_like(std))
         std_data = {k: self._standardise(k, v) for k, v in data.items()}
-        X0 = self._initial_latent(std_data, back_view, restart)
+        X0 = self._initial_latent(std_data, back_view, restart) if initial_latent is None else initial_latent
         Yb = std_data[back_view]
         self.register_buffer("_Yback", Yb)
         bandwidth = self.bandwidth or self.bandwidth_scale * median_bandwidth(Yb)
@@ -386,7 +392,13 @@ class SharedGPLVM(ModelFile, Parameterized):
         best: tuple | None = None
         for restart in range(self.restarts):
             self.build(views, back_view, restart=restart)
+            exact_evals = 0
+            if restart == 0 and sparse_warm_frames(self, int(self._Yback.shape[0])):
+                X0, exact, exact_evals = exact_warm_start(self, dict(views), back_view, iters)
+                self.build(views, back_view, initial_latent=X0)
+                self._adopt_hyperparameters(exact)
             outcome = optimise(self, iters, progress, restart)
+            outcome = outcome[:3] + (outcome[3] + exact_evals,)
             with torch.no_grad():
                 value = float(self.objective())
             if self.restarts == 1:
@@ -403,6 +415,13 @@ class SharedGPLVM(ModelFile, Parameterized):
             raise NumericalError("the fitted log likelihood is not finite; try another initialisation or more noise")
         self.fit_result = FitResult(ll, n_iter, evaluations, time.perf_counter() - start, converged, warm_evals)
         return self
+
+    def _adopt_hyperparameters(self, other: "SharedGPLVM") -> None:
+        """Each view's kernel hyperparameters and noise from ``other`` (same views and kernels)."""
+        with torch.no_grad():
+            for name, view in self.views.items():
+                view.kernel.load_state_dict(other.views[name].kernel.state_dict())
+                view.noise_unconstrained.copy_(other.views[name].noise_unconstrained)
 
     def _condition(self) -> None:
         with torch.no_grad():

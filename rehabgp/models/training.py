@@ -17,10 +17,12 @@ from rehabgp.models.linalg import guarded_loss
 from rehabgp.models.progress import FitProgress
 
 __all__ = ["FitResult", "optimise", "warm_frames", "warm_stages", "subset_objective", "fit_lbfgsb",
-           "WARM_START_MIN", "STOP_WINDOW"]
+           "sparse_warm_frames", "exact_warm_start", "WARM_START_MIN", "SPARSE_WARM_MAX", "STOP_WINDOW"]
 
 #: a fractional warm start is skipped below this many frames (small fits are cheap anyway)
 WARM_START_MIN = 200
+#: a sparse model's fractional warm start fits the exact model on at most this many frames
+SPARSE_WARM_MAX = 500
 #: iterations over which the objective's relative change is compared with ``tol`` (see ``SharedGPLVM``)
 STOP_WINDOW = 10
 
@@ -150,6 +152,40 @@ def warm_stages(model: Any) -> list[int]:
     while stages and len(stages) < model.warm_levels and stages[0] // 2 >= WARM_START_MIN:
         stages.insert(0, stages[0] // 2)
     return stages
+
+def sparse_warm_frames(model: Any, n: int) -> int:
+    """Frames of a sparse model's exact warm start on ``n`` frames (0: none): ``warm_start``'s fraction of
+    ``n`` capped at :data:`SPARSE_WARM_MAX`, or its number of frames as given (at most ``n``)."""
+    ws = model.warm_start
+    if ws is None or not model.is_sparse:
+        return 0
+    k = min(int(round(ws * n)), SPARSE_WARM_MAX) if isinstance(ws, float) else min(int(ws), n)
+    return k if k >= max(2, model.latent_dim + 1) else 0
+
+
+def exact_warm_start(model: Any, views: dict[str, Any], back_view: str, iters: int) -> tuple[torch.Tensor, Any, int]:
+    """The start of a sparse fit: the exact model fitted on evenly spaced frames.
+
+    A sparse bound started from PCA settles in a worse optimum than the exact model's (the inducing inputs
+    and the latent layout learn each other); an exact fit on a few hundred frames is cheap and finds the
+    layout. Returns the latent points of *every* frame through that fit's back constraint (for the sparse
+    model's back constraint and k-means inducing inputs), the exact model (whose kernel hyperparameters and
+    noises carry over) and its evaluations.
+
+    :param views: ``{name: (N, D) array}`` as given to ``fit``; ``iters``: the fit's iteration budget (the warm
+        start takes ``warm_iters`` of it).
+    """
+    n = len(next(iter(views.values())))
+    idx = np.linspace(0, n - 1, sparse_warm_frames(model, n)).round().astype(int)
+    config = dict(model.config(), inducing=None, back_centres=None, restarts=1, warm_start=0.5)
+    exact = type(model)(**config)
+    exact.fit({name: np.asarray(v, dtype=np.float64)[idx] for name, v in views.items()}, back_view,
+              max_iter=max(1, int(iters * model.warm_iters)))
+    X = torch.as_tensor(exact.latent({back_view: np.asarray(views[back_view], dtype=np.float64)}),
+                        dtype=torch.float64)
+    evaluations = exact.fit_result.evaluations + exact.fit_result.warm_evaluations
+    return X, exact, evaluations
+
 
 def subset_objective(model: Any, idx: torch.Tensor) -> Any:
     """The objective on the frames ``idx`` only (the back constraint keeps every centre)."""

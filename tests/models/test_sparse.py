@@ -156,3 +156,27 @@ def test_body_part_model_selects_the_sparse_variant_by_config():
     assert all(isinstance(v, SparseGPView) for part in model.parts.values() for v in part.views.values())
     mean, var = model.map_to_robot(human)
     assert mean.shape == (20, 4) and np.isfinite(mean).all()
+
+
+def test_a_sparse_fit_starts_from_the_exact_model_on_a_subsample():
+    from rehabgp.models.training import SPARSE_WARM_MAX, exact_warm_start, sparse_warm_frames
+
+    views = paired_views(120)
+    model = SharedGPLVM(latent_dim=2, max_iter=30, inducing=10, warm_start=40)
+    model.build(views, back_view="human")
+    assert sparse_warm_frames(model, 120) == 40
+    assert sparse_warm_frames(SharedGPLVM(inducing=10, warm_start=0.5), 10 ** 6) == SPARSE_WARM_MAX
+    assert sparse_warm_frames(SharedGPLVM(inducing=10, warm_start=None), 120) == 0
+    assert sparse_warm_frames(SharedGPLVM(warm_start=0.5), 120) == 0  # the exact model warms up its own way
+    X, exact, evaluations = exact_warm_start(model, views, "human", 30)
+    assert X.shape == (120, 2) and evaluations > 0 and exact.inducing is None
+    assert exact.X_train.shape == (40, 2)  # fitted on the subsample, X is every frame through its back constraint
+    model.build(views, back_view="human", initial_latent=X)
+    model._adopt_hyperparameters(exact)
+    for name in ("human", "robot"):
+        assert float(model.views[name].kernel.lengthscale.detach()) == pytest.approx(
+            float(exact.views[name].kernel.lengthscale.detach()))
+        assert float(model.views[name].noise) == pytest.approx(float(exact.views[name].noise))
+    warm = SharedGPLVM(latent_dim=2, max_iter=30, inducing=10, warm_start=40).fit(views, back_view="human")
+    cold = SharedGPLVM(latent_dim=2, max_iter=30, inducing=10, warm_start=None).fit(views, back_view="human")
+    assert warm.fit_result.warm_evaluations > 0 and cold.fit_result.warm_evaluations == 0
