@@ -82,6 +82,9 @@ def hydra_command(config_name: str, run: Callable[[DictConfig], Any], prog: str 
     """
 
     def main() -> None:
+        from rehabgp.threadpolicy import passive_wait
+
+        passive_wait()  # before torch loads: OpenMP threads then sleep, not spin, while they wait on a busy machine
         from rehabgp.cli.validate import prepare
 
         name = prog or Path(sys.argv[0]).name
