@@ -447,36 +447,43 @@ class SharedGPLVM(ModelFile, Parameterized):
         if len(views) != 1:
             raise ConfigError(f"latent() takes one back-constrained view, got {sorted(views)}")
         (name, Y), = views.items()
-        if name not in self.back_constraints:
-            raise ConfigError(f"no back constraint for view {name!r}; have {sorted(self.back_constraints)}")
-        data_view = self.back_data_view(name)
         arr = np.asarray(Y, dtype=np.float64)
         if arr.ndim == 1:
             arr = arr[None, :]
+        if arr.ndim == 2 and arr.shape[0] <= SMALL_BATCH:
+            small = self._small_back_constraint(name)
+            if small is not None and arr.shape[1] == small[0].shape[1]:
+                C, c2, W, b, mean, std, gamma = small
+                Y = (arr - mean) / std
+                r2 = np.maximum(c2[None, :] - 2.0 * Y @ C.T + (Y * Y).sum(1, keepdims=True), 0.0)
+                return np.exp(gamma * r2) @ W + b
+        if name not in self.back_constraints:
+            raise ConfigError(f"no back constraint for view {name!r}; have {sorted(self.back_constraints)}")
+        data_view = self.back_data_view(name)
         expected = self.views[data_view].dim
         if arr.ndim != 2 or arr.shape[1] != expected:
             raise DataError(f"view {name!r}: expected (M, {expected}) features, got shape {arr.shape}")
-        bc = self.back_constraints[name]
-        if arr.shape[0] <= SMALL_BATCH:
-            C, c2, W, b, mean, std = self._small_back_constraint(name, data_view)
-            Y = (arr - mean) / std
-            r2 = np.maximum(c2[None, :] - 2.0 * Y @ C.T + (Y * Y).sum(1, keepdims=True), 0.0)
-            return np.exp((-0.5 / bc.bandwidth ** 2) * r2) @ W + b
         Yt = self._standardise(data_view, torch.as_tensor(arr))
         with torch.no_grad():
-            return bc(Yt).numpy()
+            return self.back_constraints[name](Yt).numpy()
 
-    def _small_back_constraint(self, name: str, data_view: str) -> tuple[np.ndarray, ...]:
-        """Numpy copies of a back constraint (centres, their squared norms, weights, bias) and of its data
-        view's standardisation, remade whenever the weights change (adaptation optimises them in place)."""
-        bc = self.back_constraints[name]
-        key = (id(bc), bc.weights._version, bc.bias._version, id(bc.weights), id(bc.bias))
+    def _small_back_constraint(self, name: str) -> tuple[Any, ...] | None:
+        """Numpy copies of an RBF back constraint (centres, their squared norms, weights, bias), of its data
+        view's standardisation and its ``-1 / (2 bandwidth^2)``, remade whenever the weights change (adaptation
+        optimises them in place); ``None`` for no such constraint or another kind. The module dictionaries are
+        read directly: a Pyro module's attribute lookup costs microseconds, and a frame makes several."""
+        bc = self._modules["back_constraints"]._modules.get(name)
+        if type(bc) is not RBFBackConstraint:
+            return None
+        weights, bias = bc._parameters["weights"], bc._parameters["bias"]
+        key = (id(bc), weights._version, bias._version, id(weights), id(bias))
         cache = self.__dict__.setdefault("_small_bc", {})
         if name not in cache or cache[name][0] != key:
+            data_view = self.back_data_view(name)
             with torch.no_grad():
-                cache[name] = (key, (bc.centres.numpy().copy(), bc._c2.numpy().copy(), bc.weights.numpy().copy(),
-                                     bc.bias.numpy().copy(), self._means[data_view].numpy().copy(),
-                                     self._stds[data_view].numpy().copy()))
+                cache[name] = (key, (bc.centres.numpy().copy(), bc._c2.numpy().copy(), weights.numpy().copy(),
+                                     bias.numpy().copy(), self._means[data_view].numpy().copy(),
+                                     self._stds[data_view].numpy().copy(), -0.5 / bc.bandwidth ** 2))
         return cache[name][1]
 
     def back_data_view(self, name: str) -> str:
@@ -508,12 +515,13 @@ class SharedGPLVM(ModelFile, Parameterized):
         in standardised units (multiply by ``std**2`` per column).
         """
         self._check_fitted()
-        if view not in self.views:
+        views = self._modules["views"]._modules  # the module dictionary itself: no Pyro attribute lookup
+        if view not in views:
             raise ConfigError(f"no view {view!r}; have {self.view_names}")
         Xn = np.asarray(X, dtype=np.float64)
         if Xn.ndim != 2 or Xn.shape[1] != self.latent_dim:
             raise DataError(f"latent points must be (M, {self.latent_dim}), got {tuple(Xn.shape)}")
-        gp = self.views[view]
+        gp = views[view]
         if not full_cov and Xn.shape[0] <= SMALL_BATCH and type(gp) is GPView:
             small = gp.predict_small(Xn, include_noise=include_noise)
             if small is not None:

@@ -48,3 +48,23 @@ def test_quick_gmr_and_gpy_settings(suite, tmp_path):
     assert suite.parse_model_args("default;warm_levels=2,warm_iters=1.0") == [{}, {"warm_levels": 2, "warm_iters": 1.0}]
     with pytest.raises(SystemExit):
         suite.parse_model_args("warm_levels")
+
+
+def test_quick_api_rows_and_the_variance_within_its_tolerance(suite, tmp_path):
+    out = tmp_path / "bench.json"
+    suite.main(["--quick", "--sections", "api", "--threads", "1", "--json", str(out)])
+    section = json.loads(out.read_text())["sections"]["api"]
+    calls = {(r["call"], r["variant"]) for r in section["rows"]}
+    assert ("map_to_robot", "fast variance") in calls and ("spine", "torch path") in calls
+    assert all(0 < r["p50_ms"] <= r["p99_ms"] for r in section["rows"])
+    assert section["within_tol"] and section["max_variance_error_over_signal"] <= section["variance_tol"]
+
+
+def test_the_busy_neighbour_variant_fits_in_its_own_process():
+    import subprocess
+
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "busy_neighbour.py"
+    done = subprocess.run([sys.executable, str(script), "--child", "1 thread", "2"], capture_output=True,
+                          text=True, check=True)
+    row = json.loads(done.stdout.strip().splitlines()[-1])
+    assert row["threads"] == 1 and row["seconds"] > 0 and row["evaluations"] >= 2
