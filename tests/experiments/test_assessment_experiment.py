@@ -113,3 +113,18 @@ def test_the_keraal_sample(tmp_path):
     annotations = {n.split("/")[-1]: a for n, a in results["assessment"]["annotations"].items()}  # keyed by path
     assert annotations["G1A-CTK-R1-Brest-022.anvil"]["error"] == "Error1"
     assert "G3-Vicon-CTK-P1T2-Unknown-E2B1-0.txt" in table
+
+
+def test_in_sample_recordings_are_matched_by_file_not_by_name(tmp_path, monkeypatch):
+    """Two groups may hold recordings of one name: only the file training read is in-sample."""
+    from rehabgp_experiments.assessment import _same_file
+
+    for group in ("group1A", "group2A"):
+        (tmp_path / group).mkdir()
+        (tmp_path / group / "G-CTK-rec.txt").write_text(group)
+    monkeypatch.chdir(tmp_path)
+    read = {_same_file(tmp_path / "group1A" / "G-CTK-rec.txt")}
+    assert _same_file("group1A/../group1A/G-CTK-rec.txt") in read  # another spelling of the same file
+    assert _same_file(tmp_path / "group2A" / "G-CTK-rec.txt") not in read
+    (tmp_path / "link.txt").symlink_to(tmp_path / "group1A" / "G-CTK-rec.txt")
+    assert _same_file(tmp_path / "link.txt") in read
