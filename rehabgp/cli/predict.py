@@ -102,7 +102,8 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
     from rehabgp.robots.safety import StreamGuard, check_mode
     from rehabgp.workflow import configure_threads, load_trained
 
-    if not configure_threads(cfg):  # one frame is a few small products: BLAS threads only add latency
+    configure_threads(cfg)
+    if not cfg.get("threads"):  # one frame is a few small products: BLAS threads only add latency
         from threadpoolctl import threadpool_limits
 
         threadpool_limits(1)
