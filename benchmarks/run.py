@@ -304,6 +304,7 @@ def section_latency(args: argparse.Namespace, keep: dict[str, Any]) -> dict[str,
     else:
         trained, row = fit_parts(n_lat, None, 10 if args.quick else args.scaling_iters)
         models.append(("exact", trained, n_lat, row["max_iter"]))
+        keep["exact_latency_model"] = (trained, n_lat, row["max_iter"])  # the api section times the same model
     if "sparse_latency_model" in keep:
         models.append(("sparse M=%d" % args.inducing,) + keep["sparse_latency_model"])
     recs, lines = test_frames()
