@@ -27,6 +27,9 @@ recordings out, so the experiment says plainly what each number is:
   learned rows are therefore *training* errors: they measure how well the model
   represents the paired demonstrations and how smooth the GMR motion is, not
   generalisation; only the retargeting row is out-of-sample by construction.
+* *A reference model (``reference_model=M``).* A model file trained elsewhere, e.g. by
+  ``rehabgp-train`` on the embedded default, maps each recording frame by frame through its
+  own sensor space: how far a model of other subjects lands from the program (out of sample).
 * *Held-out frames (blocked k-fold, ``holdout_folds``).* Each recording is cut into k
   contiguous blocks; block j of every recording is mapped frame by frame by a shared
   GP-LVM and a GP regression trained on the other blocks (all exercises), and the
@@ -70,6 +73,7 @@ METHODS = {
     "retargeting": "retargeting baseline",
     "gpr": "direct GP regression",
     "gplvm_framewise": "shared GP-LVM (frame-wise)",
+    "reference_model": "reference_model= (frame-wise)",
 }
 _HOLDOUT_METHODS = ("gplvm_framewise", "gpr", "retargeting")
 
@@ -126,11 +130,24 @@ def _with_mean(results: dict[str, dict[str, dict[str, float]]], exercises: list[
             per_ex["mean"] = {k: float(np.mean([d[k] for d in done])) for k in ("rmse_deg", "nrmse")}
 
 
-def evaluate(cfg: DictConfig, trained: Any, source: Any, logger: Any = None, out_dir: Any = None
-             ) -> tuple[dict[str, Any], str]:
+def _reference(reference: Any, trained: Any, recording: Any) -> np.ndarray:
+    """A model trained elsewhere (e.g. on the embedded default) mapping a recording, on the table's motors."""
+    motors = list(reference.robot_space.motors)
+    missing = [m for m in trained.robot_space.motors if m not in motors]
+    if missing:
+        raise ConfigError(f"reference_model has no motors {missing} of the robot space")
+    pred = reference.model.map_to_robot(reference.human_space.encode(recording))[0]
+    return pred[:, [motors.index(m) for m in trained.robot_space.motors]]
+
+
+def evaluate(cfg: DictConfig, trained: Any, source: Any, logger: Any = None, out_dir: Any = None,
+             reference: Any = None) -> tuple[dict[str, Any], str]:
     """``({"keraal": {method: {exercise: {rmse_deg, nrmse}}}}, table)`` on the training recordings.
 
     See the module docstring: the learned rows are in-sample (training) errors.
+
+    :param reference: a :class:`~rehabgp.workflow.TrainedModel` trained on other data (``reference_model=``),
+        mapping each recording frame by frame: out-of-sample, like the retargeting.
     """
     from rehabgp.motion.ideal import ideal_robot_motion
 
@@ -143,7 +160,8 @@ def evaluate(cfg: DictConfig, trained: Any, source: Any, logger: Any = None, out
     gmr = _plain(_get(cfg, "gmr", {}))
     if "candidates" in gmr:
         gmr["candidates"] = [int(c) for c in gmr["candidates"]]
-    results: dict[str, dict[str, dict[str, float]]] = {m: {} for m in METHODS}
+    methods = [m for m in METHODS if m != "reference_model" or reference is not None]
+    results: dict[str, dict[str, dict[str, float]]] = {m: {} for m in methods}
     exercises = []
     details: dict[str, Any] = {}
     for ex in source.exercises:
@@ -156,13 +174,15 @@ def evaluate(cfg: DictConfig, trained: Any, source: Any, logger: Any = None, out
         ideal = ideal_robot_motion(trained.model, feats, exercise=ex, role=role, seed=int(_get(cfg, "seed", 0)),
                                    **gmr)
         n_out = ideal.robot_mean.shape[0]
-        per: dict[str, list[tuple[float, float]]] = {m: [] for m in METHODS}
+        per: dict[str, list[tuple[float, float]]] = {m: [] for m in methods}
         for s, f, truth in zip(demos, feats, truths):
+            if reference is not None:
+                per["reference_model"].append(_scores(_reference(reference, trained, s.human), truth))
             per["gplvm_gmr"].append(_scores(ideal.robot_mean, resample_to(truth, n_out)))
             per["retargeting"].append(_scores(_retarget(trained, s), truth))
             per["gpr"].append(_scores(gpr.predict(f)[0], truth))
             per["gplvm_framewise"].append(_scores(trained.model.map_to_robot(f, role)[0], truth))
-        for m in METHODS:
+        for m in methods:
             results[m][ex] = _entry(per[m])
         details[ex] = {"recordings": [s.name for s in demos], "frames": [int(f.shape[0]) for f in feats],
                        "gmr_components": {p: int(getattr(mo.gmm, "n_components_", 0)) for p, mo in ideal.motions.items()},
@@ -323,7 +343,8 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     from rehabgp.io import atomic_write_text, check_output
     from rehabgp.tracking import tracked_run
     from rehabgp.tracking.mlflow_run import flatten_metrics
-    from rehabgp.workflow import build_source, resolve_output, train
+    from rehabgp.paths import input_file
+    from rehabgp.workflow import build_source, load_trained, resolve_output, train
 
     start = time.perf_counter()
     overwrite = bool(cfg.get("overwrite", False))
@@ -333,15 +354,18 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     if model_path is not None:
         check_output(model_path, overwrite)
     folds = int(cfg.get("holdout_folds") or 0)
+    reference_path = (input_file(cfg, "reference_model", "model file", "written by rehabgp-train")
+                      if cfg.get("reference_model") else None)
     with tracked_run(cfg, run_name="keraal", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
         source = build_source(cfg.data)
         protocol = str(cfg.get("holdout_protocol") or "blocks")
         if folds:  # what the data cannot do is refused before any training
             _holdout_sequences(source, str(_get(cfg, "human_role", "therapist")), folds, protocol)
+        reference = None if reference_path is None else load_trained(reference_path)
         trained, train_metrics, source = train(cfg, source=source)
         if model_path is not None:
             trained.save(model_path, overwrite=overwrite)
-        part, table = evaluate(cfg, trained, source, logger=logger)
+        part, table = evaluate(cfg, trained, source, logger=logger, reference=reference)
         out: dict[str, Any] = {"train": train_metrics, **part}
         print(table)
         if folds:

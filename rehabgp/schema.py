@@ -99,6 +99,7 @@ class Keraal(Training):
     gpr: Any = MISSING
     holdout_folds: int = 3  # blocked k-fold hold-out of the frame-wise mappings (0: off)
     holdout_protocol: str = "blocks"  # blocks of every recording, or whole recordings (two of an exercise needed)
+    reference_model: Optional[str] = None  # a model file trained elsewhere (the embedded default's): its row
 
 
 @dataclass

@@ -68,6 +68,29 @@ def test_whole_recordings_held_out_where_an_exercise_has_several(tmp_path, run_m
     assert not (tmp_path / "sample").exists()
 
 
+def test_a_reference_model_gets_its_row(tmp_path, run_main, train_demo):
+    """reference_model=: a model trained on the embedded default maps each sample recording (out of sample)."""
+    if not KERAAL.is_dir():
+        pytest.skip(f"KERAAL samples not found at {KERAAL.resolve()} (shared, read-only data)")
+    _, trained, _ = train_demo(["model.max_iter=5", "data.stride=8", "data.n_train_reps=1", "progress=false",
+                                "tracking.enabled=false", "threads=1"], tmp_path)
+    model = tmp_path / "default.pt"
+    trained.save(model)
+    run_dir = tmp_path / "run"
+    proc = run_main(main, "keraal.py", f"data.root={KERAAL}", f"reference_model={model}", "holdout_folds=0",
+                    f"hydra.run.dir={run_dir}", *SHRUNK[:-4], "progress=false", "tracking.enabled=false", "threads=1")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "reference_model= (frame-wise)" in proc.stdout
+    rows = json.loads((run_dir / "keraal_results.json").read_text(encoding="utf-8"))["keraal"]
+    assert set(rows["reference_model"]) == {"CTK", "ELK", "RTK", "mean"}
+    # a model of other subjects is not the model trained on these recordings
+    assert rows["reference_model"]["mean"]["rmse_deg"] > rows["gplvm_framewise"]["mean"]["rmse_deg"]
+    proc = run_main(main, "keraal.py", f"data.root={KERAAL}", f"reference_model={tmp_path / 'none.pt'}",
+                    f"hydra.run.dir={tmp_path / 'run2'}", *SHRUNK)
+    lines = [line for line in proc.stderr.splitlines() if line.strip()]
+    assert proc.returncode == 2 and len(lines) == 1 and "no such model file (reference_model=)" in lines[0]
+
+
 def test_without_a_root_says_so(tmp_path, run_main):
     proc = run_main(main, "keraal.py", f"hydra.run.dir={tmp_path}", *SHRUNK)
     lines = [line for line in proc.stderr.splitlines() if line.strip()]
