@@ -21,7 +21,7 @@ from rehabgp.errors import ConfigError, DataError, NumericalError
 from rehabgp.models.backconstraint import RBFBackConstraint, median_bandwidth
 from rehabgp.models.fused import fused_kind, fused_log_marginal
 from rehabgp.models.kernels import kernel_spec, make_kernel, prior_spec
-from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal
+from rehabgp.models.linalg import cholesky_with_jitter, fixed_features_map, gaussian_log_marginal
 from rehabgp.models.persistence import ModelFile
 from rehabgp.models.sparse import SparseGPView, kmeans
 from rehabgp.models.training import FitResult, exact_warm_start, optimise, sparse_warm_frames
@@ -269,6 +269,8 @@ class SharedGPLVM(ModelFile, Parameterized):
 
     def _latent_train(self) -> torch.Tensor:
         bc = self.back_constraints[self.back_view]
+        if self.is_sparse:  # large N: the weights' gradient in the faster orientation (the exact path keeps its digits)
+            return fixed_features_map(self._train_features(), bc.weights, bc.bias)
         return torch.addmm(bc.bias, self._train_features(), bc.weights)
 
     def _fused_kinds(self) -> list[str] | None:

@@ -7,7 +7,8 @@ import torch
 
 from rehabgp.errors import NumericalError
 
-__all__ = ["DEFAULT_JITTERS", "cholesky", "cholesky_with_jitter", "gaussian_log_marginal", "guarded_loss"]
+__all__ = ["DEFAULT_JITTERS", "cholesky", "cholesky_with_jitter", "gaussian_log_marginal", "guarded_loss",
+           "fixed_features_map"]
 
 DEFAULT_JITTERS: tuple[float, ...] = (0.0, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2)
 
@@ -100,3 +101,27 @@ def guarded_loss(objective, params) -> torch.Tensor:
             if p.grad is not None:
                 p.grad.zero_()
         return torch.tensor(FAILED_LOSS, dtype=torch.float64)
+
+
+class _FixedFeaturesMap(torch.autograd.Function):
+    """``bias + Phi @ W`` for constant features ``Phi``; the weights' gradient as ``(dX^T Phi)^T``.
+
+    Autograd's ``Phi^T @ dX`` is the same product, but BLAS runs a tall ``Phi`` transposed against a
+    skinny ``dX`` (``Q`` columns) several times slower than the other way round (4.8x at 100,000 x 256,
+    ``Q = 3``, one thread), and at large ``N`` that product is the costliest step of a sparse evaluation.
+    """
+
+    @staticmethod
+    def forward(ctx, phi: torch.Tensor, weights: torch.Tensor, bias: torch.Tensor) -> torch.Tensor:
+        ctx.save_for_backward(phi)
+        return torch.addmm(bias, phi, weights)
+
+    @staticmethod
+    def backward(ctx, grad: torch.Tensor):
+        (phi,) = ctx.saved_tensors
+        return None, (grad.T @ phi).T, grad.sum(0)
+
+
+def fixed_features_map(phi: torch.Tensor, weights: torch.Tensor, bias: torch.Tensor) -> torch.Tensor:
+    """``bias + phi @ weights`` with no gradient for ``phi`` and a fast one for the weights (see above)."""
+    return _FixedFeaturesMap.apply(phi, weights, bias)
