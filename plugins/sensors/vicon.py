@@ -90,6 +90,9 @@ VICON = SensorSpec(
                  **{f"{role}_{side.lower()}": f"{side}{target}" for side in ("Left", "Right")
                     for role, target in (("shoulder", "Shoulder"), ("elbow", "Forearm"), ("wrist", "Hand"))}},
     max_gap=30,
+    # the "bones" between segment targets change length as the joints bend: a length check would flag
+    # correct frames as tracking errors (it moved the KERAAL Vicon retargeting row from 28.6 / 47.2 to 28.8 / 48.7)
+    bone_tolerance=None,
     formats=(RecordingFormat("vicon", load_vicon, "Vicon text (119 values a line)", text_widths=(119,),
                              name_tokens=("Vicon",), parse_line=parse_vicon_frame, fps=VICON_FPS),),
 )
