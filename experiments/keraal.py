@@ -347,18 +347,18 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     from rehabgp.workflow import build_source, load_trained, resolve_output, train
 
     start = time.perf_counter()
-    overwrite = bool(cfg.get("overwrite", False))
-    results_path = resolve_output(cfg, cfg.get("results") or "keraal_results.json")
+    overwrite = bool(cfg.overwrite)
+    results_path = resolve_output(cfg, cfg.results)
     check_output(results_path, overwrite)
-    model_path = resolve_output(cfg, "model.pt") if cfg.get("save_model") else None
+    model_path = resolve_output(cfg, "model.pt") if cfg.save_model else None
     if model_path is not None:
         check_output(model_path, overwrite)
-    folds = int(cfg.get("holdout_folds") or 0)
+    folds = int(cfg.holdout_folds or 0)
     reference_path = (input_file(cfg, "reference_model", "model file", "written by rehabgp-train")
-                      if cfg.get("reference_model") else None)
+                      if cfg.reference_model else None)
     with tracked_run(cfg, run_name="keraal", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
         source = build_source(cfg.data)
-        protocol = str(cfg.get("holdout_protocol") or "blocks")
+        protocol = str(cfg.holdout_protocol)
         if folds:  # what the data cannot do is refused before any training
             _holdout_sequences(source, str(_get(cfg, "human_role", "therapist")), folds, protocol)
         reference = None if reference_path is None else load_trained(reference_path)

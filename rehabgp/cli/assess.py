@@ -91,7 +91,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     exercise = _required(cfg, "exercise")
     inputs, several = input_paths(cfg, _required(cfg, "input"))
     out = resolve_input(cfg, _required(cfg, "output"))
-    overwrite = bool(cfg.get("overwrite", False))
+    overwrite = bool(cfg.overwrite)
     if not several and out.suffix.lower() != ".json":
         raise ConfigError(f"output={out.name}: one input writes a JSON report (name it <something>.json)")
     targets = [out] if several else [_named(out.parent / out.stem, s) for s in (".json", ".anvil", ".png")]
@@ -99,24 +99,24 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         if target.exists() and not overwrite:
             raise OutputExistsError(f"{target} exists; pass overwrite=true to replace it")
     trained = load_trained(model_path)
-    role = cfg.get("role") or None
+    role = cfg.role or None
     if role is not None and role not in trained.model.roles:
         raise ConfigError(f"role {role!r} is not in the model at {model_path} (it has {trained.model.roles}); "
                           "adapt the model with rehabgp-adapt first")
     recordings = [load_recording(p) for p in inputs]  # every input is read before anything is written
-    if cfg.get("demonstrations"):
+    if cfg.demonstrations:
         demo_recordings = [load_recording(p) for p in recording_paths(cfg, cfg.demonstrations, "demonstrations")]
         demos = [trained.human_space.encode(r) for r in demo_recordings]
         errors, fps = {}, float(demo_recordings[0].fps)  # calibration smooths at the demonstrations' rate
     else:
         demos, errors, fps = training_examples(trained, exercise)
-    assessor = fitted_assessor(trained, exercise, cfg.get("assessment"), demonstrations=demos, errors=errors, fps=fps)
-    draw = bool(cfg.get("figures", True))
+    assessor = fitted_assessor(trained, exercise, cfg.assessment, demonstrations=demos, errors=errors, fps=fps)
+    draw = bool(cfg.figures)
     results, figures = [], []
     with tracked_run(cfg, run_name="assess", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
         from tqdm import tqdm
 
-        show = several and bool(cfg.get("progress", True))
+        show = several and bool(cfg.progress)
         for path, rec in tqdm(list(zip(inputs, recordings)), desc="assess", disable=not show, unit="rep"):
             assessor.fps = float(rec.fps)
             features = trained.human_space.encode(rec)
