@@ -41,7 +41,7 @@ class Job(Tracked):
     """A command that writes files and computes."""
 
     overwrite: bool = False  # replace existing outputs
-    threads: Optional[int] = None  # torch and BLAS threads; null: the defaults (a sweep: cores // n_jobs)
+    threads: Optional[int] = None  # torch and BLAS threads; null: the CPU affinity's cores (a sweep: cores // n_jobs)
 
 
 @dataclass

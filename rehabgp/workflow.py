@@ -39,9 +39,9 @@ def container(node: Any) -> Any:
 def configure_threads(cfg: DictConfig) -> int | None:
     """Set torch's and BLAS's thread counts from ``cfg.threads``.
 
-    ``null``: :func:`~rehabgp.threadpolicy.auto_threads`, the cores of the process' affinity left free by the
-    load (all of an allocation's), divided among a Hydra multirun's parallel jobs (``hydra.launcher.n_jobs``)
-    so that they do not oversubscribe the machine.
+    ``null``: :func:`~rehabgp.threadpolicy.auto_threads`, the cores of the process' affinity (all of an
+    allocation's), divided among a Hydra multirun's parallel jobs (``hydra.launcher.n_jobs``) so that they do
+    not oversubscribe the machine.
     """
     threads = cfg.get("threads")
     if not threads:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import logging
+import os
 import subprocess
 import sys
 from typing import Callable
@@ -35,6 +36,7 @@ def run_main(capfd, monkeypatch) -> Callable[..., subprocess.CompletedProcess]:
         capfd.readouterr()
         monkeypatch.setattr(sys, "argv", [prog, *args])
         saved = _logging_state()
+        environ = dict(os.environ)
         code = 0
         try:
             main()
@@ -42,10 +44,21 @@ def run_main(capfd, monkeypatch) -> Callable[..., subprocess.CompletedProcess]:
             code = exc.code if isinstance(exc.code, int) else 1
         finally:
             _restore_logging(saved)
+            _forget_hydra_job()
+            os.environ.clear()
+            os.environ.update(environ)  # e.g. the OMP_WAIT_POLICY a command sets for itself
         out, err = capfd.readouterr()
         return subprocess.CompletedProcess([prog, *args], code, out, err)
 
     return run
+
+
+def _forget_hydra_job() -> None:
+    """Hydra keeps the last job's config in a singleton: code that asks whether it runs under Hydra (the
+    tracking's overrides tag, the thread policy's sweep check) would see a finished in-process command's."""
+    from hydra.core.hydra_config import HydraConfig
+
+    HydraConfig.instance().cfg = None
 
 
 def _logging_state() -> dict:

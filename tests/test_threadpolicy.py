@@ -1,4 +1,4 @@
-"""The thread policy when ``threads`` is not set: an allocation's cores, else the cores the load leaves free."""
+"""The thread policy when ``threads`` is not set: the affinity's cores, shared among a sweep's jobs."""
 from __future__ import annotations
 
 import os
@@ -8,16 +8,17 @@ import sys
 from rehabgp.threadpolicy import auto_threads, available_cores
 
 
-def test_a_shared_machine_gives_the_cores_the_load_leaves_free():
-    assert auto_threads(cores=8, machine=8, load=0.2) == 8
-    assert auto_threads(cores=8, machine=8, load=5.4) == 3  # 2.6 cores free, rounded
-    assert auto_threads(cores=2, machine=2, load=7.0) == 1  # never fewer than one
-    assert auto_threads(jobs=2, cores=8, machine=8, load=0.0) == 4  # a sweep's jobs share the cores
+def test_the_threads_are_the_affinity_cores_shared_among_a_sweeps_jobs():
+    assert auto_threads(cores=8) == 8
+    assert auto_threads(jobs=2, cores=8) == 4
+    assert auto_threads(jobs=3, cores=4) == 1
+    assert auto_threads(jobs=5, cores=2) == 1  # never fewer than one
 
 
-def test_an_allocation_uses_its_cores_whatever_the_machine_load():
-    assert auto_threads(cores=4, machine=64, load=60.0) == 4
-    assert auto_threads(jobs=3, cores=4, machine=64, load=60.0) == 1
+def test_the_thread_count_does_not_follow_the_machine_load():
+    # the load average counts the run's own earlier work: a count that followed it would change between
+    # the folds of one run and between the jobs of one sweep
+    assert auto_threads() == available_cores()
 
 
 def test_the_defaults_read_this_process():
