@@ -6,8 +6,7 @@ as Pyro's ``SparseGPRegression(approx="VFE")`` and GPflow's ``SGPR``)::
 
     F = sum_d log N(y_d | 0, Q_ff + s^2 I) - D / (2 s^2) tr(K_ff - Q_ff),   Q_ff = K_fu K_uu^-1 K_uf
 
-computed through ``A = L_uu^-1 K_uf / s`` and ``B = I + A A^T`` in ``O(N M^2 + N M D)`` (``A A^T`` and ``A Y``
-from ``K_uf K_fu`` and ``K_uf Y``, so that only two products pass over the ``N`` frames). With the
+computed through ``A = L_uu^-1 K_uf / s`` and ``B = I + A A^T`` in ``O(N M^2 + N M D)``. With the
 back constraint over ``M`` centres (see :mod:`rehabgp.models.backconstraint`) no step of an
 evaluation grows as ``N^2``. Prediction uses the optimal variational posterior:
 ``mean(x) = k(x, Z) L_uu^-T L_B^-T c`` and ``var(x) = k(x, x) - |L_uu^-1 k_u|^2 + |L_B^-1 L_uu^-1 k_u|^2``.
@@ -136,17 +135,13 @@ class SparseGPView(Parameterized):
         s = self.noise.sqrt()
         Luu = self._kuu_factor()
         E, v = self._k_cross(self.Z, X)
-        # A = L_uu^-1 K_uf / s is never formed: only E E^T and E Y pass over the N frames (GPy's psi-statistics
-        # order), and the triangular solves act on M x M and M x D matrices; at large N this halves the N-sized
-        # products forward and backward and the copies a solve against an (M, N) right-hand side makes
-        L = Luu * (s / v)
-        T = torch.linalg.solve_triangular(L, E @ E.T, upper=False)
-        AAt = torch.linalg.solve_triangular(L, T.T, upper=False)
-        AAt = 0.5 * (AAt + AAt.T)
+        # A itself, not A A^T from K_uf K_fu (GPy's order, two fewer products over the N frames): that squares
+        # the conditioning of L_uu and lost about six digits of the bound (2.5e-8 of it at N = 1,500, M = 64)
+        A = torch.linalg.solve_triangular(Luu * (s / v), E, upper=False)  # L_uu^-1 K_uf / s
+        AAt = A @ A.T
         B = AAt + torch.eye(AAt.shape[0], dtype=AAt.dtype)
         LB, _ = cholesky_with_jitter(B, self.name)
-        AY = torch.linalg.solve_triangular(L, E @ self.Y, upper=False)
-        c = torch.linalg.solve_triangular(LB * s, AY, upper=False)
+        c = torch.linalg.solve_triangular(LB * s, A @ self.Y, upper=False)
         return Luu, LB, c, s, AAt.diagonal().sum()
 
     def log_marginal(self, X: torch.Tensor) -> torch.Tensor:

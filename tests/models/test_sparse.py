@@ -73,9 +73,7 @@ def test_gradients_match_central_finite_differences(sparse_fit):
     assert {"views.human.Z", "views.robot.Z", "back_constraints.human.weights"} <= {n for n, _ in named}
     model.zero_grad()
     model.objective().backward()
-    # the bound is computed from K_uf K_fu, and its data-fit terms cancel (rounding ~1e-8 of an objective ~1e2),
-    # so a step of 1e-6 would measure rounding; central differences at 3e-4 are exact to O(h^2) here
-    h = 3e-4
+    h = 1e-6
     for name, p in named:
         analytic = p.grad.detach().reshape(-1).numpy().copy()
         picks = range(min(p.numel(), 4))
