@@ -15,7 +15,7 @@ init: pca
 seed: ${seed}
 inducing: null      # an int M: the sparse model with M inducing points per view
 back_centres: null  # back-constraint centres: null (every training point; sparse: max(M, 256)) or a k-means number
-warm_start: 0.5     # first fit on this fraction (or number) of the frames (sparse: the exact model, at most 500); null: none
+warm_start: 0.5     # first fit on this fraction (or number) of the frames (sparse: the exact model, on at most 500); null: none
 warm_levels: 1      # warm-start stages, each on half the frames of the next (the last on warm_start's)
 warm_iters: 0.5     # each warm-start stage's iterations, as a fraction of max_iter
 standardise: view    # one scale per view (view) or per column (column)

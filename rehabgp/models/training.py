@@ -155,11 +155,15 @@ def warm_stages(model: Any) -> list[int]:
 
 def sparse_warm_frames(model: Any, n: int) -> int:
     """Frames of a sparse model's exact warm start on ``n`` frames (0: none): ``warm_start``'s fraction of
-    ``n`` capped at :data:`SPARSE_WARM_MAX`, or its number of frames as given (at most ``n``)."""
+    ``n`` capped at :data:`SPARSE_WARM_MAX` (none under :data:`WARM_START_MIN`, as for the exact model), or its
+    number of frames (at most ``n / 2``: an exact fit costs the cube of its frames)."""
     ws = model.warm_start
     if ws is None or not model.is_sparse:
         return 0
-    k = min(int(round(ws * n)), SPARSE_WARM_MAX) if isinstance(ws, float) else min(int(ws), n)
+    if isinstance(ws, float):
+        k = min(int(round(ws * n)), SPARSE_WARM_MAX)
+        return k if k >= WARM_START_MIN else 0
+    k = min(int(ws), n // 2)
     return k if k >= max(2, model.latent_dim + 1) else 0
 
 

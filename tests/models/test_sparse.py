@@ -166,6 +166,8 @@ def test_a_sparse_fit_starts_from_the_exact_model_on_a_subsample():
     model.build(views, back_view="human")
     assert sparse_warm_frames(model, 120) == 40
     assert sparse_warm_frames(SharedGPLVM(inducing=10, warm_start=0.5), 10 ** 6) == SPARSE_WARM_MAX
+    assert sparse_warm_frames(SharedGPLVM(inducing=10, warm_start=0.5), 300) == 0  # under WARM_START_MIN
+    assert sparse_warm_frames(SharedGPLVM(inducing=10, warm_start=5000), 6000) == 3000  # at most N / 2
     assert sparse_warm_frames(SharedGPLVM(inducing=10, warm_start=None), 120) == 0
     assert sparse_warm_frames(SharedGPLVM(warm_start=0.5), 120) == 0  # the exact model warms up its own way
     X, exact, evaluations = exact_warm_start(model, views, "human", 30)
