@@ -11,6 +11,8 @@ message saying what was expected. Anvil files are annotations, not recordings:
 """
 from __future__ import annotations
 
+import logging
+
 import os
 from pathlib import Path
 from typing import Any, Callable
@@ -20,7 +22,9 @@ from rehabgp.data.filenames import parse_keraal_name
 from rehabgp.data.move import load_move, move_from_json
 from rehabgp.data.recording import Recording, RecordingFormat
 from rehabgp.entry_points import EntryPointRegistry
-from rehabgp.errors import DataError
+from rehabgp.errors import DataError, PluginError
+
+log = logging.getLogger(__name__)
 
 __all__ = ["FORMATS", "recording_formats", "modality_loaders", "expected_formats", "line_format",
            "RECORDING_SUFFIXES", "load_recording", "detect_modality", "recording_paths", "load_recordings"]
@@ -40,12 +44,30 @@ def recording_formats() -> dict[str, RecordingFormat]:
 
     table: dict[str, RecordingFormat] = {}
     for sensor in registered_sensors():
-        for fmt in load_sensor(sensor).formats:
+        try:
+            formats = load_sensor(sensor).formats
+        except PluginError as exc:  # one broken plugin must not stop every other format from loading
+            _skip_broken("sensor", sensor, exc)
+            continue
+        for fmt in formats:
             table.setdefault(fmt.name, fmt)
     for name in FORMATS.names():
-        fmt = FORMATS.build(name)
+        try:
+            fmt = FORMATS.build(name)
+        except PluginError as exc:
+            _skip_broken("recording format", name, exc)
+            continue
         table.setdefault(fmt.name, fmt)
     return table
+
+
+_BROKEN: set[tuple[str, str]] = set()
+
+
+def _skip_broken(kind: str, name: str, exc: Exception) -> None:
+    if (kind, name) not in _BROKEN:  # said once per process
+        _BROKEN.add((kind, name))
+        log.warning("%s plugin %r skipped: %s", kind, name, exc)
 
 
 def modality_loaders() -> dict[str, Callable[..., Recording]]:

@@ -106,3 +106,21 @@ def test_frame_keys_as_integers_or_floats(tmp_path, key):
     path = write_file(tmp_path, "pose.txt", json.dumps({"positions": frames}))
     assert detect_modality(path) == "blazepose"
     assert load_recording(path).n_frames == 12
+
+
+def test_a_broken_sensor_plugin_is_skipped_with_a_warning_not_fatal(tmp_path, caplog):
+    from rehabgp.data.synthetic import generate_dataset
+    from rehabgp.data.kinect import save_kinect
+    from rehabgp.spaces.registry import SENSORS, register_sensor
+
+    seq = generate_dataset(seed=0).sequences[0]
+    path = tmp_path / "rec.txt"
+    save_kinect(seq.human, path)
+    register_sensor("broken_for_test", "no_such_module_for_test:SPEC")
+    try:
+        with caplog.at_level("WARNING", logger="rehabgp.data.loaders"):
+            rec = load_recording(path)
+        assert rec.frames.shape[1:] == (25, 3) and rec.kind == "skeleton"
+        assert "broken_for_test" in caplog.text and "skipped" in caplog.text
+    finally:
+        SENSORS.targets.pop("broken_for_test", None)
