@@ -40,8 +40,8 @@ recordings out, so the experiment says plainly what each number is:
   by models trained on every other recording (exercises with one recording train but
   are not scored; the shared sample has one per exercise, so it refuses there). The same
   errors are also given over the *tracked* frames alone (``keraal_holdout.tracked``):
-  those where both arms' bones keep their lengths within 20% of the recording's median
-  (the robot plugin's ``bone_reliability``; elsewhere the sensor mis-tracked an elbow or
+  those where both arms' bones keep their lengths within the sensor's ``bone_tolerance``
+  (20% unless it declares another or none) of the recording's median (the robot plugin's ``bone_reliability``; elsewhere the sensor mis-tracked an elbow or
   a wrist, and the frame's features are no pose the models have seen).
 
 RMSE is in degrees over every frame and motor of the robot space (Poppy's 13 upper-body
@@ -245,6 +245,14 @@ def _tracked(space: Any, recording: Any) -> np.ndarray | None:
     return bone_reliability(P, "left", tolerance) & bone_reliability(P, "right", tolerance)
 
 
+def _tracked_rule(space: Any) -> str:
+    """What the tracked frames are, for the table's title (the sensor's declared bone tolerance)."""
+    tolerance = getattr(space, "bone_tolerance", 0.2)
+    if tolerance is None:
+        return "every frame: the sensor declares no bone-length check"
+    return f"bone lengths within {tolerance:.0%} of the recording's"
+
+
 def _holdout_sequences(source: Any, role: str, folds: int, protocol: str
                        ) -> tuple[list[PairedSequence], list[PairedSequence]]:
     """``(every paired recording, those scored)`` for a hold-out protocol; refuses what the data cannot do."""
@@ -356,11 +364,13 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     folds = int(cfg.holdout_folds or 0)
     reference_path = (input_file(cfg, "reference_model", "model file", "written by rehabgp-train")
                       if cfg.reference_model else None)
+    protocol = str(cfg.holdout_protocol)
+    if protocol not in ("blocks", "recordings"):
+        raise ConfigError(f"holdout_protocol must be 'blocks' or 'recordings', got {protocol!r}")
+    source = build_source(cfg.data)
+    if folds:  # what the data cannot do is refused before any run is opened or any training
+        _holdout_sequences(source, str(cfg.human_role), folds, protocol)
     with tracked_run(cfg, run_name="keraal", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
-        source = build_source(cfg.data)
-        protocol = str(cfg.holdout_protocol)
-        if folds:  # what the data cannot do is refused before any training
-            _holdout_sequences(source, str(_get(cfg, "human_role", "therapist")), folds, protocol)
         reference = None if reference_path is None else load_trained(reference_path)
         trained, train_metrics, source = train(cfg, source=source)
         if model_path is not None:
@@ -379,7 +389,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
             print()
             print(format_results(held["tracked"]["results"], held["exercises"],
                                  f"KERAAL: the same, over the frames whose arms are tracked ({share} of them: "
-                                 f"bone lengths within 20% of the recording's)"))
+                                 f"{_tracked_rule(trained.human_space)})"))
         out["seconds"] = time.perf_counter() - start
         atomic_write_text(results_path, json.dumps(out, indent=2, default=_jsonable), overwrite=overwrite)
         logger.metrics({f"train.{k}": v for k, v in train_metrics.items()})
