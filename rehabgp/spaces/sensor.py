@@ -78,9 +78,25 @@ SENSORS: EntryPointRegistry[SensorSpec] = EntryPointRegistry("sensor", "rehabgp.
 SENSORS.register("kinect_v2", "rehabgp.spaces.kinect:KINECT_V2")
 
 
+#: the entry-point group sensor plugins used before sensors became specs (they registered space classes)
+LEGACY_SPACE_GROUP = "rehabgp.spaces"
+
+
 def load_sensor(name: str) -> SensorSpec:
-    """The :class:`SensorSpec` registered as ``name`` (``name-vN`` checks the version)."""
-    return SENSORS.build(name)
+    """The :class:`SensorSpec` registered as ``name`` (``name-vN`` checks the version).
+
+    :raises PluginError: also, naming the change, for a plugin still registered under the old group.
+    """
+    try:
+        return SENSORS.build(name)
+    except SENSORS.unknown_error:
+        from importlib import metadata
+
+        if any(ep.name == name for ep in metadata.entry_points(group=LEGACY_SPACE_GROUP)):
+            raise PluginError(f"sensor {name!r} is registered under the entry-point group {LEGACY_SPACE_GROUP!r}, "
+                              f"which registered space classes; a sensor is now a SensorSpec under "
+                              f"{SENSORS.group!r} (docs/sensor_plugins.md)") from None
+        raise
 
 
 def check_sensor(spec: SensorSpec) -> None:
