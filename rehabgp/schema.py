@@ -105,13 +105,13 @@ class Keraal(Training):
 @dataclass
 class Predict(Job):
     model_path: str = MISSING
-    input: str = MISSING  # a recording; - for Kinect lines on standard input
+    input: str = MISSING  # a recording; - for frame lines (the model's sensor's text format) on standard input
     output: Optional[str] = None  # batch: the Move JSON to write (required); stream: JSON lines file (default stdout)
     role: Optional[str] = None  # back constraint to read the human with (therapist by default)
-    fps: Optional[float] = None  # output frame rate; default the input's (stream: Kinect's 30 Hz)
+    fps: Optional[float] = None  # output frame rate; default the input's (stream: the sensor format's)
     safety: str = "limit"
     max_speed: Any = None
-    stream: bool = False  # one Kinect frame per line (also when follow is true or input is -)
+    stream: bool = False  # one frame per line, Kinect or Vicon text (also when follow is true or input is -)
     follow: bool = False  # tail a growing file until it has not grown for idle_timeout seconds
     idle_timeout: float = 2.0
     scale: Optional[float] = None  # fixed body scale (trunk length, metres); null: calibrate on the first frames
