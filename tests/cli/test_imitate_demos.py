@@ -59,6 +59,7 @@ def imitated(launch_dir, model, demos_dir):
     return done
 
 
+@pytest.mark.slow
 def test_imitate_from_a_folder_writes_the_move_and_its_figures(launch_dir, imitated, demos_dir):
     move = load_move(launch_dir / "ideal_folder.json")
     demo_frames = [len(f.read_text().splitlines()) for f in sorted(demos_dir.iterdir())]
@@ -70,6 +71,7 @@ def test_imitate_from_a_folder_writes_the_move_and_its_figures(launch_dir, imita
         assert path.is_file() and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", name
 
 
+@pytest.mark.slow
 def test_new_demonstrations_give_the_exercise_motion(launch_dir, imitated):
     """New therapists doing the trained exercise: the motion is close to the one learned from the training data."""
     new = load_move(launch_dir / "ideal_folder.json").frames
@@ -85,6 +87,7 @@ def test_new_demonstrations_give_the_exercise_motion(launch_dir, imitated):
     assert glob.shape[1] == new.shape[1]
 
 
+@pytest.mark.slow
 def test_imitate_run_is_tracked_with_its_figures(launch_dir, imitated, demos_dir):
     runs = runs_named(launch_dir, "imitate")
     assert len(runs) == 1

@@ -43,6 +43,7 @@ def test_refuses_to_write_into_a_folder_that_is_not_empty(samples):
     assert done.returncode == 2 and "not empty; pass overwrite=true" in done.stderr
 
 
+@pytest.mark.slow
 def test_every_command_runs_on_the_samples(samples, tmp_path):
     root = samples.parent
     small = [a for a in SMALL_JOB if not a.startswith(("data.n_", "data.exercises"))]

@@ -53,6 +53,7 @@ def store(tmp_path_factory):
     return root
 
 
+@pytest.mark.slow
 def test_compare_lists_a_commands_runs_with_status_and_its_metrics(store):
     trained = run_cli("rehabgp-compare", "command=train", cwd=store)
     assert trained.returncode == 0, trained.stderr

@@ -49,6 +49,7 @@ def test_the_part_thresholds_are_reported_in_raw_units(evaluated):
     assert m["threshold"] == 1.0 and all(v > 0 for v in raw.values()) and len(set(raw.values())) == 3
 
 
+@pytest.mark.slow
 def test_the_demo_logs_table_three_to_mlflow(tmp_path, monkeypatch, run_main):
     """rehabgp-demo, shrunk, with the assessment experiment: Table 3 printed and its metrics in the real store."""
     from mlflow.tracking import MlflowClient
