@@ -75,9 +75,11 @@ class EntryPointRegistry(Generic[T]):
 
     def _load_entry_points(self) -> None:
         if not self._loaded:
-            self._loaded = True
+            # filled before it is marked loaded: a second thread looking up meanwhile reads the group again
+            # (setdefault keeps what is there) rather than an empty table
             for ep in metadata.entry_points(group=self.group):
                 self.targets.setdefault(ep.name, ep.value)
+            self._loaded = True
 
     def names(self) -> list[str]:
         """Every registered name (the entry points included), sorted; imports nothing."""
