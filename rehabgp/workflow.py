@@ -21,7 +21,7 @@ from rehabgp.paths import output_path as resolve_output
 from rehabgp.robots.registry import resolve_robot
 from rehabgp.spaces.base import ObservationSpace
 from rehabgp.spaces.robot import RobotJointSpace
-from rehabgp.threadpolicy import auto_threads, available_cores  # noqa: F401  (available_cores: re-exported)
+from rehabgp.threadpolicy import auto_threads
 
 __all__ = ["imitation_settings", "resolve_output", "build_checked", "configure_threads", "build_human_space", "build_robot_space", "build_source", "build_model",
            "train", "TrainedModel", "load_trained", "container"]

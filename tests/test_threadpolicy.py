@@ -5,7 +5,16 @@ import os
 import subprocess
 import sys
 
+import pytest
+
 from rehabgp.threadpolicy import auto_threads, available_cores
+
+
+def test_available_cores_follows_the_process_affinity():
+    if not hasattr(os, "sched_getaffinity"):
+        pytest.skip("no CPU affinity on this platform")
+    assert available_cores() == len(os.sched_getaffinity(0))
+    assert 1 <= available_cores() <= (os.cpu_count() or 1)
 
 
 def test_the_threads_are_the_affinity_cores_shared_among_a_sweeps_jobs():

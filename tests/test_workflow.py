@@ -1,20 +1,11 @@
 """rehabgp.workflow helpers that do not need a trained model."""
 from __future__ import annotations
 
-import os
-
-import pytest
 import torch
 from omegaconf import OmegaConf
 
-from rehabgp.workflow import available_cores, configure_threads
-
-
-def test_available_cores_follows_the_process_affinity():
-    if not hasattr(os, "sched_getaffinity"):
-        pytest.skip("no CPU affinity on this platform")
-    assert available_cores() == len(os.sched_getaffinity(0))
-    assert 1 <= available_cores() <= (os.cpu_count() or 1)
+from rehabgp.threadpolicy import available_cores
+from rehabgp.workflow import configure_threads
 
 
 def test_configure_threads_sets_torch_and_follows_the_thread_policy_when_unset():

@@ -12,7 +12,6 @@ message saying what was expected. Anvil files are annotations, not recordings:
 from __future__ import annotations
 
 import logging
-
 import os
 from pathlib import Path
 from typing import Any, Callable
