@@ -393,11 +393,11 @@ class SharedGPLVM(ModelFile, Parameterized):
         start = time.perf_counter()
         best: tuple | None = None
         for restart in range(self.restarts):
-            self.build(views, back_view, restart=restart)
-            exact_evals = 0
-            if restart == 0 and sparse_warm_frames(self, int(self._Yback.shape[0])):
-                X0, exact, exact_evals = exact_warm_start(self, dict(views), back_view, iters)
-                self.build(views, back_view, initial_latent=X0)
+            exact, initial, exact_evals = None, None, 0
+            if restart == 0 and sparse_warm_frames(self, len(next(iter(views.values()), ()))):
+                initial, exact, exact_evals = exact_warm_start(self, dict(views), back_view, iters)
+            self.build(views, back_view, restart=restart, initial_latent=initial)
+            if exact is not None:
                 self._adopt_hyperparameters(exact)
             outcome = optimise(self, iters, progress, restart)
             outcome = outcome[:3] + (outcome[3] + exact_evals,)
