@@ -253,11 +253,17 @@ def _tracked_rule(space: Any) -> str:
     return f"bone lengths within {tolerance:.0%} of the recording's"
 
 
+def _check_protocol(protocol: str) -> str:
+    """``protocol``, refused in one line unless it is a hold-out protocol this experiment knows."""
+    if protocol not in ("blocks", "recordings"):
+        raise ConfigError(f"holdout_protocol must be 'blocks' or 'recordings', got {protocol!r}")
+    return protocol
+
+
 def _holdout_sequences(source: Any, role: str, folds: int, protocol: str
                        ) -> tuple[list[PairedSequence], list[PairedSequence]]:
     """``(every paired recording, those scored)`` for a hold-out protocol; refuses what the data cannot do."""
-    if protocol not in ("blocks", "recordings"):
-        raise ConfigError(f"holdout_protocol must be 'blocks' or 'recordings', got {protocol!r}")
+    _check_protocol(protocol)
     everything = [s for s in select(source.sequences(), role=role, split="train", label="correct")
                   if s.robot is not None]
     if protocol == "blocks":
@@ -364,9 +370,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     folds = int(cfg.holdout_folds or 0)
     reference_path = (input_file(cfg, "reference_model", "model file", "written by rehabgp-train")
                       if cfg.reference_model else None)
-    protocol = str(cfg.holdout_protocol)
-    if protocol not in ("blocks", "recordings"):
-        raise ConfigError(f"holdout_protocol must be 'blocks' or 'recordings', got {protocol!r}")
+    protocol = _check_protocol(str(cfg.holdout_protocol))  # also where the hold-out is off: a typo is said
     source = build_source(cfg.data)
     if folds:  # what the data cannot do is refused before any run is opened or any training
         _holdout_sequences(source, str(cfg.human_role), folds, protocol)
