@@ -233,7 +233,7 @@ def _held_out(seqs: list[PairedSequence], fold: int, folds: int, protocol: str) 
 def _tracked(space: Any, recording: Any) -> np.ndarray | None:
     """``(T,)`` booleans: frames whose arms keep their bone lengths (``None``: no such check for this robot)."""
     try:
-        from rehabgp_plugins.poppy_humanoid.retarget import bone_reliability
+        from rehabgp_plugins.poppy_humanoid.retarget import BONE_TOLERANCE, bone_reliability
     except ImportError:  # pragma: no cover - the Poppy plugin ships with the project
         return None
     arm = [f"{j}_{side}" for side in ("left", "right") for j in ("shoulder", "elbow", "wrist")]
@@ -241,13 +241,15 @@ def _tracked(space: Any, recording: Any) -> np.ndarray | None:
     if len(roles) < len(arm):
         return None
     P = space.role_positions(recording, roles)
-    tolerance = getattr(space, "bone_tolerance", 0.2)
+    tolerance = getattr(space, "bone_tolerance", BONE_TOLERANCE)
     return bone_reliability(P, "left", tolerance) & bone_reliability(P, "right", tolerance)
 
 
 def _tracked_rule(space: Any) -> str:
     """What the tracked frames are, for the table's title (the sensor's declared bone tolerance)."""
-    tolerance = getattr(space, "bone_tolerance", 0.2)
+    from rehabgp_plugins.poppy_humanoid.retarget import BONE_TOLERANCE
+
+    tolerance = getattr(space, "bone_tolerance", BONE_TOLERANCE)
     if tolerance is None:
         return "every frame: the sensor declares no bone-length check"
     return f"bone lengths within {tolerance:.0%} of the recording's"

@@ -39,9 +39,13 @@ from rehabgp.data.recording import Recording
 from rehabgp.errors import DataError
 
 __all__ = ["KINECT_JOINTS", "rx", "ry", "rz", "chest_rotation", "arm_directions", "solve_trunk", "solve_arm",
-           "retarget", "retarget_positions", "bone_reliability"]
+           "retarget", "retarget_positions", "bone_reliability", "BONE_TOLERANCE"]
 
 from rehabgp_plugins.poppy_humanoid.ik import _rot, solve_arm, solve_trunk  # noqa: E402  (re-exported)
+
+#: how far an arm bone's length may stray from its median before the frame is a tracking error, for a space
+#: that declares no ``bone_tolerance`` of its own
+BONE_TOLERANCE = 0.2
 
 #: the skeleton joints the retargeting reads, as Kinect v2 names them
 KINECT_JOINTS = {
@@ -119,7 +123,8 @@ def _positions(recording: Recording, roles: dict[str, str], space) -> dict[str, 
                         recording.metadata.get("source")) from None
 
 
-def bone_reliability(P: Mapping[str, np.ndarray], side: str, tolerance: float | None = 0.2) -> np.ndarray:
+def bone_reliability(P: Mapping[str, np.ndarray], side: str, tolerance: float | None = BONE_TOLERANCE
+                     ) -> np.ndarray:
     """``(T,)`` booleans: the frames where both bones of an arm are within ``tolerance`` of their median length.
 
     :param P: body-frame joint positions ``{role: (T, 3)}``.
@@ -140,7 +145,8 @@ def bone_reliability(P: Mapping[str, np.ndarray], side: str, tolerance: float | 
 
 
 def retarget_positions(P: Mapping[str, np.ndarray], motor_names: Sequence[str],
-                       limits: Mapping[str, tuple[float, float]], bone_tolerance: float | None = 0.2) -> np.ndarray:
+                       limits: Mapping[str, tuple[float, float]], bone_tolerance: float | None = BONE_TOLERANCE
+                       ) -> np.ndarray:
     """Motor angles ``(T, M)`` from body-frame joint positions ``{role: (T, 3)}`` (roles of :data:`KINECT_JOINTS`;
     ``spine_mid``, ``neck`` and ``head`` optional).
 
@@ -198,7 +204,7 @@ def retarget(recording: Recording, motor_names: Sequence[str] | None = None,
     :param limits: motor limits (default: the plugin's).
     :param joints: ``{role: joint name}`` overriding the space's ``joint_roles`` (roles of :data:`KINECT_JOINTS`).
     :param space: the skeleton space giving body-frame positions and the joint roles (default: Kinect v2);
-        its ``bone_tolerance`` attribute, where it has one, replaces the 20% of :func:`bone_reliability`
+        its ``bone_tolerance`` attribute, where it has one, replaces :data:`BONE_TOLERANCE` (20%)
         (``None``: every frame trusted, for markers that sit on the segments rather than at the joints).
     """
     from rehabgp_plugins.poppy_humanoid import UPPER_BODY_MOTORS
@@ -214,4 +220,4 @@ def retarget(recording: Recording, motor_names: Sequence[str] | None = None,
     if not any(m.startswith("head") for m in motor_names):
         roles = {k: n for k, n in roles.items() if k not in ("head", "neck")}
     P = _positions(recording, roles, space)
-    return retarget_positions(P, motor_names, limits, bone_tolerance=getattr(space, "bone_tolerance", 0.2))
+    return retarget_positions(P, motor_names, limits, bone_tolerance=getattr(space, "bone_tolerance", BONE_TOLERANCE))
