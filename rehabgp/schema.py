@@ -1,7 +1,8 @@
 """The commands' top-level settings as typed dataclasses: their defaults live here, once.
 
 Each command's primary config (``conf/<command>.yaml``) starts its defaults list with its schema
-(``<command>_schema``, registered in Hydra's ConfigStore by :func:`register`), then the shared
+(``<command>_schema``, registered in Hydra's ConfigStore by :func:`register`: a command registers
+only its own, code that composes configs itself registers what it composes), then the shared
 base defaults (``conf/base/``), then its own file. The config groups (``data``, ``model``, ...)
 keep their settings in their YAML files; a schema only says that they are there. A key that no
 schema or group file names, or a value of the wrong type (``threads=abc``), fails when the
@@ -229,10 +230,21 @@ SCHEMAS: dict[str, type] = {"train": Train, "demo": Demo, "imitation": Imitation
                             "replay": Replay, "samples": Samples, "compare": Compare}
 
 
-def register() -> None:
-    """Store every schema in Hydra's ConfigStore as ``<command>_schema`` (idempotent)."""
+def register(*commands: str) -> None:
+    """Store the schemas of ``commands`` in Hydra's ConfigStore as ``<command>_schema`` (idempotent).
+
+    With no argument, every schema (for code that composes several configs, e.g. the tests). A
+    command stores only its own (:func:`rehabgp.cli.app.hydra_command`): Hydra deep-copies the
+    store's repository each time it reads a config group, over a hundred times for ``--help``, so
+    each schema stored slows every composition.
+
+    :raises ValueError: a name that is not in :data:`SCHEMAS`.
+    """
     from hydra.core.config_store import ConfigStore
 
+    unknown = [name for name in commands if name not in SCHEMAS]
+    if unknown:
+        raise ValueError(f"no schema for {', '.join(unknown)} (known: {', '.join(sorted(SCHEMAS))})")
     store = ConfigStore.instance()
-    for name, schema in SCHEMAS.items():
-        store.store(name=f"{name}_schema", node=schema)
+    for name in commands or SCHEMAS:
+        store.store(name=f"{name}_schema", node=SCHEMAS[name])
