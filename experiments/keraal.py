@@ -73,9 +73,12 @@ METHODS = {
     "retargeting": "retargeting baseline",
     "gpr": "direct GP regression",
     "gplvm_framewise": "shared GP-LVM (frame-wise)",
+    "gplvm_refined": "shared GP-LVM (latent refined on the human GP)",
     "reference_model": "reference_model= (frame-wise)",
 }
-_HOLDOUT_METHODS = ("gplvm_framewise", "gpr", "retargeting")
+#: the frame-wise GP-LVM rows: result key -> the mapping's ``refine`` (the back constraint's latent points, or
+#: each frame's refined from there on the human GP: :func:`rehabgp.models.refine.refine_latent`'s defaults)
+FRAMEWISE = {"gplvm_framewise": None, "gplvm_refined": True}
 
 
 def _get(cfg: Any, key: str, default: Any = None) -> Any:
@@ -181,7 +184,8 @@ def evaluate(cfg: DictConfig, trained: Any, source: Any, logger: Any = None, out
             per["gplvm_gmr"].append(_scores(ideal.robot_mean, resample_to(truth, n_out)))
             per["retargeting"].append(_scores(_retarget(trained, s), truth))
             per["gpr"].append(_scores(gpr.predict(f)[0], truth))
-            per["gplvm_framewise"].append(_scores(trained.model.map_to_robot(f, role)[0], truth))
+            for m, refine in FRAMEWISE.items():
+                per[m].append(_scores(trained.model.map_to_robot(f, role, refine=refine)[0], truth))
         for m in methods:
             results[m][ex] = _entry(per[m])
         details[ex] = {"recordings": [s.name for s in demos], "frames": [int(f.shape[0]) for f in feats],
@@ -289,7 +293,8 @@ def holdout(cfg: DictConfig, source: Any, folds: int, trained_space: Any = None,
         raise ConfigError(f"holdout_folds must be 0 (off) or at least 2, got {folds}")
     role = str(_get(cfg, "human_role", "therapist"))
     everything, seqs = _holdout_sequences(source, role, folds, protocol)
-    preds = {m: {s.name: np.zeros((s.human.n_frames, 0)) for s in seqs} for m in ("gplvm_framewise", "gpr")}
+    methods = (*FRAMEWISE, "gpr", "retargeting")
+    preds = {m: {s.name: np.zeros((s.human.n_frames, 0)) for s in seqs} for m in (*FRAMEWISE, "gpr")}
     stride = int(_get(cfg.get("data"), "stride", 1) or 1)
     trained = None
     for fold in range(folds):
@@ -303,32 +308,32 @@ def holdout(cfg: DictConfig, source: Any, folds: int, trained_space: Any = None,
         for s in (s for s in seqs if s.name in held):
             lo, hi = held[s.name]
             f = trained.human_space.encode(s.human)[lo:hi]
-            for m, pred in (("gplvm_framewise", trained.model.map_to_robot(f, role)[0]), ("gpr", gpr.predict(f)[0])):
+            mapped = {m: trained.model.map_to_robot(f, role, refine=refine)[0] for m, refine in FRAMEWISE.items()}
+            for m, pred in (*mapped.items(), ("gpr", gpr.predict(f)[0])):
                 if preds[m][s.name].shape[1] == 0:
                     preds[m][s.name] = np.zeros((s.human.n_frames, pred.shape[1]))
                 preds[m][s.name][lo:hi] = pred
-    results: dict[str, dict[str, dict[str, float]]] = {m: {} for m in _HOLDOUT_METHODS}
-    tracked: dict[str, dict[str, dict[str, float]]] = {m: {} for m in _HOLDOUT_METHODS}
+    results: dict[str, dict[str, dict[str, float]]] = {m: {} for m in methods}
+    tracked: dict[str, dict[str, dict[str, float]]] = {m: {} for m in methods}
     fractions: dict[str, float] = {}
     exercises = [ex for ex in source.exercises if any(s.exercise == ex for s in seqs)]
     for ex in exercises:
-        per: dict[str, list[tuple[float, float]]] = {m: [] for m in _HOLDOUT_METHODS}
-        per_tracked: dict[str, list[tuple[float, float]]] = {m: [] for m in _HOLDOUT_METHODS}
+        per: dict[str, list[tuple[float, float]]] = {m: [] for m in methods}
+        per_tracked: dict[str, list[tuple[float, float]]] = {m: [] for m in methods}
         kept = total = 0
         for s in (s for s in seqs if s.exercise == ex):
             truth = trained.robot_space.encode(s.robot)
-            pred = {"gplvm_framewise": preds["gplvm_framewise"][s.name], "gpr": preds["gpr"][s.name],
-                    "retargeting": _retarget(trained, s)}
+            pred = {**{m: p[s.name] for m, p in preds.items()}, "retargeting": _retarget(trained, s)}
             ok = _tracked(trained.human_space, s.human)
             kept, total = kept + (len(truth) if ok is None else int(ok.sum())), total + len(truth)
-            for m in _HOLDOUT_METHODS:
+            for m in methods:
                 per[m].append(_scores(pred[m], truth))
                 if ok is None:
                     per_tracked[m].append(per[m][-1])
                 elif ok.sum() >= 2:
                     per_tracked[m].append(_scores(pred[m][ok], truth[ok]))
         fractions[ex] = kept / total
-        for m in _HOLDOUT_METHODS:
+        for m in methods:
             results[m][ex] = _entry(per[m])
             if per_tracked[m]:
                 tracked[m][ex] = _entry(per_tracked[m])

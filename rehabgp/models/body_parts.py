@@ -20,6 +20,7 @@ from rehabgp.errors import ConfigError, DataError
 from rehabgp.models.gplvm import SharedGPLVM
 from rehabgp.models.persistence import ModelFile
 from rehabgp.models.progress import FitProgress
+from rehabgp.models.refine import refine_latent
 
 __all__ = ["BodyPart", "BodyPartModel", "resolve_parts"]
 
@@ -57,6 +58,17 @@ def resolve_parts(config: Mapping[str, Any], human_space: Any, robot_space: Any)
     if len(robot_cols) != len(set(robot_cols)):
         raise ConfigError("body parts share a robot motor: each motor must belong to one part")
     return parts
+
+
+def _refine_options(refine: Any) -> dict[str, Any] | None:
+    """:func:`~rehabgp.models.refine.refine_latent` options of a ``refine`` argument (``None``: off)."""
+    if refine is None or refine is False:
+        return None
+    if refine is True:
+        return {}
+    if hasattr(refine, "items"):
+        return dict(refine)
+    raise ConfigError(f"refine must be null, true/false or a mapping of refine_latent options, got {refine!r}")
 
 
 class BodyPartModel(ModelFile, nn.Module):
@@ -175,11 +187,24 @@ class BodyPartModel(ModelFile, nn.Module):
     def log_likelihood(self) -> float:
         return float(sum(m.log_likelihood() for m in self.parts.values()))
 
-    def latent(self, human: Any, role: str | None = None) -> dict[str, np.ndarray]:
-        """``{part: (T, Q_part)}`` latent points of human features through the ``role`` back constraint."""
+    def latent(self, human: Any, role: str | None = None, refine: Any = None) -> dict[str, np.ndarray]:
+        """``{part: (T, Q_part)}`` latent points of human features through the ``role`` back constraint.
+
+        :param refine: ``None`` / ``False`` (default): the back constraint's points; ``True`` or a mapping of
+            :func:`~rehabgp.models.refine.refine_latent` options (``steps``, ``objective``, ``anchor``): each
+            frame's point refined from there on its part's human GP (the view the role's constraint reads).
+        """
         role = role or self.human_view
         human = self._check(human, self.human_dim, "human features")
-        return {name: self.parts[name].latent({role: human[:, spec["human"]]}) for name, spec in self.part_specs.items()}
+        options = _refine_options(refine)
+        out = {}
+        for name, spec in self.part_specs.items():
+            part, features = self.parts[name], human[:, spec["human"]]
+            X = part.latent({role: features})
+            if options is not None:
+                X = refine_latent(part, features, X, view=part.back_data_view(role), **options)
+            out[name] = X
+        return out
 
     def predict_robot(self, latents: Mapping[str, np.ndarray], include_noise: bool = False
                       ) -> tuple[np.ndarray, np.ndarray]:
@@ -202,9 +227,9 @@ class BodyPartModel(ModelFile, nn.Module):
         return self.robot_columns({name: self.parts[name].predict_expected(self.robot_view, latents[name], covs[name])
                                     for name in self.part_specs})
 
-    def map_to_robot(self, human: Any, role: str | None = None) -> tuple[np.ndarray, np.ndarray]:
-        """Human features -> latent points -> robot mean and variance."""
-        return self.predict_robot(self.latent(human, role))
+    def map_to_robot(self, human: Any, role: str | None = None, refine: Any = None) -> tuple[np.ndarray, np.ndarray]:
+        """Human features -> latent points (``refine``: see :meth:`latent`) -> robot mean and variance."""
+        return self.predict_robot(self.latent(human, role, refine=refine))
 
     def sample_robot(self, latents: Mapping[str, np.ndarray], n_samples: int = 10, seed: int = 0) -> np.ndarray:
         """Joint posterior samples of whole robot sequences, ``(n_samples, T, D_r)``."""

@@ -31,12 +31,19 @@ def test_prints_the_table_and_writes_results(tmp_path, run_main):
         entry = results["keraal"][method]
         assert set(entry) == {"CTK", "ELK", "RTK", "mean"}
         assert all(0 <= v["rmse_deg"] < 180 and v["nrmse"] > 0 for v in entry.values())
-    assert set(results["keraal_holdout"]["results"]) == {"gplvm_framewise", "gpr", "retargeting"}
+    rows = {"gplvm_framewise", "gplvm_refined", "gpr", "retargeting"}
+    assert set(results["keraal_holdout"]["results"]) == rows
+    # the frame-wise GP-LVM with each frame's latent point refined on the human GP, beside the back
+    # constraint's, held out and in-sample
+    assert out.count("shared GP-LVM (latent refined on the human GP)") == 3
+    for table in (results["keraal"], results["keraal_holdout"]["results"]):
+        assert set(table["gplvm_refined"]) == {"CTK", "ELK", "RTK", "mean"}
+        assert all(0 <= v["rmse_deg"] < 180 for v in table["gplvm_refined"].values())
     # the same errors over the frames whose arms keep their bone lengths: a share of the frames, and
     # the retargeting there is its error on those frames alone
     assert "the frames whose arms are tracked" in out
     tracked = results["keraal_holdout"]["tracked"]
-    assert set(tracked["results"]) == {"gplvm_framewise", "gpr", "retargeting"}
+    assert set(tracked["results"]) == rows
     assert all(0.0 < f <= 1.0 for f in tracked["fraction"].values()) and min(tracked["fraction"].values()) < 1.0
     assert set(tracked["results"]["gpr"]) == {"CTK", "ELK", "RTK", "mean"}
     # the retargeting needs no training: its error is the same in both tables
