@@ -3,6 +3,7 @@
     python benchmarks/run.py                      # everything (about 10-15 minutes on 2 idle cores)
     python benchmarks/run.py --quick              # small sizes, a minute: checks the suite itself
     python benchmarks/run.py --sections gpy       # one section: gpy, scaling, sparse, latency
+    python benchmarks/run.py --sections device    # cpu against cuda (where torch sees a GPU)
     python benchmarks/run.py --json results.json  # also write the JSON to a file
 
 Sections (see benchmarks/README.md):
@@ -15,6 +16,8 @@ Sections (see benchmarks/README.md):
 * ``latency``: single-frame and batch inference (human frame -> robot angles, three-part model);
 * ``api``: the documented API (``latent`` + ``predict``, ``map_to_robot``) one frame with its variance, fast
   variance against exact and the torch path (``benchmarks/api_latency.py``);
+* ``device``: an exact and a sparse fit (one shared model, human and robot views) on the CPU and, where torch sees
+  a GPU, on cuda (``SharedGPLVM(device=...)``): seconds, evaluations and the largest difference of the predictions;
 * ``busy`` (not in the default list): the N = 600 single-view fit beside a CPU-bound neighbour, under each
   thread policy (``benchmarks/busy_neighbour.py``);
 * peak memory (RSS growth during each fit) is reported by every section.
@@ -399,11 +402,72 @@ def section_gmr(args: argparse.Namespace) -> dict[str, Any]:
                ("seconds_per_part", "s per part", ".1f")])}
 
 
+def section_device(args: argparse.Namespace) -> dict[str, Any]:
+    """An exact and a sparse fit of one shared model (human and robot views of the benchmark frames, Q = 3) on the
+    CPU and on cuda where torch sees a GPU (else a row ``{"skipped": "no CUDA device"}``): the same iterations
+    (``tol = 0``), seconds (the default warm start included), evaluations (``ms_per_eval``: the seconds over the
+    full ones), the final NLL and the largest difference of cuda's predicted robot angles from the CPU's, in
+    degrees."""
+    import numpy as np
+    import torch
+    from bench_data import body_part_data
+
+    from rehabgp.models import SharedGPLVM
+
+    iters = 10 if args.quick else args.device_iters
+    cases = [("exact", 200 if args.quick else args.device_n, None),
+             ("sparse", 1000 if args.quick else args.device_sparse_n, args.inducing)]
+    devices = ["cpu"] + (["cuda"] if torch.cuda.is_available() else [])
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo") as fh:
+            cpu = next(line.split(":", 1)[1].strip() for line in fh if line.startswith("model name"))
+    except (OSError, StopIteration):
+        pass
+    gpu = torch.cuda.get_device_name(0) if torch.cuda.is_available() else None
+    if gpu is not None:  # the CUDA context and kernels' first loads are not the fit's
+        H, R = body_part_data(100)
+        SharedGPLVM(latent_dim=3, max_iter=2, device="cuda").fit({"human": H, "robot": R})
+    rows = []
+    for model, n, inducing in cases:
+        H, R = body_part_data(n)
+        Ht = H[::7] + 0.01
+        reference = None
+        for device in devices:
+            m = SharedGPLVM(latent_dim=3, max_iter=iters, tol=0.0, inducing=inducing, device=device)
+            start = time.perf_counter()
+            m.fit({"human": H, "robot": R})
+            seconds = time.perf_counter() - start
+            mean = m.predict("robot", m.latent({"human": Ht}))[0]
+            row = {"model": model if inducing is None else f"sparse M={inducing}", "n": n, "device": device,
+                   "card": gpu if device == "cuda" else cpu, "iterations": m.fit_result.iterations,
+                   "evaluations": m.fit_result.evaluations, "warm_evaluations": m.fit_result.warm_evaluations,
+                   "seconds": seconds, "ms_per_eval": 1e3 * seconds / max(m.fit_result.evaluations, 1),
+                   "nll": -m.fit_result.log_likelihood, "load": load()}
+            if reference is None:
+                reference = (mean, seconds)
+            else:
+                row["max_abs_diff_deg"] = float(np.abs(mean - reference[0]).max())
+                row["speedup_vs_cpu"] = reference[1] / seconds
+            rows.append(row)
+            print(f"  device {device} {row['model']} n={n}: {seconds:.1f} s, {row['evaluations']} evaluations",
+                  file=sys.stderr, flush=True)
+        if gpu is None:
+            rows.append({"model": rows[-1]["model"], "n": n, "device": "cuda", "skipped": "no CUDA device"})
+    return {"rows": rows, "gpu": gpu, "table": table(
+        f"(7) device: one shared model (human and robot views, Q = 3), {iters} L-BFGS iterations (tol 0), "
+        f"cpu{' and cuda (' + gpu + ')' if gpu else '; cuda skipped: no CUDA device'}",
+        rows, [("model", "model", "s"), ("n", "N", "d"), ("device", "device", "s"), ("seconds", "seconds", ".1f"),
+               ("evaluations", "evals", "d"), ("ms_per_eval", "ms/eval", ".1f"), ("nll", "NLL", ".1f"),
+               ("speedup_vs_cpu", "vs cpu", ".1f"), ("max_abs_diff_deg", "|cuda - cpu| deg", ".1e"),
+               ("skipped", "skipped", "s")])}
+
+
 # ---------------------------------------------------------------------- main
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="small sizes (checks the suite, not the figures)")
-    parser.add_argument("--sections", default="gpy,scaling,sparse,latency,api")
+    parser.add_argument("--sections", default="gpy,scaling,sparse,latency,api,device")
     parser.add_argument("--threads", type=int, default=None, help="torch and BLAS threads (default: all cores)")
     parser.add_argument("--gpy-iters", type=int, default=500, help="GPy's L-BFGS-B iterations")
     parser.add_argument("--gpy-sizes", default="600,1200", help="N of the GPy comparison")
@@ -419,6 +483,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     parser.add_argument("--compare-n", type=int, default=1000, help="N where exact and sparse are compared")
     parser.add_argument("--latency-n", type=int, default=2000)
     parser.add_argument("--busy-iters", type=int, default=30, help="L-BFGS iterations of the busy-neighbour fits")
+    parser.add_argument("--device-n", type=int, default=1000, help="N of the device section's exact fit")
+    parser.add_argument("--device-sparse-n", type=int, default=5000, help="N of the device section's sparse fit")
+    parser.add_argument("--device-iters", type=int, default=50, help="L-BFGS iterations of the device section's fits")
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args(argv)
 
@@ -440,7 +507,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     runners = {"gpy": lambda: section_gpy(args), "scaling": lambda: section_scaling(args, keep),
                "sparse": lambda: section_sparse(args, keep), "latency": lambda: section_latency(args, keep),
                "gmr": lambda: section_gmr(args), "api": lambda: section_api(args, keep),
-               "busy": lambda: section_busy(args)}
+               "busy": lambda: section_busy(args), "device": lambda: section_device(args)}
     for name in sections:
         if name not in runners:
             parser.error(f"unknown section {name!r}; choose from {sorted(runners)}")

@@ -22,3 +22,4 @@ standardise: view    # one scale per view (view) or per column (column)
 view_weights: null   # {view: factor} on a view's log marginal in the training objective, e.g. {robot: 8}
 restarts: 1          # optimisations from different starts (PCA, then perturbed); the best objective is kept
 restart_scale: 0.5
+device: cpu          # where the fits and predictions run (float64): cpu, cuda, cuda:N, or auto (cuda where torch sees a GPU)

@@ -16,10 +16,10 @@ __all__ = ["RBFBackConstraint", "median_bandwidth"]
 def median_bandwidth(Y: torch.Tensor, max_points: int = 2000) -> float:
     """The median pairwise distance of (a subsample of) the rows of ``Y``."""
     if Y.shape[0] > max_points:
-        idx = torch.linspace(0, Y.shape[0] - 1, max_points).long()
+        idx = torch.linspace(0, Y.shape[0] - 1, max_points).long().to(Y.device)  # the CPU's rounding
         Y = Y[idx]
     d = torch.cdist(Y, Y)
-    iu = torch.triu_indices(Y.shape[0], Y.shape[0], offset=1)
+    iu = torch.triu_indices(Y.shape[0], Y.shape[0], offset=1, device=Y.device)
     vals = d[iu[0], iu[1]]
     return float(vals.median()) if vals.numel() else 1.0
 
@@ -40,8 +40,9 @@ class RBFBackConstraint(Parameterized):
         self.register_buffer("centres", centres.detach().clone().double())
         self.bandwidth = float(bandwidth)
         self.latent_dim = int(latent_dim)
-        self.weights = nn.Parameter(torch.zeros(centres.shape[0], latent_dim, dtype=torch.float64))
-        self.bias = nn.Parameter(torch.zeros(latent_dim, dtype=torch.float64))
+        device = self.centres.device
+        self.weights = nn.Parameter(torch.zeros(centres.shape[0], latent_dim, dtype=torch.float64, device=device))
+        self.bias = nn.Parameter(torch.zeros(latent_dim, dtype=torch.float64, device=device))
         self.register_buffer("_c2", (self.centres ** 2).sum(-1))
 
     def features(self, Y: torch.Tensor) -> torch.Tensor:
@@ -61,7 +62,7 @@ class RBFBackConstraint(Parameterized):
             A = Phi.T @ Phi
             lam = ridge * A.diagonal().mean().clamp_min(1e-12)
             rhs = Phi.T @ (X_target - mean)
-            W = torch.linalg.solve(A + lam * torch.eye(A.shape[0], dtype=A.dtype), rhs)
+            W = torch.linalg.solve(A + lam * torch.eye(A.shape[0], dtype=A.dtype, device=A.device), rhs)
             self.weights.copy_(W)
             self.bias.copy_(mean)
 

@@ -127,7 +127,7 @@ class _FusedLogMarginal(torch.autograd.Function):
         need = any(ctx.needs_input_grad)
         N = X.shape[0]
         r2 = square_distances(X)
-        total = torch.zeros((), dtype=X.dtype)
+        total = torch.zeros((), dtype=X.dtype, device=X.device)
         gX = torch.zeros_like(X) if need else None
         grads: list[torch.Tensor] = []
         for k, (kind, Y, name, w) in enumerate(zip(kinds, Ys, names, weights)):

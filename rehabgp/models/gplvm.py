@@ -19,6 +19,7 @@ from torch import nn
 
 from rehabgp.errors import ConfigError, DataError, NumericalError
 from rehabgp.models.backconstraint import RBFBackConstraint, median_bandwidth
+from rehabgp.models.device import as_tensor, resolve_device, to_numpy
 from rehabgp.models.fused import fused_kind, fused_log_marginal
 from rehabgp.models.kernels import kernel_spec, make_kernel, prior_spec
 from rehabgp.models.linalg import cholesky_with_jitter, fixed_features_map, gaussian_log_marginal
@@ -35,10 +36,6 @@ _LOG_2PI = math.log(2.0 * math.pi)
 SMALL_BATCH = 32
 #: default number of back-constraint centres of the sparse model (k-means of the back-view data)
 SPARSE_BACK_CENTRES = 256
-
-
-def _as_tensor(a: Any) -> torch.Tensor:
-    return torch.as_tensor(np.asarray(a, dtype=np.float64), dtype=torch.float64)
 
 
 def _check_view_weights(view_weights: Mapping[str, float] | None) -> dict[str, float]:
@@ -110,6 +107,9 @@ class SharedGPLVM(ModelFile, Parameterized):
     :param restarts: optimisations from different starts (the PCA one, then PCA plus a seeded random
         mix of the leading principal components); the lowest objective is kept (``restart_chosen``).
     :param restart_scale: size of that mix, relative to the unit-variance PCA start.
+    :param device: where the fit and prediction run, float64 throughout: ``cpu`` (default), ``cuda``, ``cuda:N``,
+        or ``auto`` (cuda where torch sees a GPU); :mod:`rehabgp.models.device`. Arrays in and out stay numpy; the
+        numpy path for a few points stays on the CPU; a saved model loads on the CPU (:meth:`to_device` moves it).
     """
 
     #: use the fused objective (:mod:`rehabgp.models.fused`) where every view's kernel allows it
@@ -120,8 +120,11 @@ class SharedGPLVM(ModelFile, Parameterized):
                  max_iter: int = 500, lr: float = 1.0, tol: float = 1e-7, init: str = "pca", seed: int = 0,
                  inducing: int | None = None, standardise: str = "view", back_centres: int | None = None,
                  warm_start: int | float | None = 0.5, view_weights: Mapping[str, float] | None = None,
-                 restarts: int = 1, restart_scale: float = 0.5, warm_levels: int = 1, warm_iters: float = 0.5):
+                 restarts: int = 1, restart_scale: float = 0.5, warm_levels: int = 1, warm_iters: float = 0.5,
+                 device: str = "cpu"):
         super().__init__()
+        #: the ``torch.device`` every tensor of the model lives on (``auto`` resolved)
+        self.device = resolve_device(device)
         if int(latent_dim) < 1:
             raise ConfigError(f"latent_dim must be >= 1, got {latent_dim}")
         if optimizer not in ("lbfgs", "torch_lbfgs", "adam"):
@@ -191,7 +194,7 @@ class SharedGPLVM(ModelFile, Parameterized):
                 "standardise": self.standardise, "back_centres": self.back_centres,
                 "warm_start": self.warm_start, "warm_levels": self.warm_levels, "warm_iters": self.warm_iters,
                 "view_weights": dict(self.view_weights), "restarts": self.restarts,
-                "restart_scale": self.restart_scale}
+                "restart_scale": self.restart_scale, "device": str(self.device)}
 
     @property
     def is_fitted(self) -> bool:
@@ -220,7 +223,7 @@ class SharedGPLVM(ModelFile, Parameterized):
                 n = arr.shape[0]
             elif arr.shape[0] != n:
                 raise DataError(f"view {name!r}: {arr.shape[0]} rows, other views have {n} (rows must be paired)")
-            out[name] = torch.as_tensor(arr)
+            out[name] = torch.as_tensor(arr, device=self.device)
         if n is not None and n < max(3, self.latent_dim + 1):
             raise DataError(f"need at least {max(3, self.latent_dim + 1)} paired frames to fit, got {n}")
         return out
@@ -238,9 +241,10 @@ class SharedGPLVM(ModelFile, Parameterized):
         X = U[:, :Q] * S[:Q]
         if X.shape[1] < Q:  # fewer data dimensions than latent ones
             gen = torch.Generator().manual_seed(self.seed)
-            X = torch.cat([X, 1e-2 * torch.randn(X.shape[0], Q - X.shape[1], generator=gen, dtype=X.dtype)], 1)
+            noise = torch.randn(X.shape[0], Q - X.shape[1], generator=gen, dtype=X.dtype, device="cpu").to(X.device)
+            X = torch.cat([X, 1e-2 * noise], 1)
         # deterministic sign, unit variance per latent dimension
-        signs = torch.sign(X[X.abs().argmax(0), torch.arange(Q)])
+        signs = torch.sign(X[X.abs().argmax(0), torch.arange(Q, device=X.device)])
         X = X * torch.where(signs == 0, torch.ones_like(signs), signs)
         X = X / X.std(0).clamp_min(1e-8)
         if restart:
@@ -250,7 +254,7 @@ class SharedGPLVM(ModelFile, Parameterized):
             P = U[:, :k] * S[:k]
             P = P / P.std(0).clamp_min(1e-8)
             gen = torch.Generator().manual_seed(self.seed + 7919 * restart)
-            mix = torch.randn(k, Q, generator=gen, dtype=X.dtype) / math.sqrt(k)
+            mix = torch.randn(k, Q, generator=gen, dtype=X.dtype, device="cpu").to(X.device) / math.sqrt(k)
             X = X + self.restart_scale * (P @ mix)
             X = X / X.std(0).clamp_min(1e-8)
         return X
@@ -297,7 +301,7 @@ class SharedGPLVM(ModelFile, Parameterized):
         weights = self._weights() if weighted else [1.0] * len(views)
         kinds = self._fused_kinds()
         if kinds is None:
-            total = torch.zeros((), dtype=torch.float64)
+            total = torch.zeros((), dtype=torch.float64, device=X.device)
             for view, Y, w in zip(views, Ys, weights):
                 lm = view.log_marginal(X) if Y is view.Y else gaussian_log_marginal(view.covariance(X), Y, view.name)
                 total = total + w * lm
@@ -368,6 +372,7 @@ class SharedGPLVM(ModelFile, Parameterized):
         return self
 
     def _make_view(self, name: str, Y: torch.Tensor, kernel: nn.Module, Z: torch.Tensor | None) -> nn.Module:
+        kernel = kernel.to(self.device)
         if self.inducing is None:
             return GPView(name, Y, kernel, noise=self.noise_init, noise_prior=self.noise_prior_config)
         return SparseGPView(name, Y, kernel, Z, noise=self.noise_init, noise_prior=self.noise_prior_config)
@@ -432,12 +437,23 @@ class SharedGPLVM(ModelFile, Parameterized):
             view.condition(X)
         self._X_train = X.detach()
 
+    def to_device(self, device: str = "cpu") -> "SharedGPLVM":
+        """Move the model (fitted or not) to ``device`` (see the ``device`` argument), in place; returns it."""
+        self.device = resolve_device(device)
+        self.to(self.device)
+        self._means = {k: v.to(self.device) for k, v in self._means.items()}
+        self._stds = {k: v.to(self.device) for k, v in self._stds.items()}
+        self._phi_cache, self._small_std, self._small_bc = None, {}, {}
+        if self.is_fitted:
+            self._condition()  # the prediction caches, factorised again on the device
+        return self
+
     # ------------------------------------------------------------------ inference
     @property
     def X_train(self) -> np.ndarray:
         """The training latent points ``h(Y_b)``, ``(N, Q)``."""
         self._check_fitted()
-        return self._X_train.numpy().copy()
+        return to_numpy(self._X_train).copy()
 
     def latent(self, views: Mapping[str, Any]) -> np.ndarray:
         """Latent points of new observations through a back constraint.
@@ -465,9 +481,9 @@ class SharedGPLVM(ModelFile, Parameterized):
         expected = self.views[data_view].dim
         if arr.ndim != 2 or arr.shape[1] != expected:
             raise DataError(f"view {name!r}: expected (M, {expected}) features, got shape {arr.shape}")
-        Yt = self._standardise(data_view, torch.as_tensor(arr))
+        Yt = self._standardise(data_view, torch.as_tensor(arr, device=self.device))
         with torch.no_grad():
-            return self.back_constraints[name](Yt).numpy()
+            return to_numpy(self.back_constraints[name](Yt))
 
     def _small_back_constraint(self, name: str) -> tuple[Any, ...] | None:
         """Numpy copies of an RBF back constraint (centres, their squared norms, weights, bias), of its data
@@ -483,9 +499,8 @@ class SharedGPLVM(ModelFile, Parameterized):
         if name not in cache or cache[name][0] != key:
             data_view = self.back_data_view(name)
             with torch.no_grad():
-                cache[name] = (key, (bc.centres.numpy().copy(), bc._c2.numpy().copy(), weights.numpy().copy(),
-                                     bias.numpy().copy(), self._means[data_view].numpy().copy(),
-                                     self._stds[data_view].numpy().copy(), -0.5 / bc.bandwidth ** 2))
+                arrays = (bc.centres, bc._c2, weights, bias, self._means[data_view], self._stds[data_view])
+                cache[name] = (key, tuple(to_numpy(a).copy() for a in arrays) + (-0.5 / bc.bandwidth ** 2,))
         return cache[name][1]
 
     def back_data_view(self, name: str) -> str:
@@ -529,16 +544,16 @@ class SharedGPLVM(ModelFile, Parameterized):
             if small is not None:
                 std, mu = self._small_standardisation(view)
                 return small[0] * std + mu, small[1][:, None] * std ** 2
-        mean, var = gp.predict(_as_tensor(Xn), full_cov=full_cov, include_noise=include_noise)
+        mean, var = gp.predict(as_tensor(Xn, self.device), full_cov=full_cov, include_noise=include_noise)
         mean = mean * self._stds[view] + self._means[view]
         if full_cov:
-            return mean.numpy(), var.numpy()
-        return mean.numpy(), (var[:, None] * self._stds[view] ** 2).numpy()
+            return to_numpy(mean), to_numpy(var)
+        return to_numpy(mean), to_numpy(var[:, None] * self._stds[view] ** 2)
 
     def _small_standardisation(self, view: str) -> tuple[np.ndarray, np.ndarray]:
         cache = self.__dict__.setdefault("_small_std", {})
         if view not in cache:
-            cache[view] = (self._stds[view].numpy().copy(), self._means[view].numpy().copy())
+            cache[view] = (to_numpy(self._stds[view]).copy(), to_numpy(self._means[view]).copy())
         return cache[view]
 
     def predict_expected(self, view: str, mean: Any, cov: Any, n_samples: int = 64, seed: int | None = None
@@ -555,7 +570,7 @@ class SharedGPLVM(ModelFile, Parameterized):
         self._check_fitted()
         if view not in self.views:
             raise ConfigError(f"no view {view!r}; have {self.view_names}")
-        mu, S = _as_tensor(mean), _as_tensor(cov)
+        mu, S = as_tensor(mean, self.device), as_tensor(cov, self.device)
         Q = self.latent_dim
         if mu.ndim != 2 or mu.shape[1] != Q or S.shape != (mu.shape[0], Q, Q):
             raise DataError(f"uncertain latent points must be (T, {Q}) means and (T, {Q}, {Q}) covariances, "
@@ -566,14 +581,15 @@ class SharedGPLVM(ModelFile, Parameterized):
                 support, alpha = gp.mean_support()
                 out = expected_rbf_mean(support, alpha, gp.kernel.variance, gp.kernel.lengthscale, mu, S)
             else:
-                chol = torch.linalg.cholesky(0.5 * (S + S.transpose(-1, -2)) + 1e-10 * torch.eye(Q, dtype=S.dtype))
+                eye = torch.eye(Q, dtype=S.dtype, device=S.device)
+                chol = torch.linalg.cholesky(0.5 * (S + S.transpose(-1, -2)) + 1e-10 * eye)
                 gen = torch.Generator().manual_seed(self.seed if seed is None else int(seed))
-                out = torch.zeros(mu.shape[0], gp.dim, dtype=mu.dtype)
-                for _ in range(int(n_samples)):
-                    eps = torch.randn(mu.shape, generator=gen, dtype=mu.dtype)
+                out = torch.zeros(mu.shape[0], gp.dim, dtype=mu.dtype, device=mu.device)
+                for _ in range(int(n_samples)):  # the CPU's draws whatever the device
+                    eps = torch.randn(mu.shape, generator=gen, dtype=mu.dtype, device="cpu").to(mu.device)
                     out += gp.predict(mu + torch.einsum("tij,tj->ti", chol, eps))[0]
                 out /= int(n_samples)
-        return (out * self._stds[view] + self._means[view]).numpy()
+        return to_numpy(out * self._stds[view] + self._means[view])
 
     def sample(self, view: str, X: Any, n_samples: int = 10, seed: int | None = None,
                include_noise: bool = False) -> np.ndarray:
@@ -583,14 +599,14 @@ class SharedGPLVM(ModelFile, Parameterized):
         sequence, so a sample is a smooth trajectory, not independent frames.
         """
         mean, cov = self.predict(view, X, full_cov=True, include_noise=include_noise)
-        cov_t = torch.as_tensor(cov)
+        cov_t = torch.as_tensor(cov, device=self.device)
         cov_t = 0.5 * (cov_t + cov_t.T)
         L, _ = cholesky_with_jitter(cov_t, f"{view} (posterior)",
                                     jitters=(1e-10, 1e-8, 1e-6, 1e-4, 1e-2))
         gen = torch.Generator().manual_seed(self.seed if seed is None else int(seed))
-        eps = torch.randn(int(n_samples), L.shape[0], mean.shape[1], generator=gen, dtype=torch.float64)
-        draws = torch.einsum("ij,sjd->sid", L, eps).numpy()
-        return mean[None] + draws * self._stds[view].numpy()[None, None, :]
+        eps = torch.randn(int(n_samples), L.shape[0], mean.shape[1], generator=gen, dtype=torch.float64, device="cpu")
+        draws = to_numpy(torch.einsum("ij,sjd->sid", L, eps.to(self.device)))  # the CPU's draws
+        return mean[None] + draws * to_numpy(self._stds[view])[None, None, :]
 
     def reconstruct(self, view: str, X: Any) -> np.ndarray:
         """Predictive mean of ``view`` at ``X`` (e.g. the human pose of latent points)."""
@@ -620,6 +636,7 @@ class SharedGPLVM(ModelFile, Parameterized):
         structure = state["structure"]
         tensors = state["tensors"]
         model = cls(**config)
+        tensors = {k: v.to(model.device) for k, v in tensors.items()}
         model.view_names = list(structure["view_names"])
         model.back_view = structure["back_view"]
         model._means = {k: tensors[f"mean.{k}"] for k in model.view_names}

@@ -200,7 +200,7 @@ def _plain(value: Any) -> Any:
 
 def hyper_log_prior(kernel: Any, noise: torch.Tensor, noise_prior: Any = None) -> torch.Tensor:
     """Sum of the log priors of a kernel's hyperparameters (``kernel.priors``) and of the noise variance."""
-    total = torch.zeros((), dtype=torch.float64)
+    total = torch.zeros((), dtype=torch.float64, device=noise.device)
     for param, prior in getattr(kernel, "priors", {}).items():
         total = total + prior.log_prob(getattr(kernel, param)).sum()
     if noise_prior is not None:

@@ -6,6 +6,10 @@ executes pickled code. It holds a format name and version, the model class, its
 config and structure (JSON), the library versions, every tensor (weights,
 hyperparameters and the training inputs an exact GP needs) and a SHA-256 checksum
 over all of it: a truncated or tampered file gives a :class:`ModelFileError`.
+
+A model loads on the CPU whatever device trained it: the tensors are read with ``map_location="cpu"`` and
+every ``device`` its config records is read as ``cpu`` (the recorded one is the model's ``trained_device``;
+``model.to_device("cuda")`` moves a model where a GPU is wanted).
 """
 from __future__ import annotations
 
@@ -142,8 +146,30 @@ def _names_a_constraint(node: Any) -> bool:
     return False
 
 
+def _recorded_device(node: Any) -> str:
+    """The first ``device`` a config records (``cpu`` where none: files from before the setting)."""
+    if isinstance(node, dict):
+        if isinstance(node.get("device"), str):
+            return node["device"]
+        for value in node.values():
+            found = _recorded_device(value)
+            if found != "cpu":
+                return found
+    return "cpu"
+
+
+def _on_cpu(node: Any) -> Any:
+    """A config or structure with every ``device`` entry read as ``cpu`` (the file's tensors are on the CPU)."""
+    if isinstance(node, dict):
+        return {k: "cpu" if k == "device" and isinstance(v, str) else _on_cpu(v) for k, v in node.items()}
+    if isinstance(node, list):
+        return [_on_cpu(v) for v in node]
+    return node
+
+
 def load_model(path: str | os.PathLike) -> Any:
-    """Load a model written by :func:`save_model` (no pickled code is executed)."""
+    """Load a model written by :func:`save_model` (no pickled code is executed), on the CPU whatever device
+    trained it (``trained_device``)."""
     content = read_model_file(path)
     classes = model_classes()
     kind = content["kind"]
@@ -151,7 +177,7 @@ def load_model(path: str | os.PathLike) -> Any:
         raise ModelFileError(f"{os.fspath(path)}: unknown model kind {kind!r}")
     meta = content["meta"]
     try:
-        model = classes[kind].from_state({"config": meta["config"], "structure": meta["structure"],
+        model = classes[kind].from_state({"config": _on_cpu(meta["config"]), "structure": _on_cpu(meta["structure"]),
                                           "tensors": content["tensors"]})
     except ModelFileError:
         raise
@@ -159,4 +185,5 @@ def load_model(path: str | os.PathLike) -> Any:
         raise ModelFileError(f"{os.fspath(path)}: model file is inconsistent: {type(exc).__name__}: {exc}") from exc
     model.file_metadata = meta.get("metadata", {})
     model.file_versions = meta.get("versions", {})
+    model.trained_device = _recorded_device(meta["config"])
     return model

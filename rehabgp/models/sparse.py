@@ -46,15 +46,15 @@ def kmeans(X: torch.Tensor, k: int, seed: int = 0, iterations: int = 25) -> torc
     if k >= n:
         return X.clone(memory_format=torch.contiguous_format)
     gen = torch.Generator().manual_seed(int(seed))
-    first = int(torch.randint(n, (1,), generator=gen))
+    first = int(torch.randint(n, (1,), generator=gen, device="cpu"))
     C = [X[first]]
     d2 = ((X - X[first]) ** 2).sum(1)
     for _ in range(1, k):
         total = float(d2.sum())
         if total <= 0.0:  # fewer distinct rows than centres
-            idx = int(torch.randint(n, (1,), generator=gen))
+            idx = int(torch.randint(n, (1,), generator=gen, device="cpu"))
         else:
-            idx = int(torch.multinomial(d2 / total, 1, generator=gen))
+            idx = int(torch.multinomial((d2 / total).cpu(), 1, generator=gen))  # the generator is the CPU's
         C.append(X[idx])
         d2 = torch.minimum(d2, ((X - X[idx]) ** 2).sum(1))
     centres = torch.stack(C)
@@ -93,7 +93,7 @@ class SparseGPView(Parameterized):
         self.register_buffer("Y", Y)
         self.kernel = kernel
         self.Z = nn.Parameter(Z.detach().double().clone(memory_format=torch.contiguous_format))
-        self.noise = PyroParam(torch.tensor(float(noise), dtype=torch.float64),
+        self.noise = PyroParam(torch.tensor(float(noise), dtype=torch.float64, device=Y.device),
                                noise_constraint or constraints.greater_than(1e-6))
         self.noise_prior = None if noise_prior is None else make_prior(noise_prior)
         self._cache: dict[str, torch.Tensor] | None = None
@@ -126,7 +126,7 @@ class SparseGPView(Parameterized):
     def _kuu_factor(self) -> torch.Tensor:
         Kuu = self._k(self.Z)
         jitter = UU_JITTER * Kuu.diagonal().mean()  # differentiable: the bound and its gradient agree
-        Kuu = Kuu + jitter * torch.eye(Kuu.shape[0], dtype=Kuu.dtype)
+        Kuu = Kuu + jitter * torch.eye(Kuu.shape[0], dtype=Kuu.dtype, device=Kuu.device)
         L, _ = cholesky_with_jitter(Kuu, f"{self.name} (inducing)")
         return L
 
@@ -141,10 +141,10 @@ class SparseGPView(Parameterized):
         # (GPy's order): that squares the conditioning and lost about six digits of the bound (2.5e-8 of it
         # at N = 1,500, M = 64)
         L = Luu * (s / v)
-        L_inv = torch.linalg.solve_triangular(L, torch.eye(L.shape[0], dtype=L.dtype), upper=False)
+        L_inv = torch.linalg.solve_triangular(L, torch.eye(L.shape[0], dtype=L.dtype, device=L.device), upper=False)
         A = L_inv @ E
         AAt = A @ A.T
-        B = AAt + torch.eye(AAt.shape[0], dtype=AAt.dtype)
+        B = AAt + torch.eye(AAt.shape[0], dtype=AAt.dtype, device=AAt.device)
         LB, _ = cholesky_with_jitter(B, self.name)
         c = torch.linalg.solve_triangular(LB * s, A @ self.Y, upper=False)
         return Luu, LB, c, s, AAt.diagonal().sum()
@@ -203,7 +203,7 @@ class SparseGPView(Parameterized):
             if full_cov:
                 cov = self._k(Xs) - t1.T @ t1 + t2.T @ t2
                 if include_noise:
-                    cov = cov + self.noise * torch.eye(Xs.shape[0], dtype=Xs.dtype)
+                    cov = cov + self.noise * torch.eye(Xs.shape[0], dtype=Xs.dtype, device=Xs.device)
                 return mean, cov
             var = (self._k(Xs, diag=True) - (t1 ** 2).sum(0) + (t2 ** 2).sum(0)).clamp_min(0.0)
             if include_noise:

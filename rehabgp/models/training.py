@@ -74,7 +74,7 @@ def optimise(model: Any, iters: int, progress: bool | str | Callable[[int, float
         if model.optimizer == "lbfgs":
             n = int(model._Yback.shape[0])
             for n_warm in warm_stages(model):
-                idx = torch.linspace(0, n - 1, n_warm).round().long()
+                idx = torch.linspace(0, n - 1, n_warm).round().long().to(model._Yback.device)
                 _, stage_evals, _ = fit_lbfgsb(model, params, max(1, int(iters * model.warm_iters)), None,
                                                      subset_objective(model, idx))
                 warm_evals += stage_evals
@@ -186,7 +186,7 @@ def exact_warm_start(model: Any, views: dict[str, Any], back_view: str, iters: i
     exact.fit({name: np.asarray(v, dtype=np.float64)[idx] for name, v in views.items()}, back_view,
               max_iter=max(1, int(iters * model.warm_iters)))
     X = torch.as_tensor(exact.latent({back_view: np.asarray(views[back_view], dtype=np.float64)}),
-                        dtype=torch.float64)
+                        dtype=torch.float64, device=model.device)
     evaluations = exact.fit_result.evaluations + exact.fit_result.warm_evaluations
     return X, exact, evaluations
 
@@ -217,7 +217,7 @@ def fit_lbfgsb(model: Any, params: list[torch.Tensor], iters: int, report: Any, 
     from scipy.optimize import minimize
 
     sizes = [p.numel() for p in params]
-    x0 = np.concatenate([p.detach().reshape(-1).numpy() for p in params]).astype(np.float64)
+    x0 = np.concatenate([p.detach().reshape(-1).cpu().numpy() for p in params]).astype(np.float64)
     flat_grad = np.empty_like(x0)
     count = [0]
     last = [math.inf]
@@ -240,7 +240,7 @@ def fit_lbfgsb(model: Any, params: list[torch.Tensor], iters: int, report: Any, 
             if p.grad is None:
                 flat_grad[offset:offset + n] = 0.0
             else:
-                flat_grad[offset:offset + n] = p.grad.reshape(-1).numpy()
+                flat_grad[offset:offset + n] = p.grad.reshape(-1).cpu().numpy()
             offset += n
         last[0] = loss
         return loss, flat_grad.copy()

@@ -36,7 +36,7 @@ def expected_rbf_mean(support: torch.Tensor, alpha: torch.Tensor, variance: torc
     """
     Q = support.shape[1]
     lam = (lengthscale.reshape(-1) ** 2).expand(Q)
-    eye = torch.eye(Q, dtype=mean.dtype)
+    eye = torch.eye(Q, dtype=mean.dtype, device=mean.device)
     sym = 0.5 * (cov + cov.transpose(-1, -2))
     A = torch.diag_embed(lam).expand_as(sym) + sym                     # L + Sigma_t
     chol = torch.linalg.cholesky(A)

@@ -12,6 +12,7 @@ from torch.distributions import constraints
 
 from rehabgp.errors import ConfigError
 from rehabgp.models import variance
+from rehabgp.models.device import to_numpy
 from rehabgp.models.fused import fused_kind, kernel_vector
 from rehabgp.models.kernels import hyper_log_prior, make_prior
 from rehabgp.models.linalg import cholesky_with_jitter, gaussian_log_marginal
@@ -37,7 +38,7 @@ class GPView(Parameterized):
         self.name = name
         self.register_buffer("Y", Y)
         self.kernel = kernel
-        self.noise = PyroParam(torch.tensor(float(noise), dtype=torch.float64),
+        self.noise = PyroParam(torch.tensor(float(noise), dtype=torch.float64, device=Y.device),
                                noise_constraint or constraints.greater_than(1e-6))
         self.noise_prior = None if noise_prior is None else make_prior(noise_prior)
         self._cache: tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None = None
@@ -54,7 +55,7 @@ class GPView(Parameterized):
 
     def covariance(self, X: torch.Tensor) -> torch.Tensor:
         K = self._k(X)
-        return K + self.noise * torch.eye(X.shape[0], dtype=X.dtype)
+        return K + self.noise * torch.eye(X.shape[0], dtype=X.dtype, device=X.device)
 
     def log_marginal(self, X: torch.Tensor) -> torch.Tensor:
         """``log N(Y | 0, K(X) + s^2 I)`` summed over the ``D`` independent columns."""
@@ -82,9 +83,9 @@ class GPView(Parameterized):
             X, L, alpha = self._cache
             with torch.no_grad():
                 signal, noise = float(self.kernel.variance.detach()), float(self.noise.detach())
-                self._small = {"kind": kind, "X": X.numpy().copy(), "x2": (X * X).sum(1).numpy(),
-                               "alpha": alpha.numpy().copy(), "variance": signal,
-                               "quad": LowRankVariance(L.numpy(), noise, variance.VARIANCE_TOL * signal),
+                self._small = {"kind": kind, "X": to_numpy(X).copy(), "x2": to_numpy((X * X).sum(1)),
+                               "alpha": to_numpy(alpha).copy(), "variance": signal,
+                               "quad": LowRankVariance(to_numpy(L), noise, variance.VARIANCE_TOL * signal),
                                "lengthscale": float(self.kernel.lengthscale.detach().reshape(-1)[0]),
                                "noise": noise}
         return self._small
@@ -121,7 +122,7 @@ class GPView(Parameterized):
             if full_cov:
                 cov = self._k(Xs) - v.T @ v
                 if include_noise:
-                    cov = cov + self.noise * torch.eye(Xs.shape[0], dtype=Xs.dtype)
+                    cov = cov + self.noise * torch.eye(Xs.shape[0], dtype=Xs.dtype, device=Xs.device)
                 return mean, cov
             var = self._k(Xs, diag=True) - (v ** 2).sum(0)
             var = var.clamp_min(0.0)
