@@ -12,10 +12,10 @@ A back-constrained GP-LVM maps a new frame ``y`` to a latent point through its b
 Both add a weak Gaussian pull to the back constraint's point,
 ``anchor / 2 * sum_q ((x_q - x0_q) / sd_q)^2`` with ``sd_q`` the training latent points' spread, so that a
 frame where the GP's mean is flat (far from every training pose) stays where its back constraint put it.
-On the KERAAL sample's held-out Kinect blocks ``sse`` maps better than ``nlpd`` (16.6 against 19.2 degrees,
-the back constraint 22.2; ``docs/real_data.md``): with ``D`` = 54 features the ``D/2 log s^2`` term pulls a
-frame the mean cannot match towards where the variance suits its residual rather than to the pose
-that matches it best. The pull's weight changes neither by more than 0.05 degrees between 0 and 100.
+On the KERAAL sample's held-out blocks ``sse`` maps better than ``nlpd`` with every sensor (Kinect 16.6
+against 19.2 degrees, the back constraint 22.2; ``docs/real_data.md``): a frame the GP's mean cannot
+match lowers its ``nlpd`` by moving to where the variance explains its residual, away from the training
+points. The pull's weight (0 to 100) moved no mean by more than 0.04 degrees there.
 
 Every frame's objective is independent of the others', so the frames are refined together: a
 damped Newton step per frame (the Hessian's eigenvalues made positive, the step at most one kernel
@@ -144,7 +144,7 @@ def refine_latent(model: Any, Y: Any, X0: Any, view: str | None = None, steps: i
     def f(Xs: torch.Tensor, rows: torch.Tensor | slice = slice(None)) -> torch.Tensor:
         return latent_objective(model, Yt[rows], Xs, view, objective, X0t[rows], float(anchor))
 
-    active = torch.ones(X.shape[0], dtype=torch.bool)
+    active = torch.ones(X.shape[0], dtype=torch.bool, device=device)
     for _ in range(int(steps)):
         rows = active.nonzero().squeeze(1)
         if rows.numel() == 0:
