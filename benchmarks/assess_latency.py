@@ -45,8 +45,10 @@ def measure(model_path: str | None, seconds: float, repeats: int, exercise: str,
     from hydra import compose, initialize_config_module
 
     from rehabgp.assessment import fitted_assessor
+    from rehabgp.schema import register
     from rehabgp.workflow import configure_threads, load_trained, train
 
+    register("demo")
     with initialize_config_module("rehabgp_conf", version_base="1.3"):
         cfg = compose("demo", overrides=[f"seed={seed}", "progress=false", "tracking.enabled=false", *overrides])
     configure_threads(cfg)

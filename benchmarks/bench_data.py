@@ -16,6 +16,9 @@ def compose_config(name: str = "train", overrides: list[str] | None = None) -> A
     """The composed Hydra config of a rehabgp command (no run directory is created)."""
     from hydra import compose, initialize_config_module
 
+    from rehabgp.schema import register
+
+    register(name)
     with initialize_config_module("rehabgp_conf", version_base="1.3"):
         return compose(name, overrides=list(overrides or []))
 

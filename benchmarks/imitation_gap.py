@@ -76,9 +76,11 @@ def measure(seed: int, overrides: list[str], model_path: str | None) -> dict[str
     from rehabgp.evaluation import normalised_rmse, rmse, time_normalised_mean
     from rehabgp.models.gpr import GPRegressor
     from rehabgp.motion import fit_ideal_motion, ideal_robot_motion
+    from rehabgp.schema import register
     from rehabgp.workflow import build_source, load_trained, train
     from rehabgp_experiments.imitation import demonstrations, fit_regressions, imitation_settings
 
+    register("demo")
     with initialize_config_module("rehabgp_conf", version_base=None):
         cfg = compose("demo", overrides=["tracking.enabled=false", f"seed={seed}", "progress=false", *overrides])
     source = build_source(cfg.data)

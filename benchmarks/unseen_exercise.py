@@ -45,9 +45,11 @@ def measure(seed: int, overrides: list[str], exercises: list[str] | None = None)
 
     from rehabgp.data.datasets import select
     from rehabgp.errors import ConfigError, DataError
+    from rehabgp.schema import register
     from rehabgp.workflow import build_source, train
     from rehabgp_experiments.imitation import fit_regressions
 
+    register("demo")
     base = ["tracking.enabled=false", f"seed={seed}", "progress=false", *overrides]
     with initialize_config_module("rehabgp_conf", version_base=None):
         pool_cfg = compose("demo", overrides=base)

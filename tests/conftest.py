@@ -9,6 +9,10 @@ from typing import Callable
 
 import pytest
 
+from rehabgp.schema import register
+
+register()  # every command's schema: the tests compose any command's config (a command registers only its own)
+
 
 @pytest.fixture(scope="session")
 def train_demo() -> Callable[..., tuple]:

@@ -76,7 +76,8 @@ class FoldRepeats(logging.Filter):
 def hydra_command(config_name: str, run: Callable[[DictConfig], Any], prog: str | None = None) -> Callable[[], None]:
     """A console-script entry point that runs ``run(cfg)`` as a Hydra app.
 
-    :param config_name: the primary config in ``conf/`` (e.g. ``"train"``).
+    :param config_name: the primary config in ``conf/`` (e.g. ``"train"``); its schema, and only it, is
+        registered in Hydra's ConfigStore (:func:`rehabgp.schema.register`).
     :param run: the experiment function.
     :param prog: the command's name for error messages.
     """
@@ -86,6 +87,9 @@ def hydra_command(config_name: str, run: Callable[[DictConfig], Any], prog: str 
 
         passive_wait()  # before torch loads: OpenMP threads then sleep, not spin, while they wait on a busy machine
         from rehabgp.cli.validate import prepare
+        from rehabgp.schema import register
+
+        register(config_name)  # its schema only: each one stored slows every composition (rehabgp.schema.register)
 
         name = prog or Path(sys.argv[0]).name
         debug = "--debug" in sys.argv
