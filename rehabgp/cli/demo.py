@@ -36,17 +36,22 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         trained.save(model_path, overwrite=bool(cfg.overwrite))
         logger.metrics({f"train.{k}": v for k, v in train_metrics.items()})
         results: dict[str, Any] = {"train": train_metrics}
-        for evaluate in experiments.values():
+        stages = {"train": time.perf_counter() - start}  # data, fit and model file
+        for name, evaluate in experiments.items():
+            began = time.perf_counter()
             part, table = evaluate(cfg, trained, source, logger=logger, out_dir=out_dir)
+            stages[name] = time.perf_counter() - began
             results.update({k: v for k, v in part.items() if not k.startswith("_")})
             print(table)
             print()
         results["seconds"] = time.perf_counter() - start
+        results["stage_seconds"] = stages
         atomic_write_text(results_path, json.dumps(results, indent=2), overwrite=True)
         logger.metrics(flatten_metrics({k: v for k, v in results.items() if k != "train"}))
         logger.metrics({"seconds": results["seconds"]})
         logger.artifact(results_path)
-    print(f"results written to {results_path} ({results['seconds']:.0f} s)")
+    breakdown = ", ".join(f"{k} {v:.0f}" for k, v in stages.items())
+    print(f"results written to {results_path} ({results['seconds']:.0f} s: {breakdown})")
     return results
 
 

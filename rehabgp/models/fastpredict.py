@@ -47,28 +47,28 @@ class PartPredictor:
         data_view = part.back_data_view(role)
         self.human_cols = np.asarray(human_cols, dtype=np.intp)
         self.robot_cols = np.asarray(robot_cols, dtype=np.intp)
-        self.h_mean = part._means[data_view].numpy().copy()
-        self.h_inv_std = 1.0 / part._stds[data_view].numpy()
-        self.centres = bc.centres.detach().numpy().copy()
+        self.h_mean = part._means[data_view].cpu().numpy().copy()
+        self.h_inv_std = 1.0 / part._stds[data_view].cpu().numpy()
+        self.centres = bc.centres.detach().cpu().numpy().copy()
         self.c2 = (self.centres ** 2).sum(1)
         self.gamma = -0.5 / bc.bandwidth ** 2
-        self.W = bc.weights.detach().numpy().copy()
-        self.b = bc.bias.detach().numpy().copy()
+        self.W = bc.weights.detach().cpu().numpy().copy()
+        self.b = bc.bias.detach().cpu().numpy().copy()
         view = part.views[robot_view]
         self.kind, self.variance, self.lengthscale = _kernel_numpy(view)
         cache = view._cache
         if cache is None:
             raise ConfigError("the model is not conditioned: fit or load it first")
         if isinstance(cache, dict):  # sparse view: mean(x) = k(x, Z) @ alpha
-            self.points = cache["Z"].numpy().copy()
-            self.alpha = cache["alpha"].numpy().copy()
+            self.points = cache["Z"].cpu().numpy().copy()
+            self.alpha = cache["alpha"].cpu().numpy().copy()
         else:
             X, _, alpha = cache
-            self.points = X.numpy().copy()
-            self.alpha = alpha.numpy().copy()
+            self.points = X.cpu().numpy().copy()
+            self.alpha = alpha.cpu().numpy().copy()
         self.p2 = (self.points ** 2).sum(1)
-        self.r_mean = part._means[robot_view].numpy().copy()
-        self.r_std = part._stds[robot_view].numpy().copy()
+        self.r_mean = part._means[robot_view].cpu().numpy().copy()
+        self.r_std = part._stds[robot_view].cpu().numpy().copy()
         if self.kind == "rbf":  # fold the kernel variance into alpha, the lengthscale into one factor
             self.alpha_v = self.alpha * self.variance
             self.kgamma = -0.5 / self.lengthscale ** 2
