@@ -15,7 +15,9 @@ frame where the GP's mean is flat (far from every training pose) stays where its
 On the KERAAL sample's held-out blocks ``sse`` maps better than ``nlpd`` with every sensor (Kinect 16.6
 against 19.2 degrees, the back constraint 22.2; ``docs/real_data.md``): a frame the GP's mean cannot
 match lowers its ``nlpd`` by moving to where the variance explains its residual, away from the training
-points. The pull's weight (0 to 100) moved no mean by more than 0.04 degrees there.
+points. The pull's default weight, 100, is the largest measured that leaves every sensor's held-out mean
+there within 0.02 degrees of a weaker pull's, and brings the synthetic default's test error back to the
+back constraint's (at 1, refinement made it 0.017 degrees worse).
 
 Every frame's objective is independent of the others', so the frames are refined together: a
 damped Newton step per frame (the Hessian's eigenvalues made positive, the step at most one kernel
@@ -35,8 +37,8 @@ __all__ = ["refine_latent", "latent_objective", "DEFAULT_STEPS", "DEFAULT_ANCHOR
 
 #: Newton steps per frame by default (most frames stop earlier: no step lowers their objective)
 DEFAULT_STEPS = 10
-#: weight of the pull to the back constraint's point by default (1: a unit Gaussian in training-spread units)
-DEFAULT_ANCHOR = 1.0
+#: weight of the pull to the back constraint's point by default (a Gaussian of 0.1 training spreads around it)
+DEFAULT_ANCHOR = 100.0
 _HALVINGS = 10  # backtracking halvings of a step before a frame keeps its point
 _OBJECTIVES = ("sse", "nlpd")
 
