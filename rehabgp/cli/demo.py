@@ -1,8 +1,10 @@
 """``rehabgp-demo``: the main job on the embedded default, end to end.
 
 Trains the three-part model on the therapist, then runs each experiment listed in
-``cfg.experiments`` (registered in :mod:`rehabgp.experiment_registry`), prints their tables and
-writes every result into ``results.json`` in the run directory, logged to MLflow.
+``cfg.experiments`` (registered in :mod:`rehabgp.experiment_registry`; side by side in worker
+processes where the run has several threads, :mod:`rehabgp.concurrency`), prints their tables in
+order and writes every result into ``results.json`` in the run directory, logged to MLflow, with
+each stage's seconds (``stage_seconds``).
 """
 from __future__ import annotations
 
@@ -21,6 +23,9 @@ __all__ = ["run", "main"]
 
 def run(cfg: DictConfig) -> dict[str, Any]:
     """Train, evaluate every configured experiment, write ``results.json``; return the results."""
+    import torch
+
+    from rehabgp.concurrency import run_experiments
     from rehabgp.io import atomic_write_text
     from rehabgp.tracking import tracked_run
     from rehabgp.tracking.mlflow_run import flatten_metrics
@@ -37,10 +42,9 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         logger.metrics({f"train.{k}": v for k, v in train_metrics.items()})
         results: dict[str, Any] = {"train": train_metrics}
         stages = {"train": time.perf_counter() - start}  # data, fit and model file
-        for name, evaluate in experiments.items():
-            began = time.perf_counter()
-            part, table = evaluate(cfg, trained, source, logger=logger, out_dir=out_dir)
-            stages[name] = time.perf_counter() - began
+        for name, part, table, seconds in run_experiments(experiments, cfg, trained, source, logger, out_dir,
+                                                          threads=torch.get_num_threads()):
+            stages[name] = seconds
             results.update({k: v for k, v in part.items() if not k.startswith("_")})
             print(table)
             print()

@@ -127,9 +127,9 @@ class BodyPartModel(ModelFile, nn.Module):
             workers: int | None = None) -> "BodyPartModel":
         """Fit every part on paired human features ``(N, D_h)`` and robot angles ``(N, D_r)``.
 
-        The parts are independent, so they are fitted concurrently: ``workers`` threads (default: torch's
-        thread count, at most one per part), each running its linear algebra on ``threads // workers``
-        threads. Every part's arithmetic is the same whatever the number of workers (a single-threaded
+        The parts are independent, so they are fitted concurrently: ``workers`` threads (default: one per
+        part where the parts number at most twice torch's threads, else torch's thread count), each running
+        its linear algebra on ``threads // workers`` threads (at least one). Every part's arithmetic is the same whatever the number of workers (a single-threaded
         factorisation does not depend on what runs beside it), so the fit is deterministic.
 
         :param progress: one bar (or, off a terminal, one line per update) for the whole fit: ``part k/n``
@@ -141,7 +141,13 @@ class BodyPartModel(ModelFile, nn.Module):
         if human.shape[0] != robot.shape[0]:
             raise DataError(f"{human.shape[0]} human frames but {robot.shape[0]} robot frames (rows must be paired)")
         threads = torch.get_num_threads()
-        workers = min(len(self.part_specs), max(1, threads if workers is None else int(workers)))
+        if workers is None:
+            # every part at once where they fit in twice the threads: with fewer threads than parts, fitting
+            # `threads` parts at a time leaves cores idle in the last round (3 parts on 2 threads, one each: the
+            # same fit in 65 s against 84 s)
+            n_parts = len(self.part_specs)
+            workers = n_parts if 1 < threads and n_parts <= 2 * threads else threads
+        workers = min(len(self.part_specs), max(1, int(workers)))
         names = list(self.part_specs)
         budget = [self.parts[n].max_iter if max_iter is None else int(max_iter) for n in names]
         bar = FitProgress(names, budget) if progress else None
@@ -152,16 +158,17 @@ class BodyPartModel(ModelFile, nn.Module):
             if part_threads is not None:  # per thread: OpenMP's team size is a property of the calling thread
                 torch.set_num_threads(part_threads)
             spec = self.part_specs[name]
-            report = None
+
+            def report(n: int, nll: float) -> None:
+                bar.update(name, n, nll)
+
             if bar is not None:
                 bar.start(name)
-
-                def report(n: int, nll: float) -> None:
-                    bar.update(name, n, nll)
             try:
                 self.parts[name].fit({self.human_view: human[:, spec["human"]],
                                       self.robot_view: robot[:, spec["robot"]]},
-                                     back_view=self.human_view, max_iter=max_iter, progress=report or False)
+                                     back_view=self.human_view, max_iter=max_iter,
+                                     progress=report if bar is not None else False)
             finally:
                 if bar is not None:
                     bar.finish(name)

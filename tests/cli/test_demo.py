@@ -56,3 +56,23 @@ def test_demo_run_is_tracked(demo, launch_dir):
     assert metrics["mapping.CTK.patient.rmse_deg"] == pytest.approx(results["mapping"]["CTK"]["patient"]["rmse_deg"])
     assert "train.log_likelihood" in metrics and "seconds" in metrics
     assert {"config.yaml", "results.json"} <= artifact_paths(mlflow_client(launch_dir), run.info.run_id)
+
+
+def test_two_experiments_side_by_side_are_tracked_as_one_run(tmp_path):
+    """threads=2: the experiments run in two worker processes; their tables print in order, their metrics and
+    figures reach the run's store through the parent, and each stage's seconds are recorded."""
+    run_dir = tmp_path / "run"
+    proc = run_cli("rehabgp-demo", "experiments=[transfer,mapping]", *SMALL_JOB, "threads=2", "data.n_error_reps=1",
+                   f"hydra.run.dir={run_dir}", cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    out = proc.stdout
+    assert out.index("Table 2") < out.index("Human -> robot mapping of held-out sequences")
+    results = json.loads((run_dir / "results.json").read_text())
+    assert set(results["stage_seconds"]) == {"train", "transfer", "mapping"}
+    runs = runs_named(tmp_path, "demo")
+    assert len(runs) == 1 and runs[0].info.status == "FINISHED"
+    metrics = runs[0].data.metrics
+    assert metrics["mapping.CTK.patient.rmse_deg"] == pytest.approx(results["mapping"]["CTK"]["patient"]["rmse_deg"])
+    assert any(k.startswith("transfer.CTK.") for k in metrics)
+    assert "stage_seconds.transfer" in metrics
+    assert "figures/transfer_CTK.png" in artifact_paths(mlflow_client(tmp_path), runs[0].info.run_id)

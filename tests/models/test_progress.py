@@ -72,3 +72,25 @@ def test_concurrent_parts_fit_exactly_as_one_after_the_other():
     assert states[0].keys() == states[1].keys()
     for key in states[0]:
         assert torch.equal(states[0][key], states[1][key]), key
+
+
+def test_more_parts_than_threads_are_fitted_all_at_once_and_exactly():
+    """Three parts on two threads: three workers of one thread (no idle core in a last round), the same fit."""
+    human, robot = body_part_data(n=40)
+    parts = {"left": {"human": [0, 1], "robot": [0, 1]}, "middle": {"human": [2, 3], "robot": [2]},
+             "right": {"human": [4, 5], "robot": [3]}}
+    states = []
+    before = torch.get_num_threads()
+    try:
+        for threads, workers, expected in ((1, None, 1), (2, None, 3), (2, 2, 2)):
+            torch.set_num_threads(threads)
+            model = BodyPartModel(parts, {"latent_dim": 1, "max_iter": 6}, human_view="therapist",
+                                  human_dim=6, robot_names=["a", "b", "c", "d"])
+            model.fit(human, robot, workers=workers)
+            assert (model.fit_workers, model.fit_threads) == (expected, 1)
+            states.append(model.state_dict())
+    finally:
+        torch.set_num_threads(before)
+    for state in states[1:]:
+        for key in states[0]:
+            assert torch.equal(states[0][key], state[key]), key

@@ -1,0 +1,85 @@
+"""Independent experiments of one run, side by side in worker processes.
+
+The demo's experiments (imitation, transfer, assessment) each read the trained model and write
+their own results; most of their time is small-array numpy (mixtures, DTW, figures) that one
+core runs at a time, so on a machine of several cores they run concurrently in forked worker
+processes, each with its share of the threads. A fork shares the trained model as it is, with
+nothing to serialise; each worker logs through a :class:`~rehabgp.tracking.deferred.DeferredLogger`
+that the parent replays, in the experiments' order, on the run's logger. Every experiment
+computes exactly what it computes alone (its seeds are its own), so the results do not depend on
+the number of workers. Where ``fork`` is not available (Windows, macOS' default) they run one
+after the other.
+"""
+from __future__ import annotations
+
+import multiprocessing
+import sys
+import tempfile
+import time
+from concurrent.futures import ProcessPoolExecutor
+from typing import Any, Callable, Iterator, Mapping
+
+__all__ = ["can_fork", "run_experiments"]
+
+#: the experiments a worker runs, set in the parent before the fork (a fork inherits it; nothing is pickled)
+_JOBS: dict[str, Callable[..., Any]] = {}
+_ARGS: tuple = ()
+
+
+def can_fork() -> bool:
+    """Whether worker processes can be forked here (Linux)."""
+    return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
+
+
+def _work(name: str, threads: int, scratch: str) -> tuple[Any, Any, float, list]:
+    import torch
+    from threadpoolctl import threadpool_limits
+
+    from rehabgp.tracking.deferred import DeferredLogger
+
+    torch.set_num_threads(threads)
+    logger = DeferredLogger(scratch)
+    start = time.perf_counter()
+    cfg, trained, source, out_dir = _ARGS
+    with threadpool_limits(threads):  # numpy's BLAS too: the workers share the run's cores
+        part, table = _JOBS[name](cfg, trained, source, logger=logger, out_dir=out_dir)
+    return part, table, time.perf_counter() - start, logger.calls
+
+
+def run_experiments(experiments: Mapping[str, Callable[..., Any]], cfg: Any, trained: Any, source: Any,
+                    logger: Any, out_dir: Any, threads: int) -> Iterator[tuple[str, Any, Any, float]]:
+    """Run each experiment ``(cfg, trained, source, logger=, out_dir=) -> (results, table)``; yield
+    ``(name, results, table, seconds)`` in the given order.
+
+    :param threads: the run's threads: as many workers (at most one per experiment), each with
+        ``threads // workers`` threads; ``1`` (or no fork here): one after the other, in this process.
+    """
+    global _JOBS, _ARGS
+    workers = min(len(experiments), max(1, int(threads)))
+    if workers <= 1 or not can_fork():
+        for name, evaluate in experiments.items():
+            start = time.perf_counter()
+            part, table = evaluate(cfg, trained, source, logger=logger, out_dir=out_dir)
+            yield name, part, table, time.perf_counter() - start
+        return
+    from rehabgp.tracking.deferred import DeferredLogger
+
+    _JOBS, _ARGS = dict(experiments), (cfg, trained, source, out_dir)
+    per = max(1, int(threads) // workers)
+    try:
+        with tempfile.TemporaryDirectory(prefix="rehabgp-figures-") as scratch, \
+                ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
+            futures = {name: pool.submit(_work, name, per, scratch) for name in experiments}
+            try:
+                for name, future in futures.items():  # in order: the first experiment's error is raised
+                    part, table, seconds, calls = future.result()
+                    replay = DeferredLogger(scratch)
+                    replay.calls = calls
+                    replay.replay(logger)
+                    yield name, part, table, seconds
+            except BaseException:
+                for future in futures.values():
+                    future.cancel()
+                raise
+    finally:
+        _JOBS, _ARGS = {}, ()
