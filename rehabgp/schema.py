@@ -117,6 +117,9 @@ class Predict(Job):
     idle_timeout: float = 2.0
     scale: Optional[float] = None  # fixed body scale (trunk length, metres); null: calibrate on the first frames
     calibration_frames: int = 30
+    # batch: each frame's latent point refined on the human GP from the back constraint's (better on real
+    # recordings unlike the training frames, docs/real_data.md; ~2 ms a frame); not with stream
+    refine: bool = False
 
 
 @dataclass

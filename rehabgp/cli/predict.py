@@ -164,6 +164,11 @@ def _required(cfg: DictConfig, key: str) -> Any:
 def run(cfg: DictConfig) -> dict[str, Any]:
     """Map ``cfg.input`` through the model at ``cfg.model_path`` and write ``cfg.output``."""
     if cfg.stream or cfg.follow or str(cfg.get("input")) == "-":  # input may be missing: refused below
+        if cfg.refine:
+            from rehabgp.errors import ConfigError
+
+            raise ConfigError("refine=true refines a whole recording's latent points (batch); a stream is mapped "
+                              "frame by frame through the back constraint: drop refine or stream")
         return run_stream(cfg)
     import sys
 
@@ -192,7 +197,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     warning = familiarity_warning(trained, features, str(input_path))
     if warning:  # on standard error beside the safety line (Hydra's log goes to standard output)
         print(f"warning: {warning}", file=sys.stderr)
-    mean, var = trained.model.map_to_robot(features, role)
+    mean, var = trained.model.map_to_robot(features, role, refine=bool(cfg.refine) or None)
     fps = float(cfg.fps or recording.fps)
     spec = trained.robot_space.spec
     mean, report = make_safe(mean, trained.robot_space.motors, spec, fps, _max_speed(cfg), mode)

@@ -209,3 +209,24 @@ def test_predict_with_a_garbage_model_file(jobs, launch_dir):
     proc = finish(jobs["procs"]["garbage"])
     assert_one_line_error(proc, "rehabgp-predict", str(launch_dir / "garbage.pt"), "model file")
     assert not (launch_dir / "garbage.json").exists()
+
+
+def test_predict_with_the_latent_points_refined(predicted, jobs, launch_dir):
+    """refine=true: each frame's latent point refined on the human GP; a move of its own that still follows the
+    patient, written where asked."""
+    model = jobs["model"].relative_to(launch_dir)
+    proc = finish(start_cli("rehabgp-predict", *predict_args(launch_dir, model, "refined/move.json", "refine_run",
+                                                             "refine=true", "tracking.enabled=false"), cwd=launch_dir))
+    assert proc.returncode == 0, proc.stderr
+    refined, plain = load_move(launch_dir / "refined" / "move.json"), load_move(predicted["out"])
+    assert refined.names == plain.names and refined.n_frames == plain.n_frames
+    assert not np.allclose(refined.frames, plain.frames)
+    truth = jobs["sequence"].robot.select(refined.names).frames
+    error = np.sqrt(np.mean((refined.frames - truth) ** 2))
+    assert error < 0.5 * np.sqrt(np.mean((truth - truth.mean(0)) ** 2))
+
+
+def test_predict_refuses_refine_on_a_stream(jobs, launch_dir):
+    proc = finish(start_cli("rehabgp-predict", f"model_path={jobs['model']}", "input=-", "refine=true", "threads=1",
+                            f"hydra.run.dir={launch_dir / 'refine_stream_run'}", cwd=launch_dir))
+    assert_one_line_error(proc, "rehabgp-predict", "refine=true")
