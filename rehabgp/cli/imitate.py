@@ -27,7 +27,6 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     from rehabgp.workflow import imitation_settings
 
     from rehabgp.data.datasets import select
-    from rehabgp.data.loaders import load_recordings
     from rehabgp.data.move import save_move
     from rehabgp.io import check_output
     from rehabgp.motion import ideal_robot_motion
@@ -42,7 +41,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     overwrite = bool(cfg.overwrite)
     check_output(out, overwrite)
     mode = check_mode(str(cfg.safety))
-    recordings = load_recordings(resolve_input(cfg, cfg.demos)) if cfg.demos else None
+    recordings = _demonstrations(resolve_input(cfg, cfg.demos), exercise) if cfg.demos else None
     model_path = None
     if cfg.model_path:
         model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
@@ -90,8 +89,32 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         metrics = {"frames": float(len(angles)), "seconds": seconds, "demonstrations": float(len(demos)),
                    "mean_std_deg": float(np.sqrt(ideal.robot_var).mean()), **safety.metrics()}
         logger.metrics(metrics)
-    print(f"ideal {exercise} motion: {len(angles)} frames at {rate:g} Hz written to {out}")
+    print(f"ideal {exercise} motion from {len(demos)} demonstration{'s' * (len(demos) != 1)}: {len(angles)} frames "
+          f"at {rate:g} Hz written to {out}")
     return {"output": str(out), **metrics}
+
+
+def _demonstrations(spec: Any, exercise: str) -> list:
+    """The recordings ``demos=`` names, less those whose KERAAL-style file name says another exercise.
+
+    A folder of a KERAAL download holds every exercise's recordings: they are left out, and said so;
+    a name that says no exercise is kept. Refused when every recording named is of another exercise.
+    """
+    import sys
+
+    from rehabgp.data.filenames import parse_keraal_name
+    from rehabgp.data.loaders import load_recordings, recording_paths
+
+    paths = recording_paths(spec)
+    said = {p: parse_keraal_name(p).get("exercise") for p in paths}
+    others = [p for p in paths if said[p] not in (None, exercise)]
+    if len(others) == len(paths):
+        raise ConfigError(f"demos={spec}: no recording of {exercise} (the file names say "
+                          f"{sorted({str(said[p]) for p in paths})})")
+    if others:
+        print(f"demos={spec}: {len(others)} recording{'s' * (len(others) != 1)} of other exercises left out "
+              f"({', '.join(sorted({str(said[p]) for p in others}))} by their names)", file=sys.stderr)
+    return [rec for p in paths if p not in others for rec in load_recordings(p)]
 
 
 def _figures(trained: Any, ideal: Any, demos: list, out_dir: Any, logger: Any) -> None:

@@ -127,6 +127,25 @@ def test_a_robot_motion_is_no_demonstration(launch_dir, model):
     assert not (launch_dir / "never2.json").exists()
 
 
+def test_a_keraal_folder_gives_only_the_exercises_recordings(launch_dir, model):
+    """A folder laid out as KERAAL's (every exercise side by side): the other exercises' files are left out, said so."""
+    folder = launch_dir / "keraal_like"
+    folder.mkdir()
+    source = SyntheticSource(seed=9, n_train_reps=1, n_error_reps=0, exercises=["CTK", "ELK"])
+    for ex in ("CTK", "ELK"):
+        seq = select(source.sequences(), role="therapist", label="correct", exercise=ex)[0]
+        save_kinect(seq.human, folder / f"G9-Kinect-{ex}-P1T1-Unknown-C-0.txt")
+    proc = run_cli("rehabgp-imitate", *imitate_args(launch_dir, model, "keraal_like", "ideal_keraal_like.json",
+                                                    "imitate_keraal_like", "tracking.enabled=false"), cwd=launch_dir)
+    assert proc.returncode == 0, proc.stderr
+    assert "1 recording of other exercises left out (ELK by their names)" in proc.stderr
+    assert "ideal CTK motion from 1 demonstration:" in proc.stdout
+    only_other = run_cli("rehabgp-imitate", *imitate_args(launch_dir, model, "keraal_like/*ELK*", "never3.json",
+                                                          "imitate_only_elk"), cwd=launch_dir)
+    assert_one_line_error(only_other, "rehabgp-imitate", "no recording of CTK", "ELK")
+    assert not (launch_dir / "never3.json").exists()
+
+
 @pytest.mark.slow
 def test_imitate_from_a_real_kinect_recording(launch_dir):
     """A model trained on the KERAAL sample imitates the sample's Kinect CTK recording given as demos=."""
