@@ -165,6 +165,8 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
             tables[method][ex].update({f"threshold.{p}": v for p, v in assessor.part_thresholds.items()})
             if method == next(iter(methods)):
                 details[ex] = _details(mine, results, list(errors))
+                if getattr(assessor, "variant", None) is not None:  # the reference's variant training's errors chose
+                    details[ex].update(variant=assessor.variant, variant_margins=dict(assessor.variant_margins))
     patient = _patient(cfg, trained, source, st, cfg.get("assessment"))
     results_out = {"assessment": {"tables": tables, "patient": patient, "details": details,
                                   "strategy": next(iter(methods))}}
@@ -182,7 +184,8 @@ def evaluate(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any = 
                   + "; by excess over the correct spread (deg) " + ", ".join(
                       f"{k}: {v:.2f} (n={d['cases_by_excess_deg'][k]})" for k, v in d["by_excess_deg"].items())
                   + (f"; error accuracy among the flagged {d['error_accuracy_flagged']:.2f}"
-                     if "error_accuracy_flagged" in d else ""))
+                     if "error_accuracy_flagged" in d else "")
+                  + (f"; spread {d['variant']}" if "variant" in d else ""))
     if patient:
         table += (f"\nadapted patient ({patient['exercise']}): flag rate of {patient['adapted']} "
                   f"{patient[patient['adapted'] + '.before']:.0%} before, {patient[patient['adapted'] + '.after']:.0%}"

@@ -13,6 +13,8 @@ strategy:
   spread: 1.0           # weight of the demonstrations' spread about the ideal pose in the variance
   tolerance: 0.0        # discount along the demonstrations' main direction of variation (0: none)
   align_parts: false    # true: each part's pose aligned with its own ideal (false: the latent trajectories together)
+  spread_window: auto   # the demonstrations' spread: null pooled over the movement | a fraction: per moment (that
+                        # window) | auto: the one under which training's labelled errors stand out most (pooled if none)
   seed: 0
 false_alarm: 0.05       # rate of correct repetitions the threshold is set to flag
 smoothing_s: 0.5        # moving average of the frame scores, seconds

@@ -23,6 +23,12 @@ A repetition is incorrect exactly when its score exceeds the threshold; the part
 responsible is the part of largest score; a part is out of bounds over the frames where its
 calibrated score exceeds the threshold (the segments, runs closer than ``merge_gap_s`` merged).
 
+Where the strategy offers variants of its reference (``ideal_pose``'s ``spread_window="auto"``: the
+demonstrations' spread pooled over the movement or per moment) and training holds labelled incorrect
+demonstrations, each variant is calibrated as above and the one kept is the one under which the least
+of those examples scores highest over its threshold (``variant``, ``variant_margins``): the choice reads
+the labelled errors, the thresholds still only the correct demonstrations.
+
 Error recognition, where training holds labelled incorrect demonstrations: the strategy fits
 one reference per error kind (its ideal, as for the correct one). With a strategy that gives pose
 residuals (``ideal_pose``), on the out-of-bound parts and frames (the segments) the repetition's
@@ -157,15 +163,38 @@ class Assessor:
         if not demos:
             raise DataError(f"no correct demonstrations of {exercise or 'the exercise'} to assess against")
         self.trained, self.exercise, self.fps = trained, exercise, float(fps)
-        self.reference = self.strategy.fit(trained, demos)
+        reference = self.strategy.fit(trained, demos)
+        # one demonstration: scored against itself, the spread floor makes up for it
+        held_out = [(self.strategy.fit(trained, [d for j, d in enumerate(demos) if j != i]), demos[i])
+                    for i in range(len(demos))] if len(demos) >= 2 else [(reference, demos[0])]
+        kinds = {kind: self.strategy.fit(trained, [np.asarray(d, dtype=np.float64) for d in ds])
+                 for kind, ds in (errors or {}).items() if len(ds)}
+        examples = [np.asarray(d, dtype=np.float64) for ds in (errors or {}).values() for d in ds]
+        variants = tuple(self.strategy.variants())
+        #: each variant's margin: its least labelled training error's score over the threshold
+        self.variant_margins: dict[str, float] = {}
+        if len(variants) > 1 and examples:
+            for variant in variants:
+                self._calibrate(reference, held_out, kinds, variant)
+                self.variant_margins[variant] = min(self.assess(e).score / self.threshold for e in examples)
+            # the variant under which training's labelled errors stand out most (the first on a tie)
+            self.variant = max(variants, key=lambda v: (self.variant_margins[v], -variants.index(v)))
+        else:
+            self.variant = variants[0]
+        self._calibrate(reference, held_out, kinds, self.variant)
+        return self
+
+    def _calibrate(self, reference: Any, held_out: Sequence[tuple[Any, np.ndarray]], kinds: Mapping[str, Any],
+                   variant: str | None) -> None:
+        """The references of ``variant`` in use, and each part's threshold from the held-out scores."""
+        def use(ref: Any) -> Any:
+            return self.strategy.with_variant(ref, variant)
+
+        self.reference = use(reference)
+        self.error_references = {kind: use(ref) for kind, ref in kinds.items()}
         left_out: list[dict[str, float]] = []
-        if len(demos) >= 2:
-            for i in range(len(demos)):
-                ref = self.strategy.fit(trained, [d for j, d in enumerate(demos) if j != i])
-                s = self._smoothed(self.strategy.frame_scores(ref, trained, demos[i]))
-                left_out.append({p: float(v.max()) for p, v in s.items()})
-        else:  # one demonstration: scored against itself, the spread floor makes up for it
-            s = self._smoothed(self.strategy.frame_scores(self.reference, trained, demos[0]))
+        for ref, demo in held_out:
+            s = self._smoothed(self.strategy.frame_scores(use(ref), self.trained, demo))
             left_out.append({p: float(v.max()) for p, v in s.items()})
         parts = list(left_out[0])
         self.left_out_raw = left_out
@@ -184,9 +213,6 @@ class Assessor:
             overall = np.log([max(max(lo[p] / self.scales[p] for p in parts), 1e-12) for lo in left_out])
             self.threshold = self._bound(overall, self.false_alarm)
         self.left_out = [max(lo[p] / self.scales[p] for p in parts) for lo in left_out]
-        self.error_references = {kind: self.strategy.fit(trained, [np.asarray(d, dtype=np.float64) for d in ds])
-                                 for kind, ds in (errors or {}).items() if len(ds)}
-        return self
 
     def _bound(self, logs: np.ndarray, rate: float, spread: float | None = None) -> float:
         from scipy import stats

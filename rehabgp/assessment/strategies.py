@@ -119,6 +119,15 @@ class ScoreStrategy(ABC):
         """The ideal pose (human features ``(D,)``) matched with a frame, where the reference has one."""
         return None
 
+    def variants(self) -> tuple[str | None, ...]:
+        """The reference's variants the assessor chooses between by training's labelled errors (here: one)."""
+        return (None,)
+
+    @staticmethod
+    def with_variant(reference: Any, variant: str | None) -> Any:
+        """The reference with ``variant`` in use."""
+        return reference
+
 
 class LatentGMRScore(ScoreStrategy):
     """Mahalanobis distance of the latent trajectory from the exercise's GMR ideal, per part.
@@ -194,6 +203,11 @@ class IdealPoseScore(LatentGMRScore):
         ``1 + tolerance`` times their variance along it (0: every direction alike).
     :param align_parts: align each part's pose with its own ideal pose (an error of one part cannot
         shift another's timing) instead of all latent trajectories together.
+    :param spread_window: the demonstrations' spread about the ideal pose pooled over the whole movement
+        (``None``), or per moment: a Gaussian window of this fraction of the movement about each ideal frame
+        (correct repetitions differ most where the movement is largest); ``"auto"``: both, and the assessor
+        keeps the one under which training's labelled incorrect examples stand out most (pooled where
+        training holds none).
 
     Read through another back constraint than the therapist's (a patient's, after adaptation),
     the pose judged is the model's reading of the observed one through that constraint, the human
@@ -204,14 +218,32 @@ class IdealPoseScore(LatentGMRScore):
     """
 
     name = "ideal_pose"
+    #: the demonstrations' spread pooled over the movement, or per moment (``spread_window``)
+    SPREADS = ("pooled", "moment")
 
     def __init__(self, alignment: str = "dtw", window: float | None = 0.15, n_components: int | str = "cv",
                  candidates: Sequence[int] = tuple(range(2, 11)), floor: float = 0.1, spread: float = 1.0,
-                 tolerance: float = 0.0, align_parts: bool = False, seed: int = 0):
+                 tolerance: float = 0.0, align_parts: bool = False, spread_window: float | str | None = "auto",
+                 seed: int = 0):
         super().__init__(alignment, window, n_components, candidates, floor, seed)
         self.spread = float(spread)
         self.tolerance = float(tolerance)
         self.align_parts = bool(align_parts)
+        if not (spread_window is None or spread_window == "auto"
+                or (isinstance(spread_window, (int, float)) and 0 < float(spread_window) <= 1)):
+            raise ConfigError(f"spread_window must be null, 'auto' or a fraction in (0, 1], got {spread_window!r}")
+        self.spread_window = spread_window
+
+    def variants(self) -> tuple[str, ...]:
+        """The spreads the assessor chooses between (``spread_window="auto"``), else the one in use."""
+        if self.spread_window == "auto":
+            return self.SPREADS
+        return ("pooled",) if self.spread_window is None else ("moment",)
+
+    @staticmethod
+    def with_variant(reference: dict[str, Any], variant: str) -> dict[str, Any]:
+        """The reference with the variance of spread ``variant`` in use (a shallow copy; the fitted one unchanged)."""
+        return {p: {**e, "var": e.get(f"var_{variant}", e["var"])} for p, e in reference.items()}
 
     def _poses(self, reference: dict[str, Any], trained: Any, features: np.ndarray, role: str | None
                ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
@@ -262,7 +294,13 @@ class IdealPoseScore(LatentGMRScore):
             if self.spread:
                 # the demonstrations' own spread about the ideal pose, pooled over time: the GP's variance
                 # is the sensor noise at a point, not how much correct repetitions differ from each other
-                entry["var"] = entry["var"] + self.spread * np.vstack(residuals[part]).var(axis=0)[None]
+                gp_var = entry["var"]
+                entry["var_pooled"] = gp_var + self.spread * np.vstack(residuals[part]).var(axis=0)[None]
+                if self.spread_window is not None:
+                    width = 0.05 if self.spread_window == "auto" else float(self.spread_window)
+                    entry["var_moment"] = gp_var + self.spread * _spread_per_moment(
+                        residuals[part], indices, entry["pose"].shape[0], width)
+                entry["var"] = entry["var_pooled"] if self.spread_window in (None, "auto") else entry["var_moment"]
             if self.tolerance:  # the direction correct repetitions vary along, at each ideal frame
                 whitened = [r / np.sqrt(_at(entry["var"], i)) for r, i in zip(residuals[part], indices)]
                 entry["u"], entry["lam"] = principal_variation(whitened, indices, entry["pose"].shape[0])
@@ -287,6 +325,17 @@ class IdealPoseScore(LatentGMRScore):
             else:
                 out[part] = (z ** 2).mean(axis=1)
         return out
+
+
+def _spread_per_moment(residuals: Sequence[np.ndarray], indices: Sequence[np.ndarray], n: int, width: float
+                       ) -> np.ndarray:
+    """``(n, d)`` mean squared residual about the ideal pose at each ideal frame, the demonstrations' frames
+    weighted by a Gaussian of ``width`` times ``n`` frames about their matched ideal frame."""
+    r2 = np.vstack(residuals) ** 2
+    index = np.concatenate(indices)
+    sigma = max(float(width) * n, 1.0)
+    weights = np.exp(-0.5 * ((np.arange(n)[:, None] - index[None, :]) / sigma) ** 2)
+    return (weights @ r2) / np.maximum(weights.sum(axis=1, keepdims=True), 1e-12)
 
 
 class DataGMMScore(ScoreStrategy):

@@ -145,3 +145,32 @@ def test_smoothing_keeps_the_length_of_a_short_repetition():
     values = np.arange(10, dtype=float)
     out = smooth(values, 15)  # a window wider than the repetition
     assert out.shape == values.shape and np.isfinite(out).all()
+
+
+def test_the_spread_is_chosen_by_the_labelled_training_errors(shrunk):
+    """spread_window=auto: both spreads calibrated on the correct demonstrations, the one kept is the one under
+    which training's labelled error scores highest over its threshold; each alone is that variant's assessor."""
+    from rehabgp.assessment import Assessor, IdealPoseScore
+
+    trained, demos, ex, fps = _trained(shrunk)
+    errors = _examples(shrunk)[3]
+    auto = Assessor(IdealPoseScore(candidates=[2, 3, 4])).fit(trained, demos, ex, fps, errors)  # auto: the default
+    assert set(auto.variant_margins) == {"pooled", "moment"}
+    assert auto.variant == max(auto.variant_margins, key=auto.variant_margins.get)
+    pooled = Assessor(IdealPoseScore(candidates=[2, 3, 4], spread_window=None)).fit(trained, demos, ex, fps, errors)
+    moment = Assessor(IdealPoseScore(candidates=[2, 3, 4], spread_window=0.05)).fit(trained, demos, ex, fps, errors)
+    assert pooled.variant == "pooled" and moment.variant == "moment" and not pooled.variant_margins
+    example = next(iter(errors.values()))[0]
+    for alone in (pooled, moment):
+        assert auto.variant_margins[alone.variant] == pytest.approx(alone.assess(example).score / alone.threshold)
+    chosen = pooled if auto.variant == "pooled" else moment
+    assert auto.scales == pytest.approx(chosen.scales)
+    assert auto.assess(example).score == pytest.approx(chosen.assess(example).score)
+    # the two spreads differ: per moment, the demonstrations' variance follows the movement
+    var = {v: IdealPoseScore.with_variant(auto.reference, v)["left_arm"]["var"] for v in ("pooled", "moment")}
+    assert np.ptp(var["pooled"], axis=0).max() < np.ptp(var["moment"], axis=0).max()
+    # without labelled errors there is nothing to choose by: pooled, as before
+    assert Assessor(IdealPoseScore(candidates=[2, 3, 4], spread_window="auto")).fit(trained, demos, ex, fps).variant \
+        == "pooled"
+    with pytest.raises(ConfigError, match="spread_window"):
+        IdealPoseScore(spread_window=2.0)
