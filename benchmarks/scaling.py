@@ -141,12 +141,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--json", type=Path, default=None, help="also write the JSON document here")
     args = parser.parse_args(argv)
 
+    for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):  # libraries loaded from now on
+        os.environ[var] = str(args.threads)
+    import importlib
+
     import numpy as np
     import torch
-    from threadpoolctl import threadpool_limits
+    from threadpoolctl import threadpool_info, threadpool_limits
 
     from bench_data import compose_config
 
+    for name in ("scipy.linalg", "scipy.optimize"):  # scipy's own OpenBLAS: loaded now, so that the limit reaches it
+        importlib.import_module(name)
     torch.set_num_threads(args.threads)
     threadpool_limits(args.threads)
     exact_n = QUICK_EXACT_N if args.quick else sizes(args.exact_n, EXACT_N)
@@ -155,7 +161,8 @@ def main(argv: list[str] | None = None) -> int:
     result: dict[str, Any] = {
         "machine": {"cpus": os.cpu_count(), "threads": args.threads, "platform": platform.platform(),
                     "processor": platform.processor(), "python": platform.python_version(),
-                    "torch": torch.__version__, "numpy": np.__version__},
+                    "torch": torch.__version__, "numpy": np.__version__,
+                    "blas_threads": sorted({lib["num_threads"] for lib in threadpool_info()})},
         "quick": args.quick, "max_iter": max_iter, "inducing": args.inducing, "load_start": load()}
 
     def compute() -> dict[str, Any]:

@@ -26,6 +26,7 @@ def quick_run(tmp_path_factory):
 def test_quick_rows_have_the_documented_keys(quick_run):
     doc, _ = quick_run
     assert doc["quick"] is True and doc["machine"]["threads"] == 1
+    assert doc["machine"]["blas_threads"] == [1]  # every BLAS the fit uses, scipy's own included
     rows = doc["rows"]
     assert rows and all(ROW_KEYS <= set(r) for r in rows)
     assert {r["model"] for r in rows} == {"exact", "sparse"}
