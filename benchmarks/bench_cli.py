@@ -38,3 +38,17 @@ def demo_config_parser(description: str) -> argparse.ArgumentParser:
     parser.add_argument("--json", default=None, help="also write the JSON document here")
     parser.add_argument("overrides", nargs="*", help="Hydra overrides of the demo config")
     return parser
+
+
+def limit_threads(threads: int) -> None:
+    """torch and every BLAS library on ``threads`` threads, scipy's own OpenBLAS included: it is loaded
+    first (a limit only reaches the libraries already loaded; scipy's wheels ship their own)."""
+    import importlib
+
+    import torch
+    from threadpoolctl import threadpool_limits
+
+    for name in ("scipy.linalg", "scipy.optimize"):
+        importlib.import_module(name)
+    torch.set_num_threads(int(threads))
+    threadpool_limits(int(threads))

@@ -491,11 +491,11 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
 
     import numpy as np
     import torch
-    from threadpoolctl import threadpool_limits
+
+    from bench_cli import limit_threads
 
     threads = args.threads or os.cpu_count() or 1
-    torch.set_num_threads(threads)
-    threadpool_limits(threads)
+    limit_threads(threads)
     sections = [s.strip() for s in args.sections.split(",") if s.strip()]
     result: dict[str, Any] = {
         "machine": {"cpus": os.cpu_count(), "threads": threads, "platform": platform.platform(),

@@ -143,18 +143,14 @@ def main(argv: list[str] | None = None) -> int:
 
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):  # libraries loaded from now on
         os.environ[var] = str(args.threads)
-    import importlib
-
     import numpy as np
     import torch
-    from threadpoolctl import threadpool_info, threadpool_limits
+    from threadpoolctl import threadpool_info
 
+    from bench_cli import limit_threads
     from bench_data import compose_config
 
-    for name in ("scipy.linalg", "scipy.optimize"):  # scipy's own OpenBLAS: loaded now, so that the limit reaches it
-        importlib.import_module(name)
-    torch.set_num_threads(args.threads)
-    threadpool_limits(args.threads)
+    limit_threads(args.threads)
     exact_n = QUICK_EXACT_N if args.quick else sizes(args.exact_n, EXACT_N)
     sparse_n = extend_to(QUICK_SPARSE_N if args.quick else sizes(args.sparse_n, SPARSE_N), args.max_n)
     max_iter = QUICK_ITERS if args.quick else (args.max_iter or int(compose_config("train").model.max_iter))
