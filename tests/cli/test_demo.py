@@ -58,6 +58,7 @@ def test_demo_run_is_tracked(demo, launch_dir):
     assert {"config.yaml", "results.json"} <= artifact_paths(mlflow_client(launch_dir), run.info.run_id)
 
 
+@pytest.mark.slow
 def test_two_experiments_side_by_side_are_tracked_as_one_run(tmp_path):
     """threads=2: the experiments run in two worker processes; their tables print in order, their metrics and
     figures reach the run's store through the parent, and each stage's seconds are recorded."""

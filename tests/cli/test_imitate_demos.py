@@ -127,6 +127,7 @@ def test_a_robot_motion_is_no_demonstration(launch_dir, model):
     assert not (launch_dir / "never2.json").exists()
 
 
+@pytest.mark.slow
 def test_a_keraal_folder_gives_only_the_exercises_recordings(launch_dir, model):
     """A folder laid out as KERAAL's (every exercise side by side): the other exercises' files are left out, said so."""
     folder = launch_dir / "keraal_like"
