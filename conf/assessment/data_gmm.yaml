@@ -1,8 +1,8 @@
-# Baseline (KERAAL's): rehabgp.assessment.Assessor over rehabgp.assessment.strategies.DataGMMScore,
+# Baseline (KERAAL's): rehabgp.assessment.Assessor over rehabgp.assessment.baselines.DataGMMScore,
 # a GMM over (normalised time, each part's own standardised features), negative log-likelihood.
 _target_: rehabgp.assessment.Assessor
 strategy:
-  _target_: rehabgp.assessment.strategies.DataGMMScore
+  _target_: rehabgp.assessment.baselines.DataGMMScore
   n_components: bic
   candidates: [2, 3, 4, 5, 6, 7, 8, 9, 10]
   reg_covar: 0.001

@@ -1,8 +1,8 @@
-# Baseline: rehabgp.assessment.Assessor over rehabgp.assessment.strategies.DTWMeanScore, each
+# Baseline: rehabgp.assessment.Assessor over rehabgp.assessment.baselines.DTWMeanScore, each
 # frame's distance to the mean demonstration (each part's own standardised features) after DTW.
 _target_: rehabgp.assessment.Assessor
 strategy:
-  _target_: rehabgp.assessment.strategies.DTWMeanScore
+  _target_: rehabgp.assessment.baselines.DTWMeanScore
   alignment: dtw
   window: 0.15
 false_alarm: 0.05

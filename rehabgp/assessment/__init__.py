@@ -18,7 +18,8 @@ from typing import Any, Mapping
 import numpy as np
 
 from rehabgp.assessment.assessor import Assessment, Assessor, smooth
-from rehabgp.assessment.strategies import (DataGMMScore, DTWMeanScore, IdealPoseScore, LatentGMRScore, ScoreStrategy,
+from rehabgp.assessment.baselines import DataGMMScore, DTWMeanScore
+from rehabgp.assessment.strategies import (IdealPoseScore, LatentGMRScore, ScoreStrategy,
                                            align_index)
 from rehabgp.errors import ConfigError, DataError
 

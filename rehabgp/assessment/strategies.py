@@ -13,10 +13,9 @@ further away). Two read the model's own probabilistic structure:
   at the ideal latent point of the matched time, on each part's own joints, each feature's
   residual divided by the GP's predictive variance (noise included).
 
-Two baselines work in the data space, on each part's own joints: ``data_gmm``
-(:class:`DataGMMScore`, KERAAL's: a GMM over time and pose features, the negative
-log-likelihood of each frame) and ``dtw_mean`` (:class:`DTWMeanScore`: the distance of each
-frame to the mean demonstration after DTW).
+Two baselines work in the data space, on each part's own joints
+(:mod:`rehabgp.assessment.baselines`): ``data_gmm`` (KERAAL's GMM over time and pose features) and
+``dtw_mean`` (the distance of each frame to the mean demonstration after DTW).
 
 Time alignment (``alignment``): ``dtw`` matches every frame of the repetition with the
 reference's timeline by DTW within a Sakoe-Chiba band of ``window`` (a fraction of the length),
@@ -32,7 +31,7 @@ import numpy as np
 from rehabgp.assessment.variation import principal_variation, tolerant_distance
 from rehabgp.errors import ConfigError, DataError
 
-__all__ = ["ScoreStrategy", "LatentGMRScore", "IdealPoseScore", "DataGMMScore", "DTWMeanScore", "align_index"]
+__all__ = ["ScoreStrategy", "LatentGMRScore", "IdealPoseScore", "align_index"]
 
 
 def align_index(reference: np.ndarray, sequence: np.ndarray, alignment: str = "dtw", window: float | None = 0.15
@@ -336,77 +335,3 @@ def _spread_per_moment(residuals: Sequence[np.ndarray], indices: Sequence[np.nda
     sigma = max(float(width) * n, 1.0)
     weights = np.exp(-0.5 * ((np.arange(n)[:, None] - index[None, :]) / sigma) ** 2)
     return (weights @ r2) / np.maximum(weights.sum(axis=1, keepdims=True), 1e-12)
-
-
-class DataGMMScore(ScoreStrategy):
-    """KERAAL's baseline: per part, a GMM over (normalised time, the part's own standardised features).
-
-    The frame score is the negative log-likelihood of the frame's row, shifted so that the
-    densest point of the mixture scores 0; time is normalised (``alignment`` is not used).
-
-    :param n_components: an int or ``"bic"``.
-    :param candidates: component counts tried by BIC.
-    """
-
-    name = "data_gmm"
-
-    def __init__(self, alignment: str = "resample", window: float | None = None, n_components: int | str = "bic",
-                 candidates: Sequence[int] = tuple(range(2, 11)), reg_covar: float = 1e-3, seed: int = 0):
-        super().__init__(alignment, window)
-        self._mixture(n_components, candidates, seed)
-        self.reg_covar = float(reg_covar)
-
-    def fit(self, trained: Any, demonstrations: Sequence[np.ndarray], role: str | None = None) -> dict[str, Any]:
-        from rehabgp.motion.gmm import GaussianMixture
-
-        ref: dict[str, Any] = {}
-        for part, cols in self.own_columns(trained).items():
-            pooled = np.vstack([d[:, cols] for d in demonstrations])
-            mean, std = pooled.mean(0), pooled.std(0) + 1e-6
-            rows = np.vstack([np.column_stack([np.linspace(0, 1, len(d)), (d[:, cols] - mean) / std])
-                              for d in demonstrations])
-            gmm = GaussianMixture(self.n_components, candidates=self.candidates, reg_covar=self.reg_covar,
-                                  seed=self.seed).fit(rows)
-            ref[part] = {"gmm": gmm, "columns": cols, "mean": mean, "std": std,
-                         "top": float(gmm.score_samples(rows).max())}
-        return ref
-
-    def frame_scores(self, reference: dict[str, Any], trained: Any, features: np.ndarray, role: str | None = None
-                     ) -> dict[str, np.ndarray]:
-        t = np.linspace(0, 1, features.shape[0])
-        out = {}
-        for part, ref in reference.items():
-            rows = np.column_stack([t, (features[:, ref["columns"]] - ref["mean"]) / ref["std"]])
-            out[part] = np.maximum(ref["top"] - ref["gmm"].score_samples(rows), 0.0)
-        return out
-
-
-class DTWMeanScore(ScoreStrategy):
-    """Baseline: per part, the distance of each frame to the time-normalised mean demonstration after DTW.
-
-    Features are standardised over the demonstrations; the frame score is the squared
-    Euclidean distance to the matched frame of the mean, per feature.
-    """
-
-    name = "dtw_mean"
-
-    def fit(self, trained: Any, demonstrations: Sequence[np.ndarray], role: str | None = None) -> dict[str, Any]:
-        from rehabgp.motion.alignment import resample
-
-        n = int(round(float(np.median([len(d) for d in demonstrations]))))
-        ref: dict[str, Any] = {}
-        for part, cols in self.own_columns(trained).items():
-            pooled = np.vstack([d[:, cols] for d in demonstrations])
-            mean, std = pooled.mean(0), pooled.std(0) + 1e-6
-            avg = np.mean([resample((d[:, cols] - mean) / std, n) for d in demonstrations], axis=0)
-            ref[part] = {"average": avg, "columns": cols, "mean": mean, "std": std}
-        return ref
-
-    def frame_scores(self, reference: dict[str, Any], trained: Any, features: np.ndarray, role: str | None = None
-                     ) -> dict[str, np.ndarray]:
-        out = {}
-        for part, ref in reference.items():
-            z = (features[:, ref["columns"]] - ref["mean"]) / ref["std"]
-            index = align_index(ref["average"], z, self.alignment, self.window)
-            out[part] = ((z - _at(ref["average"], index)) ** 2).mean(axis=1)
-        return out
