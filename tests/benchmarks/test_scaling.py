@@ -23,6 +23,7 @@ def quick_run(tmp_path_factory):
     return json.loads(done.stdout), out
 
 
+@pytest.mark.slow
 def test_quick_rows_have_the_documented_keys(quick_run):
     doc, _ = quick_run
     assert doc["quick"] is True and doc["machine"]["threads"] == 1
@@ -41,6 +42,7 @@ def test_quick_rows_have_the_documented_keys(quick_run):
     assert [g["N"] for g in doc["shared_n"]] == [200]
 
 
+@pytest.mark.slow
 def test_quick_plot_is_a_png(quick_run):
     from PIL import Image
 
