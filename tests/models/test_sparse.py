@@ -178,7 +178,7 @@ def test_a_sparse_fit_starts_from_the_exact_model_on_a_subsample():
     for name in ("human", "robot"):
         assert float(model.views[name].kernel.lengthscale.detach()) == pytest.approx(
             float(exact.views[name].kernel.lengthscale.detach()))
-        assert float(model.views[name].noise) == pytest.approx(float(exact.views[name].noise))
+        assert float(model.views[name].noise.detach()) == pytest.approx(float(exact.views[name].noise.detach()))
     warm = SharedGPLVM(latent_dim=2, max_iter=30, inducing=10, warm_start=40).fit(views, back_view="human")
     cold = SharedGPLVM(latent_dim=2, max_iter=30, inducing=10, warm_start=None).fit(views, back_view="human")
     assert warm.fit_result.warm_evaluations > 0 and cold.fit_result.warm_evaluations == 0
