@@ -54,6 +54,10 @@ def run(cfg: DictConfig) -> dict[str, Any]:
             trained, _, source = train(cfg)
         else:
             trained = load_trained(model_path)
+            known = (trained.metadata.get("trained_on") or {}).get("exercises") or []
+            if recordings is not None and known and exercise not in known:
+                print(f"warning: {cfg.model_path} was not trained on {exercise} (it knows {', '.join(known)}): its "
+                      "latent spaces may not hold this movement", file=sys.stderr)
             if recordings is None:  # the demonstrations are the training data's
                 data_cfg = trained.metadata.get("config", {}).get("data")
                 if not data_cfg:

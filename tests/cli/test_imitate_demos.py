@@ -145,6 +145,12 @@ def test_a_keraal_folder_gives_only_the_exercises_recordings(launch_dir, model):
                                                           "imitate_only_elk"), cwd=launch_dir)
     assert_one_line_error(only_other, "rehabgp-imitate", "no recording of CTK", "ELK")
     assert not (launch_dir / "never3.json").exists()
+    # ELK itself: the model (trained on CTK alone) says it was not trained on it, and imitates
+    args = imitate_args(launch_dir, model, "keraal_like/*ELK*", "ideal_elk.json", "imitate_unseen",
+                        "tracking.enabled=false")
+    unseen = run_cli("rehabgp-imitate", *[a.replace("exercise=CTK", "exercise=ELK") for a in args], cwd=launch_dir)
+    assert unseen.returncode == 0, unseen.stderr
+    assert "was not trained on ELK (it knows CTK)" in unseen.stderr
 
 
 @pytest.mark.slow
