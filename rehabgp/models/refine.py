@@ -32,6 +32,7 @@ import numpy as np
 import torch
 
 from rehabgp.errors import ConfigError, DataError
+from rehabgp.models.device import to_numpy
 
 __all__ = ["refine_latent", "latent_objective", "DEFAULT_STEPS", "DEFAULT_ANCHOR"]
 
@@ -44,26 +45,12 @@ _OBJECTIVES = ("sse", "nlpd")
 
 
 def _posterior(gp: Any, X: torch.Tensor, variance: bool = True) -> tuple[torch.Tensor, torch.Tensor | None]:
-    """Differentiable posterior mean ``(M, D)`` and latent variance ``(M,)`` (``None`` unless ``variance``) of a
-    conditioned view at ``X``.
-
-    The views' own ``predict`` runs under ``torch.no_grad``; this is the same posterior from their cached
-    factors (exact :class:`~rehabgp.models.views.GPView`: ``(X, L, alpha)``; sparse
-    :class:`~rehabgp.models.sparse.SparseGPView`: ``Z, Luu, LB, alpha``), with the graph kept."""
+    """Differentiable posterior mean ``(M, D)`` and latent variance ``(M,)`` (``None`` unless ``variance``: the mean
+    alone costs no triangular solve) of a conditioned view at ``X``."""
+    if variance:
+        return gp.predict(X, grad=True)
     support, alpha = gp.mean_support()
-    Ks = gp._k(X, support)
-    mean = Ks @ alpha
-    if not variance:
-        return mean, None
-    cache = gp._cache
-    if isinstance(cache, dict):  # sparse: k** - |Luu^-1 k_u|^2 + |LB^-1 Luu^-1 k_u|^2
-        t1 = torch.linalg.solve_triangular(cache["Luu"], Ks.T, upper=False)
-        t2 = torch.linalg.solve_triangular(cache["LB"], t1, upper=False)
-        reduction = (t1 ** 2).sum(0) - (t2 ** 2).sum(0)
-    else:  # exact: k** - |L^-1 k_*|^2
-        v = torch.linalg.solve_triangular(cache[1], Ks.T, upper=False)
-        reduction = (v ** 2).sum(0)
-    return mean, (gp._k(X, diag=True) - reduction).clamp_min(0.0)
+    return gp._k(X, support) @ alpha, None
 
 
 def latent_objective(model: Any, Yt: torch.Tensor, X: torch.Tensor, view: str, objective: str = "sse",
@@ -137,7 +124,7 @@ def refine_latent(model: Any, Y: Any, X0: Any, view: str | None = None, steps: i
         raise DataError(f"starting latent points must be ({Yn.shape[0]}, {model.latent_dim}), got {start.shape}")
     if int(steps) == 0 or Yn.shape[0] == 0:
         return start
-    device = model.views[view].Y.device  # the model's tensors' (another device than the CPU's where it was put)
+    device = model.device
     Yt = model._standardise(view, torch.as_tensor(Yn, device=device))
     X0t = torch.as_tensor(start, device=device)
     X = X0t.clone()
@@ -176,4 +163,4 @@ def refine_latent(model: Any, Y: Any, X0: Any, view: str | None = None, steps: i
             X[rows[moved]] = Xa[moved] + step[moved, None] * d[moved]
             small = (value - new_value) <= tol * value.abs().clamp_min(1.0)
             active[rows[pending | small]] = False
-    return X.cpu().numpy()
+    return to_numpy(X)

@@ -188,13 +188,17 @@ class SparseGPView(Parameterized):
             raise ConfigError(f"view {self.name!r} is not conditioned: fit the model first")
         return self._cache["Z"], self._cache["alpha"]
 
-    def predict(self, Xs: torch.Tensor, full_cov: bool = False, include_noise: bool = False
+    def predict(self, Xs: torch.Tensor, full_cov: bool = False, include_noise: bool = False, grad: bool = False
                 ) -> tuple[torch.Tensor, torch.Tensor]:
-        """Posterior mean ``(M, D)`` and variance ``(M,)`` (or covariance ``(M, M)``), standardised units."""
+        """Posterior mean ``(M, D)`` and variance ``(M,)`` (or covariance ``(M, M)``), standardised units.
+
+        :param grad: keep the graph from ``Xs`` (to differentiate with respect to the inputs, e.g. latent points
+            refined on the view: :mod:`rehabgp.models.refine`); without it nothing is recorded.
+        """
         if self._cache is None:
             raise ConfigError(f"view {self.name!r} is not conditioned: fit the model first")
         Z, Luu, LB, alpha = (self._cache[k] for k in ("Z", "Luu", "LB", "alpha"))
-        with torch.no_grad():
+        with torch.set_grad_enabled(grad):
             E, v = self._k_cross(Z, Xs)
             Kus = E * v
             mean = Kus.T @ alpha

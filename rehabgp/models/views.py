@@ -109,13 +109,17 @@ class GPView(Parameterized):
             raise ConfigError(f"view {self.name!r} is not conditioned: fit the model first")
         return self._cache[0], self._cache[2]
 
-    def predict(self, Xs: torch.Tensor, full_cov: bool = False, include_noise: bool = False
+    def predict(self, Xs: torch.Tensor, full_cov: bool = False, include_noise: bool = False, grad: bool = False
                 ) -> tuple[torch.Tensor, torch.Tensor]:
-        """Posterior mean ``(M, D)`` and variance ``(M,)`` (or covariance ``(M, M)``), standardised units."""
+        """Posterior mean ``(M, D)`` and variance ``(M,)`` (or covariance ``(M, M)``), standardised units.
+
+        :param grad: keep the graph from ``Xs`` (to differentiate with respect to the inputs, e.g. latent points
+            refined on the view: :mod:`rehabgp.models.refine`); without it nothing is recorded.
+        """
         if self._cache is None:
             raise ConfigError(f"view {self.name!r} is not conditioned: fit the model first")
         X, L, alpha = self._cache
-        with torch.no_grad():
+        with torch.set_grad_enabled(grad):
             Ks = self._k(Xs, X)
             mean = Ks @ alpha
             v = torch.linalg.solve_triangular(L, Ks.T, upper=False)
