@@ -21,6 +21,7 @@ from typing import Any, Sequence
 import numpy as np
 
 from rehabgp.errors import ConfigError, DataError
+from rehabgp.models.device import to_numpy
 from rehabgp.models.fused import kernel_vector as _kernel_vector
 
 __all__ = ["StreamingPredictor", "PartPredictor", "FrameEncoder"]
@@ -47,28 +48,28 @@ class PartPredictor:
         data_view = part.back_data_view(role)
         self.human_cols = np.asarray(human_cols, dtype=np.intp)
         self.robot_cols = np.asarray(robot_cols, dtype=np.intp)
-        self.h_mean = part._means[data_view].cpu().numpy().copy()
-        self.h_inv_std = 1.0 / part._stds[data_view].cpu().numpy()
-        self.centres = bc.centres.detach().cpu().numpy().copy()
+        self.h_mean = to_numpy(part._means[data_view]).copy()
+        self.h_inv_std = 1.0 / to_numpy(part._stds[data_view])
+        self.centres = to_numpy(bc.centres).copy()
         self.c2 = (self.centres ** 2).sum(1)
         self.gamma = -0.5 / bc.bandwidth ** 2
-        self.W = bc.weights.detach().cpu().numpy().copy()
-        self.b = bc.bias.detach().cpu().numpy().copy()
+        self.W = to_numpy(bc.weights).copy()
+        self.b = to_numpy(bc.bias).copy()
         view = part.views[robot_view]
         self.kind, self.variance, self.lengthscale = _kernel_numpy(view)
         cache = view._cache
         if cache is None:
             raise ConfigError("the model is not conditioned: fit or load it first")
         if isinstance(cache, dict):  # sparse view: mean(x) = k(x, Z) @ alpha
-            self.points = cache["Z"].cpu().numpy().copy()
-            self.alpha = cache["alpha"].cpu().numpy().copy()
+            self.points = to_numpy(cache["Z"]).copy()
+            self.alpha = to_numpy(cache["alpha"]).copy()
         else:
             X, _, alpha = cache
-            self.points = X.cpu().numpy().copy()
-            self.alpha = alpha.cpu().numpy().copy()
+            self.points = to_numpy(X).copy()
+            self.alpha = to_numpy(alpha).copy()
         self.p2 = (self.points ** 2).sum(1)
-        self.r_mean = part._means[robot_view].cpu().numpy().copy()
-        self.r_std = part._stds[robot_view].cpu().numpy().copy()
+        self.r_mean = to_numpy(part._means[robot_view]).copy()
+        self.r_std = to_numpy(part._stds[robot_view]).copy()
         if self.kind == "rbf":  # fold the kernel variance into alpha, the lengthscale into one factor
             self.alpha_v = self.alpha * self.variance
             self.kgamma = -0.5 / self.lengthscale ** 2

@@ -13,6 +13,7 @@ from typing import Any, Callable
 import numpy as np
 import torch
 
+from rehabgp.models.device import to_numpy
 from rehabgp.models.linalg import guarded_loss
 from rehabgp.models.progress import FitProgress
 
@@ -217,7 +218,7 @@ def fit_lbfgsb(model: Any, params: list[torch.Tensor], iters: int, report: Any, 
     from scipy.optimize import minimize
 
     sizes = [p.numel() for p in params]
-    x0 = np.concatenate([p.detach().reshape(-1).cpu().numpy() for p in params]).astype(np.float64)
+    x0 = np.concatenate([to_numpy(p.reshape(-1)) for p in params]).astype(np.float64)
     flat_grad = np.empty_like(x0)
     count = [0]
     last = [math.inf]
@@ -240,7 +241,7 @@ def fit_lbfgsb(model: Any, params: list[torch.Tensor], iters: int, report: Any, 
             if p.grad is None:
                 flat_grad[offset:offset + n] = 0.0
             else:
-                flat_grad[offset:offset + n] = p.grad.reshape(-1).cpu().numpy()
+                flat_grad[offset:offset + n] = to_numpy(p.grad.reshape(-1))
             offset += n
         last[0] = loss
         return loss, flat_grad.copy()
