@@ -195,11 +195,9 @@ def train(cfg: DictConfig, source: PairedSource | None = None, progress: bool | 
     start = time.perf_counter()
     model.fit(H, R, progress=show)
     seconds = time.perf_counter() - start
-    for part in getattr(model, "parts", {}).values():
-        # fitted on a GPU (model.device): the rest of the run (adaptation, the small-batch numpy path, the
-        # model file) works on the CPU, so the fitted parts come back to it
-        if getattr(part, "device", None) is not None and str(part.device) != "cpu":
-            part.to_device("cpu")
+    # fitted on a GPU (model.device): the rest of the run (adaptation, the small-batch numpy path, the model file)
+    # works on the CPU, so the fitted parts come back to it
+    model.to_device("cpu")
     metrics: dict[str, float] = {"train_frames": float(H.shape[0]), "train_seconds": seconds,
                                  "log_likelihood": model.log_likelihood(), "threads": float(torch.get_num_threads()),
                                  "fit_workers": float(model.fit_workers), "fit_threads": float(model.fit_threads)}

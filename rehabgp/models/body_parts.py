@@ -17,6 +17,7 @@ from threadpoolctl import threadpool_limits
 from torch import nn
 
 from rehabgp.errors import ConfigError, DataError
+from rehabgp.models.device import resolve_device
 from rehabgp.models.gplvm import SharedGPLVM
 from rehabgp.models.persistence import ModelFile
 from rehabgp.models.progress import FitProgress
@@ -189,6 +190,15 @@ class BodyPartModel(ModelFile, nn.Module):
             torch.set_num_threads(threads)
             if bar is not None:
                 bar.close()
+        return self
+
+    def to_device(self, device: str = "cpu") -> "BodyPartModel":
+        """Move every part to ``device`` (:meth:`SharedGPLVM.to_device`), in place; a part already there is left as
+        it is. Returns the model."""
+        target = resolve_device(device)
+        for part in self.parts.values():
+            if part.device != target:
+                part.to_device(target)
         return self
 
     def log_likelihood(self) -> float:
