@@ -179,9 +179,11 @@ class Assessor:
                 self.variant_margins[variant] = min(self.assess(e).score / self.threshold for e in examples)
             # the variant under which training's labelled errors stand out most (the first on a tie)
             self.variant = max(variants, key=lambda v: (self.variant_margins[v], -variants.index(v)))
+            if self.variant != variants[-1]:  # the last one calibrated is in place
+                self._calibrate(reference, held_out, kinds, self.variant)
         else:
             self.variant = variants[0]
-        self._calibrate(reference, held_out, kinds, self.variant)
+            self._calibrate(reference, held_out, kinds, self.variant)
         return self
 
     def _calibrate(self, reference: Any, held_out: Sequence[tuple[Any, np.ndarray]], kinds: Mapping[str, Any],

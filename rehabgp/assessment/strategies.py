@@ -219,6 +219,8 @@ class IdealPoseScore(LatentGMRScore):
     name = "ideal_pose"
     #: the demonstrations' spread pooled over the movement, or per moment (``spread_window``)
     SPREADS = ("pooled", "moment")
+    #: the per-moment window ``spread_window="auto"`` tries, a fraction of the movement
+    AUTO_WINDOW = 0.05
 
     def __init__(self, alignment: str = "dtw", window: float | None = 0.15, n_components: int | str = "cv",
                  candidates: Sequence[int] = tuple(range(2, 11)), floor: float = 0.1, spread: float = 1.0,
@@ -296,7 +298,7 @@ class IdealPoseScore(LatentGMRScore):
                 gp_var = entry["var"]
                 entry["var_pooled"] = gp_var + self.spread * np.vstack(residuals[part]).var(axis=0)[None]
                 if self.spread_window is not None:
-                    width = 0.05 if self.spread_window == "auto" else float(self.spread_window)
+                    width = self.AUTO_WINDOW if self.spread_window == "auto" else float(self.spread_window)
                     entry["var_moment"] = gp_var + self.spread * _spread_per_moment(
                         residuals[part], indices, entry["pose"].shape[0], width)
                 entry["var"] = entry["var_pooled"] if self.spread_window in (None, "auto") else entry["var_moment"]
