@@ -31,7 +31,7 @@ def can_fork() -> bool:
     return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
 
 
-def _work(name: str, threads: int, scratch: str) -> tuple[Any, Any, float, list]:
+def _work(name: str, threads: int, scratch: str) -> tuple[Any, Any, float, Any]:
     import torch
     from threadpoolctl import threadpool_limits
 
@@ -43,7 +43,7 @@ def _work(name: str, threads: int, scratch: str) -> tuple[Any, Any, float, list]
     cfg, trained, source, out_dir = _ARGS
     with threadpool_limits(threads):  # numpy's BLAS too: the workers share the run's cores
         part, table = _JOBS[name](cfg, trained, source, logger=logger, out_dir=out_dir)
-    return part, table, time.perf_counter() - start, logger.calls
+    return part, table, time.perf_counter() - start, logger  # its calls, for the parent to replay
 
 
 def run_experiments(experiments: Mapping[str, Callable[..., Any]], cfg: Any, trained: Any, source: Any,
@@ -62,8 +62,6 @@ def run_experiments(experiments: Mapping[str, Callable[..., Any]], cfg: Any, tra
             part, table = evaluate(cfg, trained, source, logger=logger, out_dir=out_dir)
             yield name, part, table, time.perf_counter() - start
         return
-    from rehabgp.tracking.deferred import DeferredLogger
-
     _JOBS, _ARGS = dict(experiments), (cfg, trained, source, out_dir)
     per = max(1, int(threads) // workers)
     try:
@@ -72,10 +70,8 @@ def run_experiments(experiments: Mapping[str, Callable[..., Any]], cfg: Any, tra
             futures = {name: pool.submit(_work, name, per, scratch) for name in experiments}
             try:
                 for name, future in futures.items():  # in order: the first experiment's error is raised
-                    part, table, seconds, calls = future.result()
-                    replay = DeferredLogger(scratch)
-                    replay.calls = calls
-                    replay.replay(logger)
+                    part, table, seconds, deferred = future.result()
+                    deferred.replay(logger)
                     yield name, part, table, seconds
             except BaseException:
                 for future in futures.values():
