@@ -10,5 +10,6 @@ robot_noise_deg: 1.0
 exercises: null
 amplitude_variability: 0.1    # each human repetition's amplitude: 1 +- this (the robot's is fixed)
 duration_variability: 0.15    # and its duration
+part_variability: 0.0         # and, on top, the trunk's and each arm's own amplitude: 1 +- this
 # training uses every stride-th frame (exact GPs cost O(N^3))
 stride: 3

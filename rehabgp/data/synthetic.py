@@ -13,7 +13,8 @@ all in degrees) joined by minimum-jerk interpolation. Human skeletons come from 
 kinematic model whose bone lengths depend on the subject, in Kinect v2 joint order and
 units (metres, camera frame, 30 Hz), with per-repetition amplitude (+-10%) and timing
 (+-15% and a non-uniform warp) variability (both configurable), Kinect-like noise (about
-1.5 cm per joint), occasional jitter and occasional untracked joints reported as zeros. The robot side is
+1.4 cm per joint, drifting smoothly as the sensor's filtered skeleton does, with little frame-to-frame
+jitter), rare glitches and occasional untracked joints reported as zeros. The robot side is
 one demonstration per exercise and label in Poppy motor angles (degrees, pypot
 conventions as in the KERAAL programs) with about 1 degree of recording noise. Each
 human sequence is paired with the robot demonstration of its exercise and label,
@@ -36,7 +37,7 @@ from rehabgp.spaces.kinect import KINECT_V2_JOINTS
 
 __all__ = ["ANGLES", "EXERCISES", "ERRORS", "Subject", "THERAPIST", "PATIENT", "SyntheticSequence",
            "SyntheticDataset", "minimum_jerk", "exercise_angles", "human_skeleton", "robot_angles",
-           "generate_dataset", "ROBOT_MOTORS"]
+           "generate_dataset", "ROBOT_MOTORS", "PART_VARIABILITY", "angle_amplitudes"]
 
 ANGLES = ["trunk_flex", "trunk_tilt", "trunk_rot", "l_flex", "l_abd", "l_rot", "l_elbow",
           "r_flex", "r_abd", "r_rot", "r_elbow"]
@@ -55,20 +56,34 @@ def _pose(**changes: float) -> dict[str, float]:
     return pose
 
 
-_FACE = dict(trunk_flex=8, l_flex=100, l_abd=-8, l_elbow=100, r_flex=100, r_abd=-8, r_elbow=100)
-_STRETCH_L = dict(trunk_tilt=25, trunk_flex=3, l_abd=170, l_flex=5, l_rot=80, l_elbow=20, r_abd=25, r_elbow=35)
-_STRETCH_R = dict(trunk_tilt=-25, trunk_flex=3, r_abd=170, r_flex=5, r_rot=80, r_elbow=20, l_abd=25, l_elbow=35)
-_SPREAD = dict(l_abd=90, r_abd=90, l_rot=85, r_rot=85, l_elbow=5, r_elbow=5, l_flex=0, r_flex=0)
+# The poses follow the KERAAL Poppy programs' own motor branches (``poppyMovements``: the robot's
+# pypot angles read back through :func:`robot_angles`), rounded: CTK raises the forearms in front of
+# the face, then opens the elbows sideways with the hands at the head, and back; ELK takes one arm
+# straight up over the side (humerus turned so that the elbow then folds the hand over the head),
+# tilts the trunk away and folds the elbow, the other arm held out and down; RTK spreads the arms on
+# the programs' branch (flexed 90 degrees, then abducted 90 in the flexed frame, humerus turned 90),
+# and turns the trunk 60 degrees each way, first to the right, the arms swinging 30 degrees further
+# (the programs also turn the humerus 40 degrees more there, which a straight arm does not show in a
+# skeleton: measured, following it made Table 1 worse, 0.11 -> 0.12, so the turn is kept at the spread's).
+_FACE = dict(trunk_flex=8, l_flex=100, l_abd=-16, l_rot=8, l_elbow=76, r_flex=100, r_abd=-16, r_rot=8, r_elbow=76)
+_OPEN = dict(trunk_flex=8, l_flex=103, l_abd=76, l_rot=14, l_elbow=72, r_flex=103, r_abd=76, r_rot=14, r_elbow=72)
+_RAISE_L = dict(l_abd=175, l_flex=4, l_rot=-82, l_elbow=0, r_abd=25, r_flex=18, r_elbow=5)
+_STRETCH_L = dict(_RAISE_L, trunk_tilt=36, trunk_flex=2, l_elbow=70, r_abd=46, r_flex=23, r_elbow=0)
+_RAISE_R = dict(r_abd=175, r_flex=4, r_rot=-82, r_elbow=0, l_abd=25, l_flex=18, l_elbow=5)
+_STRETCH_R = dict(_RAISE_R, trunk_tilt=-36, trunk_flex=2, r_elbow=70, l_abd=46, l_flex=23, l_elbow=0)
+_SPREAD = dict(l_flex=91, r_flex=91, l_abd=88, r_abd=88, l_rot=90, r_rot=90, l_elbow=3, r_elbow=3)
+_TURN_R = dict(_SPREAD, trunk_rot=-61, trunk_flex=15, l_abd=57, r_abd=119)
+_TURN_L = dict(_SPREAD, trunk_rot=61, trunk_flex=15, l_abd=119, r_abd=57)
 
 #: keyframes per exercise: (phase in [0, 1], anatomical pose)
 EXERCISES: dict[str, list[tuple[float, dict[str, float]]]] = {
-    "CTK": [(0.0, _pose()), (0.3, _pose(**_FACE)), (0.6, _pose(**{**_FACE, "l_abd": -2, "r_abd": -2})),
-            (0.9, _pose()), (1.0, _pose())],
-    "ELK": [(0.0, _pose()), (0.2, _pose(**_STRETCH_L)), (0.33, _pose(**_STRETCH_L)), (0.5, _pose()),
-            (0.7, _pose(**_STRETCH_R)), (0.83, _pose(**_STRETCH_R)), (1.0, _pose())],
-    "RTK": [(0.0, _pose()), (0.12, _pose(**_SPREAD)), (0.3, _pose(**_SPREAD, trunk_rot=50)),
-            (0.45, _pose(**_SPREAD)), (0.65, _pose(**_SPREAD, trunk_rot=-50)), (0.8, _pose(**_SPREAD)),
-            (1.0, _pose())],
+    "CTK": [(0.0, _pose()), (0.2, _pose(**_FACE)), (0.3, _pose(**_FACE)), (0.45, _pose(**_OPEN)),
+            (0.6, _pose(**_OPEN)), (0.72, _pose(**_FACE)), (0.8, _pose(**_FACE)), (0.95, _pose()), (1.0, _pose())],
+    "ELK": [(0.0, _pose()), (0.1, _pose(**_RAISE_L)), (0.2, _pose(**_STRETCH_L)), (0.32, _pose(**_STRETCH_L)),
+            (0.42, _pose(**_RAISE_L)), (0.5, _pose()), (0.6, _pose(**_RAISE_R)), (0.7, _pose(**_STRETCH_R)),
+            (0.82, _pose(**_STRETCH_R)), (0.92, _pose(**_RAISE_R)), (1.0, _pose())],
+    "RTK": [(0.0, _pose()), (0.12, _pose(**_SPREAD)), (0.3, _pose(**_TURN_R)), (0.45, _pose(**_SPREAD)),
+            (0.65, _pose(**_TURN_L)), (0.8, _pose(**_SPREAD)), (1.0, _pose())],
 }
 #: nominal duration of one repetition, seconds
 DURATIONS = {"CTK": 6.0, "ELK": 8.0, "RTK": 8.0}
@@ -82,8 +97,10 @@ def _limit(pose: dict[str, float], error: str, exercise: str) -> dict[str, float
             p[f"{s}_flex"] = rest[f"{s}_flex"] + 0.45 * (p[f"{s}_flex"] - rest[f"{s}_flex"])
             p[f"{s}_elbow"] = rest[f"{s}_elbow"] + 0.6 * (p[f"{s}_elbow"] - rest[f"{s}_elbow"])
     elif error == "arms_not_raised" and exercise == "RTK":
+        # on the programs' branch the arm's elevation is in the flexion and the abduction together
         for s in "lr":
-            p[f"{s}_abd"] = rest[f"{s}_abd"] + 0.4 * (p[f"{s}_abd"] - rest[f"{s}_abd"])
+            for a in ("flex", "abd", "rot"):
+                p[f"{s}_{a}"] = rest[f"{s}_{a}"] + 0.4 * (p[f"{s}_{a}"] - rest[f"{s}_{a}"])
     elif error == "arms_not_outstretched" and exercise == "RTK":
         for s in "lr":
             if p[f"{s}_abd"] > 45:
@@ -98,6 +115,22 @@ def _limit(pose: dict[str, float], error: str, exercise: str) -> dict[str, float
     return p
 
 
+#: the angle groups whose movement a repetition scales independently (``part_variability``)
+_GROUPS = ("spine", "left_arm", "right_arm")
+#: the default half-width of each group's own amplitude factor: none (0.25 brought the default model
+#: closer to the KERAAL sample's CTK and ELK recordings and made every synthetic table worse; docs/real_data.md)
+PART_VARIABILITY = 0.0
+
+
+def _group(angle: str) -> str:
+    return "spine" if angle.startswith("trunk_") else "left_arm" if angle.startswith("l_") else "right_arm"
+
+
+def angle_amplitudes(part_amplitudes: dict[str, float]) -> np.ndarray:
+    """``(11,)`` amplitude of each of :data:`ANGLES` from a repetition's ``part_amplitudes`` metadata."""
+    return np.array([float(part_amplitudes[_group(a)]) for a in ANGLES])
+
+
 #: error kinds per exercise (the paper's)
 ERRORS: dict[str, list[str]] = {"CTK": ["arms_not_raised"], "ELK": ["arm_not_tilted"],
                                 "RTK": ["arms_not_raised", "arms_not_outstretched"]}
@@ -109,16 +142,19 @@ def minimum_jerk(tau: np.ndarray) -> np.ndarray:
     return tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
 
 
-def exercise_angles(exercise: str, phase: np.ndarray, label: str = "correct", amplitude: float = 1.0
+def exercise_angles(exercise: str, phase: np.ndarray, label: str = "correct", amplitude: float | np.ndarray = 1.0
                     ) -> np.ndarray:
-    """``(T, 11)`` anatomical angles (degrees) of an exercise at phases in ``[0, 1]``."""
+    """``(T, 11)`` anatomical angles (degrees) of an exercise at phases in ``[0, 1]``.
+
+    :param amplitude: the movement's scale about the rest pose: one factor, or one per angle (``(11,)``).
+    """
     if exercise not in EXERCISES:
         raise KeyError(f"unknown exercise {exercise!r}; have {sorted(EXERCISES)}")
     keys = EXERCISES[exercise]
     poses = [_limit(p, label, exercise) if label != "correct" else p for _, p in keys]
     K = np.array([[p[a] for a in ANGLES] for p in poses], dtype=np.float64)
     rest = np.array([REST[a] for a in ANGLES])
-    K = rest + amplitude * (K - rest)
+    K = rest + np.asarray(amplitude, dtype=np.float64) * (K - rest)
     times = np.array([t for t, _ in keys])
     phase = np.clip(np.asarray(phase, dtype=np.float64), 0.0, 1.0)
     seg = np.clip(np.searchsorted(times, phase, side="right") - 1, 0, len(times) - 2)
@@ -148,7 +184,7 @@ def robot_angles(angles: np.ndarray) -> np.ndarray:
 class Subject:
     """Morphology and placement of a synthetic subject.
 
-    :param scale: overall size (1.0: trunk of about 0.47 m).
+    :param scale: overall size (1.0: trunk of about 0.44 m).
     :param bone_factors: per-bone multiplicative factors (seeded per subject).
     :param yaw: rotation about the vertical relative to facing the camera, degrees.
     :param position: SpineBase position in the camera frame, metres.
@@ -162,8 +198,10 @@ class Subject:
     amplitude: float = 1.0
 
     def bones(self) -> dict[str, float]:
-        base = dict(hip=0.10, hip_drop=0.06, spine_low=0.25, spine_up=0.22, neck=0.08, head=0.12, shoulder=0.18,
-                    upper_arm=0.29, forearm=0.26, hand=0.08, tip=0.07, thigh=0.42, shin=0.42, foot=0.15)
+        # the Kinect v2's joint centres (measured on the KERAAL sample's recordings: its bones, median over
+        # frames, are shorter than anatomical segments: upper arm 0.25-0.28 m, shoulder to spine 0.16-0.17 m)
+        base = dict(hip=0.075, hip_drop=0.045, spine_low=0.25, spine_up=0.19, neck=0.06, head=0.14, shoulder=0.165,
+                    upper_arm=0.265, forearm=0.245, hand=0.07, tip=0.06, thigh=0.42, shin=0.42, foot=0.15)
         rng = np.random.default_rng(10_007 + self.seed)
         return {k: v * self.scale * float(rng.uniform(0.95, 1.05)) for k, v in base.items()}
 
@@ -250,11 +288,25 @@ def human_skeleton(angles: np.ndarray, subject: Subject) -> np.ndarray:
     return body @ R_cam.T + np.asarray(subject.position)
 
 
-def _kinect_noise(frames: np.ndarray, rng: np.random.Generator, sigma: float = 0.009,
-                  jitter_rate: float = 0.003, dropout_rate: float = 0.002) -> np.ndarray:
-    """Add Kinect-like noise: ~1.5 cm per joint, rare 5 cm jitter, rare untracked (zero) joints."""
+def _kinect_noise(frames: np.ndarray, rng: np.random.Generator, sigma: float = 0.008, white: float = 0.0015,
+                  smoothing: float = 4.0, jitter_rate: float = 0.003, dropout_rate: float = 0.002) -> np.ndarray:
+    """Add Kinect-like noise: ~1.4 cm per joint that drifts smoothly, little frame-to-frame jitter, rare 5 cm
+    glitches and rare untracked (zero) joints.
+
+    The sensor's error is mostly slow (its skeleton is filtered over frames): a Gaussian-smoothed
+    process of ``sigma`` metres per coordinate, correlated over ``smoothing`` frames (standard deviation
+    of the smoothing window), plus ``white`` metres of independent noise per frame. Measured on the
+    KERAAL sample's Kinect recordings, the frame-to-frame noise (second differences of the arm joints,
+    robust) is 1-2.5 mm; an independent 9 mm per frame (this generator before) gave 9.
+    """
+    from scipy.ndimage import gaussian_filter1d
+
     T, J, _ = frames.shape
-    out = frames + rng.normal(0.0, sigma, size=frames.shape)
+    drift = rng.normal(0.0, 1.0, size=frames.shape)
+    if T > 1 and smoothing > 0:
+        # unit variance again after the smoothing: a Gaussian window of std s keeps 1 / (2 s sqrt(pi)) of it
+        drift = gaussian_filter1d(drift, smoothing, axis=0, mode="reflect") * np.sqrt(2.0 * smoothing * np.sqrt(np.pi))
+    out = frames + sigma * drift + rng.normal(0.0, white, size=frames.shape)
     distal = [KINECT_V2_JOINTS.index(n) for n in ("HandLeft", "HandRight", "WristLeft", "WristRight", "HandTipLeft",
                                                     "HandTipRight", "ThumbLeft", "ThumbRight", "FootLeft",
                                                     "FootRight", "AnkleLeft", "AnkleRight")]
@@ -336,20 +388,26 @@ def _robot_demo(exercise: str, label: str, fps: float, rng: np.random.Generator,
 
 def _human_sequence(exercise: str, label: str, subject: Subject, role: str, repetition: int, fps: float,
                     rng: np.random.Generator, demo: Recording, split: str, noise: bool = True,
-                    amplitude_variability: float = 0.1, duration_variability: float = 0.15
-                    ) -> SyntheticSequence:
+                    amplitude_variability: float = 0.1, duration_variability: float = 0.15,
+                    part_variability: float = 0.0) -> SyntheticSequence:
     # one draw each whatever the variability, so that changing one leaves the other draws as they were
     duration = DURATIONS[exercise] * float(rng.uniform(1.0 - duration_variability, 1.0 + duration_variability))
     n = int(round(duration * fps)) + 1
     phase = _warp(n, rng)
     amplitude = subject.amplitude * float(rng.uniform(1.0 - amplitude_variability, 1.0 + amplitude_variability))
-    angles = exercise_angles(exercise, phase, label, amplitude)
+    # people do not scale the whole movement alike: the trunk and each arm may get their own factor on top
+    # (drawn only where asked, so that the default data set's draws are those of before the option)
+    part_factors = (rng.uniform(1.0 - part_variability, 1.0 + part_variability, size=len(_GROUPS))
+                    if part_variability > 0 else np.ones(len(_GROUPS)))
+    part_amplitudes = {g: float(amplitude * f) for g, f in zip(_GROUPS, part_factors)}
+    angles = exercise_angles(exercise, phase, label, angle_amplitudes(part_amplitudes))
     frames = human_skeleton(angles, subject)
     if noise:
         frames = _kinect_noise(frames, rng)
     meta = {"exercise": exercise, "label": label, "role": role, "subject": subject.name,
             "repetition": repetition, "source": f"synthetic:{subject.name}:{exercise}:{label}:{repetition}",
-            "split": split, "amplitude": amplitude}
+            "split": split, "amplitude": amplitude,
+            "part_amplitudes": part_amplitudes}
     human = Recording(frames, fps, KINECT_V2_JOINTS, kind="skeleton", metadata=meta)
     demo_phase = np.linspace(0.0, 1.0, demo.n_frames)
     aligned = np.stack([np.interp(phase, demo_phase, demo.frames[:, m]) for m in range(demo.frames.shape[1])], 1)
@@ -361,7 +419,7 @@ def generate_dataset(seed: int = 0, n_train_reps: int = 3, n_test_reps: int = 1,
                      n_patient_reps: int = 1, fps: float = 30.0, robot_noise_deg: float = 1.0,
                      exercises: Iterable[str] | None = None, therapist: Subject = THERAPIST,
                      patient: Subject = PATIENT, amplitude_variability: float = 0.1,
-                     duration_variability: float = 0.15) -> SyntheticDataset:
+                     duration_variability: float = 0.15, part_variability: float = PART_VARIABILITY) -> SyntheticDataset:
     """Generate the synthetic KERAAL-like dataset.
 
     Therapist: ``n_train_reps`` correct repetitions per exercise and ``n_error_reps`` of each
@@ -372,12 +430,15 @@ def generate_dataset(seed: int = 0, n_train_reps: int = 3, n_test_reps: int = 1,
     :param amplitude_variability: each human repetition's amplitude is its subject's times a factor
         drawn uniformly in ``1 +- amplitude_variability`` (the robot demonstration has one amplitude).
     :param duration_variability: likewise for each repetition's duration around the exercise's nominal one.
+    :param part_variability: on top of that, the trunk's and each arm's movement get their own factor drawn
+        in ``1 +- part_variability`` (a repetition may tilt the trunk less and raise the arm as far).
     """
     for name, value in (("amplitude_variability", amplitude_variability),
-                        ("duration_variability", duration_variability)):
+                        ("duration_variability", duration_variability), ("part_variability", part_variability)):
         if not 0.0 <= float(value) < 1.0:
             raise ConfigError(f"{name} must be in [0, 1), got {value!r}")
-    var = dict(amplitude_variability=float(amplitude_variability), duration_variability=float(duration_variability))
+    var = dict(amplitude_variability=float(amplitude_variability), duration_variability=float(duration_variability),
+               part_variability=float(part_variability))
     rng = np.random.default_rng(seed)
     chosen = list(exercises or EXERCISES)
     demos: dict[tuple[str, str], Recording] = {}

@@ -55,7 +55,7 @@ def test_retime_by_phase_undoes_the_generated_timing(imitation_gap):
         truth = data.ideal_robot(seq.exercise).frames
         aligned = imitation_gap.retime_by_phase(seq.robot.frames, seq.phase, truth.shape[0])
         assert rmse(aligned, truth) < 0.7
-        assert rmse(aligned, truth) < 0.5 * rmse(resample_to(seq.robot.frames, truth.shape[0]), truth)
+        assert rmse(aligned, truth) < 0.6 * rmse(resample_to(seq.robot.frames, truth.shape[0]), truth)
     with pytest.raises(DataError, match="increase"):
         imitation_gap.retime_by_phase(np.zeros((3, 2)), np.array([0.0, 0.5, 0.5]), 4)
     with pytest.raises(DataError, match="does not match"):

@@ -6,8 +6,9 @@ import pytest
 
 from rehabgp.data.datasets import SyntheticSource, select, training_arrays
 from rehabgp.data.repair import missing_mask
-from rehabgp.data.synthetic import (ERRORS, EXERCISES, PATIENT, ROBOT_MOTORS, THERAPIST, exercise_angles,
-                                    generate_dataset, human_skeleton, minimum_jerk)
+from rehabgp.data.synthetic import (ERRORS, EXERCISES, PART_VARIABILITY, PATIENT, ROBOT_MOTORS, THERAPIST,
+                                    angle_amplitudes,
+                                    exercise_angles, generate_dataset, human_skeleton, minimum_jerk)
 from rehabgp.spaces import KINECT_V2_JOINTS
 
 J = {name: k for k, name in enumerate(KINECT_V2_JOINTS)}
@@ -27,7 +28,7 @@ def small(seed: int):
 
 def clean_frames(seq):
     subject = THERAPIST if seq.subject == "therapist" else PATIENT
-    angles = exercise_angles(seq.exercise, seq.phase, seq.label, seq.human.metadata["amplitude"])
+    angles = exercise_angles(seq.exercise, seq.phase, seq.label, angle_amplitudes(seq.human.metadata["part_amplitudes"]))
     return human_skeleton(angles, subject)
 
 
@@ -134,6 +135,51 @@ def test_kinect_like_noise_of_about_one_and_a_half_centimetres(full):
     assert 0.01 < np.median(errors) < 0.02
     assert 0.012 < np.sqrt(np.mean(np.minimum(errors, 0.05) ** 2)) < 0.02
     assert np.max(errors) > 0.05  # occasional jitter
+
+
+def test_the_noise_drifts_smoothly_with_little_frame_to_frame_jitter(full):
+    # the KERAAL sample's Kinect: 1-2.5 mm of robust frame-to-frame noise on the arm joints
+    arms = [J[f"{j}{s}"] for s in ("Left", "Right") for j in ("Shoulder", "Elbow", "Wrist")]
+    second = []
+    for seq in full.select(role="therapist"):
+        frames = seq.human.frames
+        ok = ~missing_mask(frames)[:, arms].any(1)
+        ok = ok[2:] & ok[1:-1] & ok[:-2]
+        second.append(np.abs(np.diff(frames[:, arms], n=2, axis=0))[ok])
+    jitter = np.median(np.concatenate(second)) / 0.6745 / np.sqrt(6.0)  # as white noise of this sigma
+    assert 0.0005 < jitter < 0.003
+
+
+def test_each_part_can_get_its_own_amplitude_on_top_of_the_repetition_s(full):
+    for seq in full.select(role="therapist"):
+        amp, parts = seq.human.metadata["amplitude"], seq.human.metadata["part_amplitudes"]
+        assert set(parts) == {"spine", "left_arm", "right_arm"}
+        assert all(1.0 - PART_VARIABILITY - 1e-12 <= v / amp <= 1.0 + PART_VARIABILITY + 1e-12 for v in parts.values())
+    varied = generate_dataset(seed=0, part_variability=0.25, exercises=["CTK"])
+    spreads = [max(s.human.metadata["part_amplitudes"].values()) - min(s.human.metadata["part_amplitudes"].values())
+               for s in varied.sequences]
+    assert max(spreads) > 0.1
+    for seq in generate_dataset(seed=0, part_variability=0.0, exercises=["CTK"]).sequences:
+        assert set(seq.human.metadata["part_amplitudes"].values()) == {seq.human.metadata["amplitude"]}
+    from rehabgp.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="part_variability"):
+        generate_dataset(seed=0, part_variability=-0.1)
+
+
+def test_the_robot_moves_on_the_keraal_programs_branches(full):
+    ctk, elk, rtk = (clean_demo(full, ex, "correct") for ex in ("CTK", "ELK", "RTK"))
+    # CTK: forearms before the face (shoulders flexed, slightly adducted), then the elbows opened sideways
+    assert ctk[:, M["l_shoulder_y"]].min() < -95.0 and ctk[:, M["l_shoulder_x"]].min() < -10.0
+    assert ctk[:, M["l_shoulder_x"]].max() > 70.0 and ctk[:, M["r_shoulder_x"]].min() < -70.0
+    # ELK: the arm straight up over the side on shoulder_x, the humerus turned (arm_z positive on the left)
+    up = elk[:, M["l_shoulder_x"]] > 170.0
+    assert up.any() and np.all(elk[up, M["l_arm_z"]] > 70.0)
+    assert elk[:, M["l_elbow_y"]].min() < -60.0  # the elbow folds the hand over the head
+    # RTK: arms spread on the flexed branch (shoulder_y near -90, arm_z near -90 on the left), trunk turned 60
+    held = (np.abs(rtk[:, M["abs_z"]]) < 1.0) & (rtk[:, M["l_shoulder_y"]] < -89.0)
+    assert held.any() and np.all(np.abs(rtk[held, M["l_arm_z"]] + 90.0) < 5.0)
+    assert rtk[:, M["abs_z"]].max() > 55.0 and rtk[:, M["abs_z"]].min() < -55.0
 
 
 def test_untracked_joints_occur_as_zeros_over_a_full_dataset(full):
