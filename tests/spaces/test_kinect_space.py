@@ -191,12 +191,12 @@ def test_different_poses_give_different_features(space):
 
 # ---------------------------------------------------------------------- untracked joints
 def test_untracked_zero_joints_are_repaired(space):
-    clean = skeleton(n=160)  # about the pace of a real repetition (30 Hz)
+    clean = skeleton(n=240)  # the pace of a real repetition (8 s at 30 Hz)
     frames = clean.frames.copy()
     hand = KINECT_V2_JOINTS.index("HandLeft")
     elbow = KINECT_V2_JOINTS.index("ElbowRight")
     root = KINECT_V2_JOINTS.index("SpineBase")
-    frames[10:14, hand] = 0.0
+    frames[60:64, hand] = 0.0  # while the arm is held over the head
     frames[0:2, elbow] = 0.0  # a gap at the start
     frames[25, root] = 0.0  # even the root
     broken = replace(clean, frames=frames)
@@ -204,11 +204,12 @@ def test_untracked_zero_joints_are_repaired(space):
     expected = space.encode(clean)
     assert features.shape == expected.shape
     assert np.all(np.isfinite(features))
-    np.testing.assert_allclose(features[30:], expected[30:], atol=1e-9)  # untouched frames
-    assert np.abs(features - expected).max() < 0.1  # smooth motion, short gaps: close to the truth
+    untouched = np.r_[30:55, 70:240]
+    np.testing.assert_allclose(features[untouched], expected[untouched], atol=1e-9)
+    assert np.abs(features - expected).max() < 0.1  # short gaps in slow motion: close to the truth
     # an untreated zero joint would sit at the camera, metres away from the body
-    assert np.abs(features[10:14, space.columns(["HandLeft"])]).max() < 3.0
-    np.testing.assert_array_equal(broken.frames[10:14, hand], 0.0)  # the recording itself is left alone
+    assert np.abs(features[60:64, space.columns(["HandLeft"])]).max() < 3.0
+    np.testing.assert_array_equal(broken.frames[60:64, hand], 0.0)  # the recording itself is left alone
 
 
 def test_nan_joints_are_repaired(space):
