@@ -24,7 +24,7 @@ from rehabgp.models.fused import fused_kind, fused_log_marginal
 from rehabgp.models.kernels import kernel_spec, make_kernel, prior_spec
 from rehabgp.models.linalg import cholesky_with_jitter, fixed_features_map, gaussian_log_marginal
 from rehabgp.models.persistence import ModelFile
-from rehabgp.models.sparse import SparseGPView, kmeans
+from rehabgp.models.sparse import SparseGPView, inducing_points, kmeans
 from rehabgp.models.training import FitResult, exact_warm_start, optimise, sparse_warm_frames
 from rehabgp.models.uncertain import expected_rbf_mean, is_squared_exponential
 from rehabgp.models.views import GPView
@@ -36,6 +36,11 @@ _LOG_2PI = math.log(2.0 * math.pi)
 SMALL_BATCH = 32
 #: default number of back-constraint centres of the sparse model (k-means of the back-view data)
 SPARSE_BACK_CENTRES = 256
+#: relative ridge of the sparse model's back-constraint least squares onto a warm start's latent points. The
+#: default ``1e-3`` (a PCA start: a rough target) missed the exact warm start's layout by 4-10 % of its spread
+#: on the benchmark's 1,000 frames and cost the sparse fit most of its held-out accuracy; at ``1e-9`` it
+#: follows it to about 0.1 %
+SPARSE_WARM_RIDGE = 1e-9
 
 
 def _check_view_weights(view_weights: Mapping[str, float] | None) -> dict[str, float]:
@@ -80,8 +85,12 @@ class SharedGPLVM(ModelFile, Parameterized):
     :param seed: random seed (used by initialisation tie-breaks and sampling).
     :param inducing: ``None`` for the exact model; an int ``M`` for the sparse variant: each view a
         :class:`~rehabgp.models.sparse.SparseGPView` with ``M`` inducing inputs learned in the latent space
-        (initialised by k-means of the initial latent points), and the back constraint over
-        ``max(M, 256)`` centres (k-means of the back-view data) unless ``back_centres`` says otherwise.
+        (initialised by k-means of the initial latent points: with the warm start, those of every frame through
+        the exact warm-start model's back constraint), and the back constraint over
+        ``max(M, 256)`` centres (k-means of the back-view data) unless ``back_centres`` says otherwise;
+        ``"auto"``: ``M`` chosen from the number of frames ``N`` at each fit
+        (:func:`~rehabgp.models.sparse.inducing_points`: ``N M^2`` kept near a fixed budget, 192 at 1,000 frames,
+        96 at 4,000, at least 64 and at most 256).
     :param back_centres: number of back-constraint centres: ``None`` for every training point (exact model)
         or ``max(inducing, 256)`` (sparse model: its cost is ``N x centres``, linear in ``N``); an int picks
         that many k-means centres of the back-view data.
@@ -94,7 +103,8 @@ class SharedGPLVM(ModelFile, Parameterized):
         Sparse model: first the exact model on that many evenly spaced frames (a fraction capped at
         :data:`~rehabgp.models.training.SPARSE_WARM_MAX`), for ``warm_iters`` of the iterations; its kernel
         hyperparameters and noises, and every frame's latent point through its back constraint (hence the
-        k-means inducing inputs), start the sparse fit.
+        k-means inducing inputs), start the sparse fit; the sparse back constraint is fitted to those latent points
+        with a small ridge (:data:`SPARSE_WARM_RIDGE`), so that it starts from the warm start's layout.
     :param warm_levels: warm-start stages: the last on ``warm_start``'s frames, each earlier one on half the frames
         of the next (while at least :data:`~rehabgp.models.training.WARM_START_MIN`), smallest first.
     :param warm_iters: each warm-start stage's iteration budget, as a fraction of ``max_iter``.
@@ -118,7 +128,7 @@ class SharedGPLVM(ModelFile, Parameterized):
     def __init__(self, latent_dim: int = 2, kernel: Any = "rbf", noise: float = 0.1, noise_prior: Any = None,
                  bandwidth: float | None = None, bandwidth_scale: float = 1.0, optimizer: str = "lbfgs",
                  max_iter: int = 500, lr: float = 1.0, tol: float = 1e-7, init: str = "pca", seed: int = 0,
-                 inducing: int | None = None, standardise: str = "view", back_centres: int | None = None,
+                 inducing: int | str | None = None, standardise: str = "view", back_centres: int | None = None,
                  warm_start: int | float | None = 0.5, view_weights: Mapping[str, float] | None = None,
                  restarts: int = 1, restart_scale: float = 0.5, warm_levels: int = 1, warm_iters: float = 0.5,
                  device: str = "cpu"):
@@ -146,12 +156,17 @@ class SharedGPLVM(ModelFile, Parameterized):
         self.tol = float(tol)
         self.init = init
         self.seed = int(seed)
-        if inducing is not None and (isinstance(inducing, bool) or int(inducing) < 1):
-            raise ConfigError(f"inducing must be null (exact model) or a positive number of inducing points, "
-                              f"got {inducing!r}")
+        if inducing is not None and inducing != "auto":
+            try:
+                bad = isinstance(inducing, bool) or int(inducing) < 1
+            except (TypeError, ValueError):
+                bad = True
+            if bad:
+                raise ConfigError(f"inducing must be null (exact model), a positive number of inducing points or "
+                                  f"'auto', got {inducing!r}")
         if back_centres is not None and (isinstance(back_centres, bool) or int(back_centres) < 1):
             raise ConfigError(f"back_centres must be null or a positive int, got {back_centres!r}")
-        self.inducing = None if inducing is None else int(inducing)
+        self.inducing = None if inducing is None else inducing if inducing == "auto" else int(inducing)
         self.back_centres = None if back_centres is None else int(back_centres)
         if warm_start is not None:
             bad = isinstance(warm_start, bool) or not isinstance(warm_start, (int, float))
@@ -356,14 +371,19 @@ class SharedGPLVM(ModelFile, Parameterized):
         self.register_buffer("_Yback", Yb)
         bandwidth = self.bandwidth or self.bandwidth_scale * median_bandwidth(Yb)
         n_centres = self.back_centres
-        if n_centres is None and self.inducing is not None:
-            n_centres = max(self.inducing, SPARSE_BACK_CENTRES)
+        m = inducing_points(Yb.shape[0], self.inducing)
+        if n_centres is None and m is not None:
+            n_centres = max(m, SPARSE_BACK_CENTRES)
         centres = Yb if n_centres is None or n_centres >= Yb.shape[0] else kmeans(Yb, n_centres, seed=self.seed)
         bc = RBFBackConstraint(centres, self.latent_dim, bandwidth)
-        bc.initialise(Yb, X0)
+        if self.is_sparse and initial_latent is not None:
+            # follow the warm start's layout closely (see SPARSE_WARM_RIDGE); the PCA start keeps its ridge
+            bc.initialise(Yb, X0, ridge=SPARSE_WARM_RIDGE)
+        else:
+            bc.initialise(Yb, X0)
         self.back_constraints = nn.ModuleDict({back_view: bc})
         self._phi_cache = None
-        Z0 = None if self.inducing is None else kmeans(X0, self.inducing, seed=self.seed + 1)
+        Z0 = None if m is None else kmeans(X0, m, seed=self.seed + 1)
         views_mod = nn.ModuleDict()
         for name, Y in std_data.items():
             kernel = make_kernel(input_dim=self.latent_dim, **self.kernel_config)

@@ -27,11 +27,27 @@ from rehabgp.models.fused import fused_kind
 from rehabgp.models.kernels import hyper_log_prior, make_prior
 from rehabgp.models.linalg import cholesky_with_jitter
 
-__all__ = ["SparseGPView", "kmeans", "UU_JITTER"]
+__all__ = ["SparseGPView", "kmeans", "inducing_points", "UU_JITTER", "AUTO_BUDGET", "AUTO_MIN", "AUTO_MAX"]
 
 _LOG_2PI = math.log(2.0 * math.pi)
 #: relative jitter always added to ``K_uu`` (times the kernel variance)
 UU_JITTER = 1e-6
+#: ``inducing="auto"``: ``M = sqrt(AUTO_BUDGET / N)`` inducing points per view, within ``[AUTO_MIN, AUTO_MAX]``. An
+#: evaluation costs ``O(N M^2)``, so its cost stays near that of ``N = 1,000, M = 192`` (4.2 % over the exact model's
+#: held-out error on the benchmark, M = 64 there: 12.6 %) until the floor; more frames need no more points to cover
+#: the same motions, so past the floor the cost grows linearly in N
+AUTO_BUDGET = 1000 * 192 ** 2
+AUTO_MIN, AUTO_MAX = 64, 256
+
+
+def inducing_points(n: int, inducing: int | str | None) -> int | None:
+    """The number of inducing points per view of a fit on ``n`` frames: ``inducing`` itself where it is a number
+    (``None``: the exact model), for ``"auto"`` ``sqrt(AUTO_BUDGET / n)`` rounded to a multiple of 8 and clipped to
+    ``[AUTO_MIN, AUTO_MAX]`` (more inducing points where they are cheap), at most ``n``."""
+    if inducing is None or inducing != "auto":
+        return inducing
+    m = 8 * round(math.sqrt(AUTO_BUDGET / max(int(n), 1)) / 8)
+    return max(1, min(int(n), max(AUTO_MIN, min(AUTO_MAX, m))))
 
 
 def kmeans(X: torch.Tensor, k: int, seed: int = 0, iterations: int = 25) -> torch.Tensor:
