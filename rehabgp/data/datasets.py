@@ -66,23 +66,21 @@ class SyntheticSource:
     :param exercises: a subset of ``CTK``, ``ELK``, ``RTK``.
     :param amplitude_variability: half-width of each human repetition's amplitude factor around 1.
     :param duration_variability: half-width of each human repetition's duration factor around 1.
-    :param part_variability: half-width of the trunk's and each arm's own amplitude factor, on top
-        (default :data:`rehabgp.data.synthetic.PART_VARIABILITY`).
+    :param part_variability: half-width of the trunk's and each arm's own amplitude factor, on top.
     """
 
     def __init__(self, seed: int = 0, n_train_reps: int = 3, n_test_reps: int = 1, n_error_reps: int = 1,
                  n_patient_reps: int = 1, fps: float = 30.0, robot_noise_deg: float = 1.0,
                  exercises: list[str] | None = None, amplitude_variability: float = 0.1,
-                 duration_variability: float = 0.15, part_variability: float | None = None):
-        from rehabgp.data.synthetic import PART_VARIABILITY, generate_dataset
+                 duration_variability: float = 0.15, part_variability: float = 0.0):
+        from rehabgp.data.synthetic import generate_dataset
 
         self.dataset = generate_dataset(seed=seed, n_train_reps=n_train_reps, n_test_reps=n_test_reps,
                                         n_error_reps=n_error_reps, n_patient_reps=n_patient_reps, fps=fps,
                                         robot_noise_deg=robot_noise_deg, exercises=exercises,
                                         amplitude_variability=amplitude_variability,
                                         duration_variability=duration_variability,
-                                        part_variability=PART_VARIABILITY if part_variability is None
-                                        else part_variability)
+                                        part_variability=part_variability)
         self._sequences = [
             PairedSequence(s.exercise, s.role, s.label, s.subject, s.human, s.robot,
                            split=s.human.metadata["split"], name=s.human.metadata["source"])

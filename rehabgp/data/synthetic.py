@@ -37,7 +37,7 @@ from rehabgp.spaces.kinect import KINECT_V2_JOINTS
 
 __all__ = ["ANGLES", "EXERCISES", "ERRORS", "Subject", "THERAPIST", "PATIENT", "SyntheticSequence",
            "SyntheticDataset", "minimum_jerk", "exercise_angles", "human_skeleton", "robot_angles",
-           "generate_dataset", "ROBOT_MOTORS", "PART_VARIABILITY", "angle_amplitudes"]
+           "generate_dataset", "ROBOT_MOTORS", "PART_ANGLES", "PART_VARIABILITY", "angle_amplitudes"]
 
 ANGLES = ["trunk_flex", "trunk_tilt", "trunk_rot", "l_flex", "l_abd", "l_rot", "l_elbow",
           "r_flex", "r_abd", "r_rot", "r_elbow"]
@@ -115,20 +115,21 @@ def _limit(pose: dict[str, float], error: str, exercise: str) -> dict[str, float
     return p
 
 
-#: the angle groups whose movement a repetition scales independently (``part_variability``)
+#: anatomical angles of each body part (the groups ``part_variability`` scales independently)
+PART_ANGLES: dict[str, list[str]] = {"left_arm": [a for a in ANGLES if a.startswith("l_")],
+                                     "right_arm": [a for a in ANGLES if a.startswith("r_")],
+                                     "spine": [a for a in ANGLES if a.startswith("trunk_")]}
+_PART_OF = {a: part for part, angles in PART_ANGLES.items() for a in angles}
+#: the order of the parts' amplitude draws
 _GROUPS = ("spine", "left_arm", "right_arm")
 #: the default half-width of each group's own amplitude factor: none (0.25 brought the default model
 #: closer to the KERAAL sample's CTK and ELK recordings and made every synthetic table worse; docs/real_data.md)
 PART_VARIABILITY = 0.0
 
 
-def _group(angle: str) -> str:
-    return "spine" if angle.startswith("trunk_") else "left_arm" if angle.startswith("l_") else "right_arm"
-
-
 def angle_amplitudes(part_amplitudes: dict[str, float]) -> np.ndarray:
     """``(11,)`` amplitude of each of :data:`ANGLES` from a repetition's ``part_amplitudes`` metadata."""
-    return np.array([float(part_amplitudes[_group(a)]) for a in ANGLES])
+    return np.array([float(part_amplitudes[_PART_OF[a]]) for a in ANGLES])
 
 
 #: error kinds per exercise (the paper's)

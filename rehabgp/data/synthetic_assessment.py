@@ -22,18 +22,14 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from rehabgp.data.recording import Recording
-from rehabgp.data.synthetic import (ANGLES, DURATIONS, ERRORS, EXERCISES, REST, THERAPIST, Subject, _kinect_noise,
-                                    _warp, exercise_angles, human_skeleton)
+from rehabgp.data.synthetic import (ANGLES, DURATIONS, ERRORS, EXERCISES, PART_ANGLES, REST, THERAPIST, Subject,
+                                    _kinect_noise, _warp, exercise_angles, human_skeleton)
 from rehabgp.errors import ConfigError
 from rehabgp.spaces.kinect import KINECT_V2_JOINTS
 
 __all__ = ["PART_ANGLES", "EXTRA_ERRORS", "AssessmentCase", "error_angles", "excess_deviation",
            "generate_assessment_set", "error_repetitions"]
 
-#: anatomical angles of each body part
-PART_ANGLES: dict[str, list[str]] = {"left_arm": [a for a in ANGLES if a.startswith("l_")],
-                                     "right_arm": [a for a in ANGLES if a.startswith("r_")],
-                                     "spine": [a for a in ANGLES if a.startswith("trunk_")]}
 #: error kinds the training data has no example of: ``{exercise: {kind: {angle: factor of the movement}}}``
 EXTRA_ERRORS: dict[str, dict[str, dict[str, float]]] = {"RTK": {"trunk_not_rotated": {"trunk_rot": 0.3}},
                                                         "CTK": {"trunk_bent": {"trunk_flex": 4.0}}}

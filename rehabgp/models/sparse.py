@@ -44,7 +44,7 @@ def inducing_points(n: int, inducing: int | str | None) -> int | None:
     """The number of inducing points per view of a fit on ``n`` frames: ``inducing`` itself where it is a number
     (``None``: the exact model), for ``"auto"`` ``sqrt(AUTO_BUDGET / n)`` rounded to a multiple of 8 and clipped to
     ``[AUTO_MIN, AUTO_MAX]`` (more inducing points where they are cheap), at most ``n``."""
-    if inducing is None or inducing != "auto":
+    if inducing != "auto":
         return inducing
     m = 8 * round(math.sqrt(AUTO_BUDGET / max(int(n), 1)) / 8)
     return max(1, min(int(n), max(AUTO_MIN, min(AUTO_MAX, m))))
