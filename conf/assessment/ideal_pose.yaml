@@ -15,6 +15,7 @@ strategy:
   align_parts: false    # true: each part's pose aligned with its own ideal (false: the latent trajectories together)
   spread_window: auto   # the demonstrations' spread: null pooled over the movement | a fraction: per moment (that
                         # window) | auto: the one under which training's labelled errors stand out most (pooled if none)
+  spread_estimate: held_out  # held_out: the spread of demonstrations about the ideal fitted without them | in_sample
   seed: 0
 false_alarm: 0.05       # rate of correct repetitions the threshold is set to flag
 smoothing_s: 0.5        # moving average of the frame scores, seconds

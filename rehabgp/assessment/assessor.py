@@ -167,6 +167,8 @@ class Assessor:
         # one demonstration: scored against itself, the spread floor makes up for it
         held_out = [(self.strategy.fit(trained, [d for j, d in enumerate(demos) if j != i]), demos[i])
                     for i in range(len(demos))] if len(demos) >= 2 else [(reference, demos[0])]
+        if len(demos) >= 2:
+            self.strategy.share_held_out(trained, reference, held_out)
         kinds = {kind: self.strategy.fit(trained, [np.asarray(d, dtype=np.float64) for d in ds])
                  for kind, ds in (errors or {}).items() if len(ds)}
         examples = [np.asarray(d, dtype=np.float64) for ds in (errors or {}).values() for d in ds]

@@ -122,6 +122,10 @@ class ScoreStrategy(ABC):
         """The reference's variants the assessor chooses between by training's labelled errors (here: one)."""
         return (None,)
 
+    def share_held_out(self, trained: Any, reference: Any, held_out: Sequence[tuple[Any, np.ndarray]]) -> None:
+        """Use what the left-out demonstrations show in the references (``held_out``: ``[(fold reference,
+        left-out demonstration)]``), in place; here nothing."""
+
     @staticmethod
     def with_variant(reference: Any, variant: str | None) -> Any:
         """The reference with ``variant`` in use."""
@@ -207,6 +211,12 @@ class IdealPoseScore(LatentGMRScore):
         (correct repetitions differ most where the movement is largest); ``"auto"``: both, and the assessor
         keeps the one under which training's labelled incorrect examples stand out most (pooled where
         training holds none).
+    :param spread_estimate: ``"held_out"`` (the default): the spread is that of each demonstration about the
+        ideal fitted *without* it (the assessor's leave-one-out folds, :meth:`share_held_out`), each fold's
+        reference taking the other demonstrations' held-out residuals, so that a repetition the ideal has never
+        seen is judged under the spread such repetitions show; ``"in_sample"``: about the ideal fitted with it,
+        which shrinks with few demonstrations (two nearly alike, in a fold of three, put a third one's
+        natural difference at tens of times the spread).
 
     Read through another back constraint than the therapist's (a patient's, after adaptation),
     the pose judged is the model's reading of the observed one through that constraint, the human
@@ -225,8 +235,11 @@ class IdealPoseScore(LatentGMRScore):
     def __init__(self, alignment: str = "dtw", window: float | None = 0.15, n_components: int | str = "cv",
                  candidates: Sequence[int] = tuple(range(2, 11)), floor: float = 0.1, spread: float = 1.0,
                  tolerance: float = 0.0, align_parts: bool = False, spread_window: float | str | None = "auto",
-                 seed: int = 0):
+                 spread_estimate: str = "held_out", seed: int = 0):
         super().__init__(alignment, window, n_components, candidates, floor, seed)
+        if spread_estimate not in ("held_out", "in_sample"):
+            raise ConfigError(f"spread_estimate must be 'held_out' or 'in_sample', got {spread_estimate!r}")
+        self.spread_estimate = spread_estimate
         self.spread = float(spread)
         self.tolerance = float(tolerance)
         self.align_parts = bool(align_parts)
@@ -291,21 +304,49 @@ class IdealPoseScore(LatentGMRScore):
                 residuals[part].append(poses[part] - _at(entry["pose"], index[part]))
                 matched[part].append(index[part])
         for part, entry in ref.items():
-            indices = matched[part]
-            if self.spread:
-                # the demonstrations' own spread about the ideal pose, pooled over time: the GP's variance
-                # is the sensor noise at a point, not how much correct repetitions differ from each other
-                gp_var = entry["var"]
-                entry["var_pooled"] = gp_var + self.spread * np.vstack(residuals[part]).var(axis=0)[None]
-                if self.spread_window is not None:
-                    width = self.AUTO_WINDOW if self.spread_window == "auto" else float(self.spread_window)
-                    entry["var_moment"] = gp_var + self.spread * _spread_per_moment(
-                        residuals[part], indices, entry["pose"].shape[0], width)
-                entry["var"] = entry["var_pooled"] if self.spread_window in (None, "auto") else entry["var_moment"]
-            if self.tolerance:  # the direction correct repetitions vary along, at each ideal frame
-                whitened = [r / np.sqrt(_at(entry["var"], i)) for r, i in zip(residuals[part], indices)]
-                entry["u"], entry["lam"] = principal_variation(whitened, indices, entry["pose"].shape[0])
+            entry["var_gp"] = entry["var"]
+            self._set_spread(entry, residuals[part], matched[part])
         return ref
+
+    def _set_spread(self, entry: dict[str, Any], residuals: Sequence[np.ndarray], positions: Sequence[np.ndarray]
+                    ) -> None:
+        """A part's variance: the GP's plus ``spread`` times the demonstrations' about the ideal pose.
+
+        :param residuals: per demonstration, ``(T_i, d)`` its pose minus the matched ideal pose.
+        :param positions: per demonstration, ``(T_i,)`` the matched ideal index, on this entry's timeline.
+        """
+        gp_var = entry["var_gp"]
+        if self.spread:
+            # the demonstrations' own spread about the ideal pose, pooled over time: the GP's variance
+            # is the sensor noise at a point, not how much correct repetitions differ from each other
+            entry["var_pooled"] = gp_var + self.spread * np.vstack(residuals).var(axis=0)[None]
+            if self.spread_window is not None:
+                width = self.AUTO_WINDOW if self.spread_window == "auto" else float(self.spread_window)
+                entry["var_moment"] = gp_var + self.spread * _spread_per_moment(
+                    residuals, positions, entry["pose"].shape[0], width)
+            entry["var"] = entry["var_pooled"] if self.spread_window in (None, "auto") else entry["var_moment"]
+        if self.tolerance:  # the direction correct repetitions vary along, at each ideal frame
+            whitened = [r / np.sqrt(_at(entry["var"], i)) for r, i in zip(residuals, positions)]
+            entry["u"], entry["lam"] = principal_variation(whitened, positions, entry["pose"].shape[0])
+
+    def share_held_out(self, trained: Any, reference: dict[str, Any],
+                       held_out: Sequence[tuple[dict[str, Any], np.ndarray]]) -> None:
+        """With ``spread_estimate="held_out"``: every reference's spread from the held-out residuals.
+
+        Each left-out demonstration's residual about its fold's ideal; the full reference takes them all,
+        fold ``k``'s reference all but its own left-out demonstration's (which it is calibrated on).
+        """
+        if self.spread_estimate != "held_out" or len(held_out) < 2 or not (self.spread or self.tolerance):
+            return
+        found = [self.residuals(ref, trained, demo) for ref, demo in held_out]
+        for part in reference:
+            # positions as fractions of each fold's ideal, mapped onto each reference's own timeline
+            rs = [f[part][0] for f in found]
+            fractions = [f[part][2] / max(ref[part]["pose"].shape[0] - 1, 1) for f, (ref, _) in zip(found, held_out)]
+            for k, ref in enumerate([reference] + [r for r, _ in held_out]):
+                use = [i for i in range(len(rs)) if i != k - 1]
+                last = ref[part]["pose"].shape[0] - 1
+                self._set_spread(ref[part], [rs[i] for i in use], [fractions[i] * last for i in use])
 
     def residuals(self, reference: dict[str, Any], trained: Any, features: np.ndarray, role: str | None = None
                   ) -> dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]]:

@@ -174,3 +174,31 @@ def test_the_spread_is_chosen_by_the_labelled_training_errors(shrunk):
         == "pooled"
     with pytest.raises(ConfigError, match="spread_window"):
         IdealPoseScore(spread_window=2.0)
+
+
+def test_the_spread_is_that_of_demonstrations_the_ideal_has_not_seen(shrunk):
+    """spread_estimate=held_out: the full reference's spread is the variance of each demonstration's residual
+    about the ideal fitted without it; each fold's, that of the other left-out demonstrations (not its own)."""
+    from rehabgp.assessment import IdealPoseScore
+
+    trained, demos, _, _ = _trained(shrunk)
+    strategy = IdealPoseScore(candidates=[2, 3, 4], spread_window=None)
+    reference = strategy.fit(trained, demos)
+    in_sample = reference["left_arm"]["var"].copy()
+    held_out = [(strategy.fit(trained, [d for j, d in enumerate(demos) if j != i]), demos[i]) for i in range(3)]
+    left_out = [strategy.residuals(ref, trained, d)["left_arm"][0] for ref, d in held_out]
+    strategy.share_held_out(trained, reference, held_out)
+    gp = reference["left_arm"]["var_gp"]
+    assert reference["left_arm"]["var"] == pytest.approx(gp + np.vstack(left_out).var(axis=0)[None])
+    fold = held_out[0][0]["left_arm"]
+    assert fold["var"] == pytest.approx(fold["var_gp"] + np.vstack(left_out[1:]).var(axis=0)[None])
+    # a demonstration the ideal has not seen lies further from it than one it has
+    assert (reference["left_arm"]["var"] - gp).mean() > (in_sample - gp).mean()
+    # in_sample: the references are left as fitted
+    plain = IdealPoseScore(candidates=[2, 3, 4], spread_window=None, spread_estimate="in_sample")
+    reference = plain.fit(trained, demos)
+    before = reference["left_arm"]["var"].copy()
+    plain.share_held_out(trained, reference, held_out)
+    assert np.array_equal(reference["left_arm"]["var"], before)
+    with pytest.raises(ConfigError, match="spread_estimate"):
+        IdealPoseScore(spread_estimate="both")
