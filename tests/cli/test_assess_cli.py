@@ -70,8 +70,8 @@ def test_several_recordings(setup, launch_dir, pattern):
                                                "threshold_spine"]
     assert float(rows["bad.txt"]["threshold_left_arm"]) == pytest.approx(json.loads((out / "bad.json").read_text())[
         "part_thresholds"]["left_arm"], rel=1e-5)
-    # the error scores far above the correct repetition (which a 20-iteration model may put near its threshold)
-    assert rows["bad.txt"]["label"] == "incorrect"
+    # the error scores far above the correct repetition, and each is labelled as it is
+    assert rows["bad.txt"]["label"] == "incorrect" and rows["good.txt"]["label"] == "correct"
     assert float(rows["bad.txt"]["score"]) > 5.0 * float(rows["good.txt"]["score"])
     for name, row in rows.items():
         report = json.loads((out / name.replace(".txt", ".json")).read_text())
