@@ -19,7 +19,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any, Callable, Iterator, Mapping
 
-__all__ = ["can_fork", "run_experiments"]
+__all__ = ["can_fork", "run_experiments", "fork_map"]
 
 #: the experiments a worker runs, set in the parent before the fork (a fork inherits it; nothing is pickled)
 _JOBS: dict[str, Callable[..., Any]] = {}
@@ -29,6 +29,38 @@ _ARGS: tuple = ()
 def can_fork() -> bool:
     """Whether worker processes can be forked here (Linux)."""
     return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
+
+
+#: the function and items :func:`fork_map`'s workers read (set before the fork, like ``_JOBS``)
+_MAP: tuple = ()
+
+
+def _map_one(index: int) -> Any:
+    from threadpoolctl import threadpool_limits
+
+    if "torch" in sys.modules:  # torch's own pool too: a fork's OpenMP team of the parent's size never starts
+        sys.modules["torch"].set_num_threads(1)
+    fn, items = _MAP
+    with threadpool_limits(1):  # each worker one core: the workers are the parallelism
+        return fn(items[index])
+
+
+def fork_map(fn: Callable[[Any], Any], items: list[Any], workers: int) -> list[Any]:
+    """``[fn(item) for item in items]``, the items in up to ``workers`` forked processes (one BLAS thread each).
+
+    The forks inherit ``fn`` and the items as they are (nothing pickled on the way in; the results are);
+    with one worker, one item or no fork here, in this process. The results are those of the loop, in order.
+    """
+    global _MAP
+    workers = min(len(items), max(1, int(workers)))
+    if workers <= 1 or not can_fork():
+        return [fn(item) for item in items]
+    _MAP = (fn, list(items))
+    try:
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("fork")) as pool:
+            return list(pool.map(_map_one, range(len(items))))
+    finally:
+        _MAP = ()
 
 
 def _work(name: str, threads: int, scratch: str) -> tuple[Any, Any, float, Any]:

@@ -6,7 +6,7 @@ import os
 import numpy as np
 import pytest
 
-from rehabgp.concurrency import can_fork, run_experiments
+from rehabgp.concurrency import can_fork, fork_map, run_experiments
 from rehabgp.tracking.deferred import DeferredLogger
 
 pytestmark = pytest.mark.skipif(not can_fork(), reason="worker processes are forked on Linux only")
@@ -105,3 +105,18 @@ def test_deferred_logger_replays_in_order(tmp_path):
     deferred.replay(target)
     assert target.calls[0] == ("metrics", {"a": 1.0})
     assert target.calls[1][1:3] == ("test_concurrency.py", "code")
+
+
+def test_fork_map_returns_the_loop_s_results_in_order():
+    """Items in forked workers (closures and unpicklable state inherited), results in the items' order."""
+    offset = {"value": 10}  # read by the workers through the fork, never pickled
+    items = [np.arange(k + 1.0) for k in range(5)]
+
+    def work(x):
+        return float((x ** 2).sum()) + offset["value"], os.getpid()
+
+    out = fork_map(work, items, workers=2)
+    assert [v for v, _ in out] == [float((x ** 2).sum()) + 10 for x in items]
+    assert {pid for _, pid in out} != {os.getpid()}  # they ran elsewhere
+    assert [v for v, _ in fork_map(work, items, workers=1)] == [v for v, _ in out]
+    assert {pid for _, pid in fork_map(work, items, workers=1)} == {os.getpid()}  # one worker: in this process

@@ -17,6 +17,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from rehabgp.concurrency import fork_map
 from rehabgp.errors import ConfigError, DataError
 from rehabgp.motion.gmr import IdealMotion, fit_ideal_motion
 
@@ -53,7 +54,8 @@ def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: 
                        exercise: str = "", n_components: int | str = "cv", init: str = "time",
                        alignment: str = "resample", candidates: Sequence[int] = range(2, 21), role: str | None = None,
                        variance_samples: int = 32, seed: int = 0, reg_covar: float = 1e-4,
-                       latent_uncertainty: str = "standard_error", space: Any = None) -> IdealRobotMotion:
+                       latent_uncertainty: str = "standard_error", space: Any = None,
+                       workers: int | None = None) -> IdealRobotMotion:
     """GMM/GMR over the latent projections of ``demonstrations`` and its projection to the robot.
 
     :param model: a fitted :class:`~rehabgp.models.body_parts.BodyPartModel`.
@@ -75,6 +77,8 @@ def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: 
         the robot GP over the spread instead of reading it at one point between the demonstrations;
         from a single demonstration, as ``"none"``); ``"spread"``, the same with the full GMR covariance.
     :param space: the model's human space (``TrainedModel.human_space``), for recordings.
+    :param workers: body parts' mixtures fitted at once in forked processes (default: torch's thread count, the
+        run's ``threads``); each part's mixture is the same whatever the number.
     """
     if not demonstrations:
         raise DataError(f"exercise {exercise!r}: no demonstrations to learn an ideal motion from")
@@ -87,30 +91,42 @@ def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: 
             projected[part].append(X)
     if n_out is None:
         n_out = int(np.median([d.shape[0] for d in demonstrations]))
-    motions, latents, covs = {}, {}, {}
-    for part, trajs in projected.items():
-        motion = fit_ideal_motion(trajs, n_components=n_components, init=init, alignment=alignment, n_out=n_out,
-                                  seed=seed, candidates=candidates, reg_covar=reg_covar)
-        motions[part], latents[part], covs[part] = motion, motion.mean, motion.cov
-    times = np.linspace(0.0, 1.0, n_out)
-    mean, var = model.predict_robot(latents)
     # a standard error needs two demonstrations at least: from one, the GMR covariance is the
     # mixture's own residual, not an uncertainty about the ideal
-    if latent_uncertainty == "spread" or (latent_uncertainty == "standard_error" and len(demonstrations) > 1):
-        factor = 1.0 / len(demonstrations) if latent_uncertainty == "standard_error" else 1.0
-        mean = model.expected_robot(latents, {p: factor * covs[p] for p in latents})
-    if variance_samples > 0:
-        # law of total variance over latent draws: E[var] + Var[mean]
-        rng = np.random.default_rng(seed)
-        factors = {p: np.linalg.cholesky(covs[p] + 1e-10 * np.eye(covs[p].shape[-1])) for p in latents}
-        means, variances = [], []
-        for _ in range(variance_samples):
-            draw = {p: latents[p] + np.einsum("tij,tj->ti", factors[p], rng.standard_normal(latents[p].shape))
-                    for p in latents}
-            m, v = model.predict_robot(draw)
-            means.append(m)
-            variances.append(v)
-        var = np.mean(variances, axis=0) + np.var(means, axis=0)
+    expected = latent_uncertainty == "spread" or (latent_uncertainty == "standard_error" and len(demonstrations) > 1)
+    factor = 1.0 / len(demonstrations) if latent_uncertainty == "standard_error" else 1.0
+    # the latent draws of the variance, drawn here in the order of a loop over draws then parts (one stream)
+    rng = np.random.default_rng(seed)
+    noise = [[rng.standard_normal((n_out, model.parts[p].latent_dim)) for p in projected]
+             for _ in range(max(0, int(variance_samples)))]
+    robot_view = model.robot_view
+
+    def one_part(job: tuple[int, str]) -> tuple[IdealMotion, np.ndarray, np.ndarray]:
+        """The part's mixture, and its robot columns' mean and variance."""
+        k, part = job
+        motion = fit_ideal_motion(projected[part], n_components=n_components, init=init, alignment=alignment,
+                                  n_out=n_out, seed=seed, candidates=candidates, reg_covar=reg_covar)
+        gp = model.parts[part]
+        mean, var = gp.predict(robot_view, motion.mean)
+        if expected:
+            mean = gp.predict_expected(robot_view, motion.mean, factor * motion.cov)
+        if noise:  # law of total variance over latent draws: E[var] + Var[mean]
+            chol = np.linalg.cholesky(motion.cov + 1e-10 * np.eye(motion.cov.shape[-1]))
+            draws = [gp.predict(robot_view, motion.mean + np.einsum("tij,tj->ti", chol, z[k])) for z in noise]
+            var = np.mean([v for _, v in draws], axis=0) + np.var([m for m, _ in draws], axis=0)
+        return motion, mean, var
+
+    if workers is None:
+        import torch
+
+        workers = torch.get_num_threads()
+    fitted = dict(zip(projected, fork_map(one_part, list(enumerate(projected)), workers)))
+    motions = {p: f[0] for p, f in fitted.items()}
+    latents = {p: m.mean for p, m in motions.items()}
+    covs = {p: m.cov for p, m in motions.items()}
+    times = np.linspace(0.0, 1.0, n_out)
+    mean = model.robot_columns({p: f[1] for p, f in fitted.items()})
+    var = model.robot_columns({p: f[2] for p, f in fitted.items()})
     return IdealRobotMotion(exercise, times, latents, covs, mean, var, motions, projected)
 
 

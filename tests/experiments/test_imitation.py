@@ -6,6 +6,7 @@ import json
 import numpy as np
 import pytest
 
+from rehabgp.concurrency import can_fork
 from rehabgp.data.move import load_move
 
 SHRUNK = ["model.max_iter=25", "data.stride=6", "data.n_train_reps=2", "data.n_error_reps=0",
@@ -75,6 +76,25 @@ def test_ideal_motion_variance_carries_latent_uncertainty(trained):
     np.testing.assert_allclose(with_latent.robot_mean, gp_only.robot_mean)
     assert np.all(with_latent.robot_var > 0)
     assert with_latent.robot_var.mean() > gp_only.robot_var.mean()
+
+
+@pytest.mark.skipif(not can_fork(), reason="worker processes are forked on Linux only")
+def test_parts_fitted_at_once_give_the_motion_of_one_after_the_other(trained):
+    """The parts' mixtures and robot columns in forked workers: the ideal motion of the loop (BLAS rounding aside)."""
+    from rehabgp.data.datasets import select
+    from rehabgp.motion import ideal_robot_motion
+
+    cfg, model, source, _ = trained
+    demos = [model.human_space.encode(s.human) for s in
+             select(source.sequences(), role="therapist", exercise="CTK", label="correct", split="train")]
+    kw = dict(n_out=40, candidates=[2, 3], variance_samples=4)
+    alone = ideal_robot_motion(model.model, demos, workers=1, **kw)
+    forked = ideal_robot_motion(model.model, demos, workers=2, **kw)
+    np.testing.assert_allclose(forked.robot_mean, alone.robot_mean, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(forked.robot_var, alone.robot_var, rtol=1e-9, atol=1e-12)
+    for part in alone.motions:
+        assert forked.motions[part].gmm.n_components_ == alone.motions[part].gmm.n_components_
+        np.testing.assert_allclose(forked.latents[part], alone.latents[part], rtol=0, atol=1e-9)
 
 
 def test_per_part_baseline_and_unknown_baselines(trained):
