@@ -15,7 +15,9 @@ kernels) are served by the generic autograd path of :mod:`rehabgp.models.gplvm`.
 from __future__ import annotations
 
 import math
-from typing import Any, Sequence
+import threading
+from contextlib import contextmanager
+from typing import Any, Iterator, Sequence
 
 import numpy as np
 import torch
@@ -24,7 +26,7 @@ from pyro.contrib.gp import kernels as gpk
 from rehabgp.models.kernels import reads_all_inputs
 from rehabgp.models.linalg import cholesky_with_jitter
 
-__all__ = ["fused_kind", "kernel_from_r2", "kernel_vector", "square_distances", "fused_log_marginal"]
+__all__ = ["fused_kind", "kernel_from_r2", "kernel_vector", "square_distances", "fused_log_marginal", "workspace"]
 
 _LOG_2PI = math.log(2.0 * math.pi)
 _SQRT3 = math.sqrt(3.0)
@@ -48,10 +50,51 @@ def fused_kind(kernel: Any) -> str | None:
     return None
 
 
-def square_distances(X: torch.Tensor, Z: torch.Tensor | None = None) -> torch.Tensor:
-    """``|x_i - z_j|^2`` (``X`` against itself if ``Z`` is ``None``), clamped at zero."""
+#: this thread's blocks of the last evaluation while :func:`workspace` runs (``None`` outside it)
+_local = threading.local()
+
+
+@contextmanager
+def workspace() -> Iterator[None]:
+    """While the block runs (one fit), each evaluation in this thread writes its ``N x N`` blocks (distances,
+    kernel matrices, factors, inverses) into those of the evaluation before, instead of allocating new ones.
+
+    The values are the same (the same kernels write into memory of the same layout); what changes is that an
+    evaluation no longer frees and maps seven blocks of 7 MiB each at 944 frames, whose pages the system then
+    faults in again zeroed (millions of faults in the default ``rehabgp-train``, and the fitting threads waiting on
+    each other's). The blocks are dropped when the block ends.
+    """
+    previous = getattr(_local, "blocks", None)
+    _local.blocks = {}
+    try:
+        yield
+    finally:
+        _local.blocks = previous
+
+
+def _reuse(blocks: dict | None, key: Any, X: torch.Tensor) -> Any:
+    """The block ``key`` of the last evaluation where it is ``N x N`` (``N`` the rows of ``X``) of ``X``'s dtype and
+    device (a ``(block, info)`` pair for a factor), else ``None``."""
+    if blocks is None:
+        return None
+    item = blocks.get(key)
+    t = item[0] if isinstance(item, tuple) else item
+    n = X.shape[0]
+    if t is None or tuple(t.shape) != (n, n) or t.dtype != X.dtype or t.device != X.device:
+        return None
+    return item
+
+
+def square_distances(X: torch.Tensor, Z: torch.Tensor | None = None, out: torch.Tensor | None = None
+                     ) -> torch.Tensor:
+    """``|x_i - z_j|^2`` (``X`` against itself if ``Z`` is ``None``), clamped at zero.
+
+    :param out: an ``(N, N)`` tensor to write ``X``'s own distances into (``Z`` ``None`` only).
+    """
     if Z is None:
         x2 = (X * X).sum(-1)
+        if out is not None:
+            return torch.addmm(x2[:, None], X, X.T, alpha=-2.0, out=out).add_(x2[None, :]).clamp_min_(0.0)
         r2 = torch.addmm(x2[:, None], X, X.T, alpha=-2.0).add_(x2[None, :])
     else:
         r2 = torch.addmm((X * X).sum(-1)[:, None] + (Z * Z).sum(-1)[None, :], X, Z.T, alpha=-2.0)
@@ -105,12 +148,16 @@ def kernel_vector(kind: str, r2: np.ndarray, variance: float, lengthscale: float
     return variance * (1.0 + s + (5.0 / 3.0) * r * r) * np.exp(-s)
 
 
-def _factor(K: torch.Tensor, name: str) -> torch.Tensor:
-    """Lower Cholesky factor of ``K``; jitter retries (and their error) only where the plain one fails."""
-    L, info = torch.linalg.cholesky_ex(K)
+def _factor(K: torch.Tensor, name: str, out: tuple[torch.Tensor, torch.Tensor] | None = None
+            ) -> tuple[torch.Tensor, torch.Tensor]:
+    """Lower Cholesky factor of ``K``; jitter retries (and their error) only where the plain one fails.
+
+    :param out: ``(L, info)`` of an earlier factorisation of the same shape, written into.
+    """
+    L, info = torch.linalg.cholesky_ex(K) if out is None else torch.linalg.cholesky_ex(K, out=out)
     if int(info) == 0 and bool(torch.isfinite(L.diagonal()).all()):
-        return L
-    return cholesky_with_jitter(K, name)[0]
+        return L, info
+    return cholesky_with_jitter(K, name)[0], info
 
 
 class _FusedLogMarginal(torch.autograd.Function):
@@ -126,7 +173,8 @@ class _FusedLogMarginal(torch.autograd.Function):
         kinds, Ys, names, weights = meta
         need = any(ctx.needs_input_grad)
         N = X.shape[0]
-        r2 = square_distances(X)
+        blocks = getattr(_local, "blocks", None)  # the last evaluation's blocks, written into (see workspace)
+        r2 = square_distances(X, out=_reuse(blocks, "r2", X))
         total = torch.zeros((), dtype=X.dtype, device=X.device)
         gX = torch.zeros_like(X) if need else None
         grads: list[torch.Tensor] = []
@@ -135,7 +183,8 @@ class _FusedLogMarginal(torch.autograd.Function):
             l2 = l * l
             r = None
             if kind == "rbf":
-                K = r2.mul(-0.5 / l2).exp_()
+                Kb = _reuse(blocks, (k, "K"), X)
+                K = (r2.mul(-0.5 / l2) if Kb is None else torch.mul(r2, -0.5 / l2, out=Kb)).exp_()
             else:
                 s2 = r2 / l2
                 r = s2.add(_EPS).sqrt_()
@@ -146,10 +195,16 @@ class _FusedLogMarginal(torch.autograd.Function):
                 del s2
             K.mul_(v)
             K.diagonal().add_(s)
-            L = _factor(K, name)
+            L, info = _factor(K, name, _reuse(blocks, (k, "L"), X))
             D = Y.shape[1]
             if need:
-                G = torch.cholesky_inverse(L)  # becomes dL/dK = (alpha alpha^T - D K^-1) / 2
+                Gb = _reuse(blocks, (k, "G"), X)
+                G = torch.cholesky_inverse(L) if Gb is None else torch.cholesky_inverse(L, out=Gb)
+                if blocks is not None:  # LAPACK's column-major result, written into next time
+                    blocks.update({"r2": r2, (k, "L"): (L, info), (k, "G"): G})
+                    if kind == "rbf":
+                        blocks[(k, "K")] = K
+                # G becomes dL/dK = (alpha alpha^T - D K^-1) / 2
                 if not G.is_contiguous():  # LAPACK's column-major result: the transpose of a symmetric matrix
                     G = G.T if G.T.is_contiguous() else G.contiguous()
                 alpha = G @ Y

@@ -14,6 +14,7 @@ import numpy as np
 import torch
 
 from rehabgp.models.device import to_numpy
+from rehabgp.models.fused import workspace
 from rehabgp.models.linalg import guarded_loss
 from rehabgp.models.progress import FitProgress
 
@@ -71,6 +72,8 @@ def optimise(model: Any, iters: int, progress: bool | str | Callable[[int, float
     converged = False
     n_iter = 0
     warm_evals = 0
+    blocks = workspace()  # every evaluation's N x N blocks written into the last one's (rehabgp.models.fused)
+    blocks.__enter__()
     try:
         if model.optimizer == "lbfgs":
             n = int(model._Yback.shape[0])
@@ -129,6 +132,7 @@ def optimise(model: Any, iters: int, progress: bool | str | Callable[[int, float
                     break
                 prev = value
     finally:
+        blocks.__exit__(None, None, None)
         if bar is not None:
             bar.finish(bar.parts[0])
             bar.close()

@@ -63,3 +63,42 @@ def test_weighted_fused_objective_equals_the_weighted_autograd_one(kernel):
         priors = float(sum(v.log_prior() for v in views))
     assert model.log_likelihood() == pytest.approx(unweighted, rel=1e-10)
     assert -objective == pytest.approx(unweighted + 2.5 * robot + priors, rel=1e-10)
+
+
+@pytest.mark.parametrize("kernel", ["rbf", "matern32"])
+def test_the_workspace_changes_no_bit_of_the_objective_or_its_gradients(kernel):
+    """Evaluations that write into the last one's blocks (rehabgp.models.fused.workspace), also after a change of
+    the number of frames (a warm start's subset, then every frame), give exactly the values and gradients of
+    evaluations that allocate theirs."""
+    from rehabgp.models import fused
+    from rehabgp.models.training import subset_objective
+
+    views = paired_views(40)
+    model = SharedGPLVM(latent_dim=2, kernel=kernel, max_iter=3).fit(views, back_view="human")
+    objectives = [subset_objective(model, torch.arange(0, 40, 2)), model.objective, model.objective]
+    gen = torch.Generator().manual_seed(3)
+    steps = [0.05 * torch.randn(p.shape, generator=gen, dtype=p.dtype) for p in model.parameters()]
+
+    def run(with_workspace):
+        out = []
+        start = [p.detach().clone() for p in model.parameters()]
+        context = fused.workspace() if with_workspace else torch.enable_grad()
+        with context:
+            for objective in objectives:
+                model.zero_grad()
+                loss = objective()
+                loss.backward()
+                out.append((float(loss), [p.grad.clone() for p in model.parameters() if p.grad is not None]))
+                with torch.no_grad():
+                    for p, step in zip(model.parameters(), steps):
+                        p.add_(step)
+        with torch.no_grad():
+            for p, s in zip(model.parameters(), start):
+                p.copy_(s)
+        return out
+
+    plain, reused = run(False), run(True)
+    assert getattr(fused._local, "blocks", None) is None  # dropped when the block ends
+    for (a, ga), (b, gb) in zip(plain, reused):
+        assert a == b
+        assert all(torch.equal(x, y) for x, y in zip(ga, gb))
