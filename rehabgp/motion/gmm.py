@@ -21,6 +21,10 @@ _LOG_2PI = math.log(2.0 * math.pi)
 # the log-likelihood by float noise only.
 _COLLAPSE_FRACTION = 1e-10
 _KMEANS_ITERS = 50
+#: ``exp`` of a float64 under this is 0.0 exactly: ``e^-746`` is less than half the smallest subnormal (``2^-1075 ~=
+#: e^-745.13``), so any exp within an ulp rounds it to zero. The E-step skips those, most of its entries at many
+#: components (each frame is near a few of them only), and writes the zeros itself
+_EXP_ZERO_BELOW = -746.0
 
 
 def _as_data(X: object, name: str = "X") -> np.ndarray:
@@ -395,7 +399,9 @@ class _Moments:
         maha += (np.log(w) - half_logdet - 0.5 * d * _LOG_2PI)[:, None]
         top = maha.max(axis=0)
         maha -= top
-        resp = np.exp(maha, out=maha)
+        zero = maha < _EXP_ZERO_BELOW  # their exp is 0.0 (see _EXP_ZERO_BELOW); NaNs still go through exp
+        resp = np.exp(maha, out=maha, where=~zero)
+        np.copyto(resp, 0.0, where=zero)
         total = resp.sum(axis=0)
         resp /= total
         return resp, float((np.log(total) + top).sum())
