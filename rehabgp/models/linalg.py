@@ -119,6 +119,8 @@ class _FixedFeaturesMap(torch.autograd.Function):
     @staticmethod
     def backward(ctx, grad: torch.Tensor):
         (phi,) = ctx.saved_tensors
+        if phi.device.type == "cpu" and grad.device.type == "cpu":  # NumPy's BLAS: 1.7x torch's on this product
+            return None, torch.from_numpy((grad.detach().numpy().T @ phi.numpy()).T), grad.sum(0)
         return None, (grad.T @ phi).T, grad.sum(0)
 
 

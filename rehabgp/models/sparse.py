@@ -26,8 +26,10 @@ from rehabgp.errors import ConfigError, DataError
 from rehabgp.models.fused import fused_kind
 from rehabgp.models.kernels import hyper_log_prior, make_prior
 from rehabgp.models.linalg import cholesky_with_jitter
+from rehabgp.models.sparse_products import inducing_products, uses_numpy_products
 
-__all__ = ["SparseGPView", "kmeans", "inducing_points", "UU_JITTER", "AUTO_BUDGET", "AUTO_MIN", "AUTO_MAX"]
+__all__ = ["SparseGPView", "kmeans", "inducing_points", "UU_JITTER", "AUTO_BUDGET", "AUTO_MIN", "AUTO_MAX",
+           "KMEANS_MAX_POINTS"]
 
 _LOG_2PI = math.log(2.0 * math.pi)
 #: relative jitter always added to ``K_uu`` (times the kernel variance)
@@ -38,6 +40,8 @@ UU_JITTER = 1e-6
 #: the same motions, so past the floor the cost grows linearly in N
 AUTO_BUDGET = 1000 * 192 ** 2
 AUTO_MIN, AUTO_MAX = 64, 256
+#: :func:`kmeans` of more rows than this runs on this many evenly spaced ones (its cost is rows x centres x columns)
+KMEANS_MAX_POINTS = 16384
 
 
 def inducing_points(n: int, inducing: int | str | None) -> int | None:
@@ -61,10 +65,15 @@ def kmeans(X: torch.Tensor, k: int, seed: int = 0, iterations: int = 25) -> torc
         raise ConfigError(f"need at least one centre, got {k}")
     if k >= n:
         return X.clone(memory_format=torch.contiguous_format)
+    if n > KMEANS_MAX_POINTS:
+        # consecutive frames of a recording are near copies: evenly spaced frames place the centres as well
+        X = X[torch.linspace(0, n - 1, KMEANS_MAX_POINTS, dtype=torch.float64).round().long().to(X.device)]
+        n = X.shape[0]
     gen = torch.Generator().manual_seed(int(seed))
     first = int(torch.randint(n, (1,), generator=gen, device="cpu"))
     C = [X[first]]
     d2 = ((X - X[first]) ** 2).sum(1)
+    diff, d2_new = torch.empty_like(X), torch.empty_like(d2)  # written in place: no N x D block per centre
     for _ in range(1, k):
         total = float(d2.sum())
         if total <= 0.0:  # fewer distinct rows than centres
@@ -72,7 +81,8 @@ def kmeans(X: torch.Tensor, k: int, seed: int = 0, iterations: int = 25) -> torc
         else:
             idx = int(torch.multinomial((d2 / total).cpu(), 1, generator=gen))  # the generator is the CPU's
         C.append(X[idx])
-        d2 = torch.minimum(d2, ((X - X[idx]) ** 2).sum(1))
+        torch.sub(X, X[idx], out=diff).square_()
+        torch.minimum(d2, torch.sum(diff, 1, out=d2_new), out=d2)
     centres = torch.stack(C)
     for _ in range(int(iterations)):
         x2 = (X * X).sum(1, keepdim=True)
@@ -150,6 +160,14 @@ class SparseGPView(Parameterized):
         """``(L_uu, L_B, c, s, tr(A A^T))`` of the bound at latent points ``X`` (``A = L_uu^-1 K_uf / s``)."""
         s = self.noise.sqrt()
         Luu = self._kuu_factor()
+        if fused_kind(self.kernel) == "rbf" and uses_numpy_products(X, self.Z, self.Y):
+            v = self.kernel.variance
+            scale = 1.0 / (self.kernel.lengthscale.reshape(()) * 2.0 ** 0.5)
+            L = Luu * (s / v)
+            L_inv = torch.linalg.solve_triangular(L, torch.eye(L.shape[0], dtype=L.dtype, device=L.device), upper=False)
+            AAt, P, trace_AAt = inducing_products(self.Z * scale, X * scale, L_inv, L, self.Y)
+            LB, _ = cholesky_with_jitter(AAt + torch.eye(AAt.shape[0], dtype=AAt.dtype, device=AAt.device), self.name)
+            return Luu, LB, torch.linalg.solve_triangular(LB * s, P, upper=False), s, trace_AAt
         E, v = self._k_cross(self.Z, X)
         # A = L_uu^-1 K_uf / s through the M x M inverse of the scaled factor: one product over the N frames
         # forward and two backward, where a triangular solve against the (M, N) right-hand side also copies it

@@ -1,0 +1,86 @@
+"""The ``N``-sized products of the sparse bound, forward and backward by hand, in NumPy on the CPU.
+
+For an RBF view, the VFE bound (:mod:`rehabgp.models.sparse`) reads the ``N`` training frames only through
+
+    E = exp(2 Zs Xs^T - |Zs|^2 - |Xs|^2)     (M x N; Zs, Xs the inputs over l sqrt(2))
+    A = L^-1 E                                (M x N; L the scaled factor of K_uu)
+    A A^T  (M x M)   and   P = A Y  (M x D)
+
+and everything after is ``M x M``. Autograd differentiates these through five ``M x M x N`` products (two
+forward, three backward) and a dozen ``M x N`` temporaries; by hand the backward needs one, because with
+``E = L A`` the factor's gradient ``G_A E^T`` is ``(G_s A A^T + g_P P^T) L^T``, all ``M x M``:
+
+    G_A = G_s A + g_P Y^T,      G_s = g_AAt + g_AAt^T
+    dE  = L^-T G_A = (L^-T G_s) A + (L^-T g_P) Y^T
+    dL^-1 = G_A E^T = (G_s A A^T + g_P P^T) L^T
+
+The forward products are the same as autograd's path (``A`` from ``L^-1 E``, never ``A A^T`` from
+``E E^T``, which squares the conditioning), so the bound keeps its digits; NumPy's BLAS runs these shapes about
+twice as fast as torch's on the project machine (``A A^T`` as a symmetric rank-k update), and every step
+writes into its own arrays in place.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch
+
+__all__ = ["inducing_products", "uses_numpy_products"]
+
+
+def uses_numpy_products(*tensors: torch.Tensor) -> bool:
+    """Whether :func:`inducing_products` runs for these tensors: all float64 on the CPU."""
+    return all(t.device.type == "cpu" and t.dtype == torch.float64 for t in tensors)
+
+
+def _array(t: torch.Tensor) -> np.ndarray:
+    return t.detach().numpy()
+
+
+class _InducingProducts(torch.autograd.Function):
+    @staticmethod
+    def forward(ctx: Any, Zs: torch.Tensor, Xs: torch.Tensor, L_inv: torch.Tensor, L: torch.Tensor,
+                Y: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        zs, xs, linv, y = _array(Zs), _array(Xs), _array(L_inv), _array(Y)
+        # the exponent 2 zs.xs - |zs|^2 - |xs|^2 as one product of (Q + 2)-column blocks: one pass over M x N
+        left = np.concatenate([zs, -(zs * zs).sum(1, keepdims=True), -np.ones((zs.shape[0], 1))], axis=1)
+        right = np.concatenate([2.0 * xs, np.ones((xs.shape[0], 1)), (xs * xs).sum(1, keepdims=True)], axis=1)
+        E = left @ right.T
+        torch.exp(torch.from_numpy(E), out=torch.from_numpy(E))  # torch's vectorised exp: 2.5x NumPy's here
+        A = linv @ E
+        AAt = A @ A.T  # NumPy sees the transpose of the same buffer: a symmetric rank-k update
+        P = A @ y
+        ctx.arrays = (zs, xs, linv, _array(L), y, E, A, AAt, P)
+        return torch.from_numpy(AAt), torch.from_numpy(P)
+
+    @staticmethod
+    def backward(ctx: Any, g_AAt: torch.Tensor | None, g_P: torch.Tensor | None) -> tuple[Any, ...]:
+        zs, xs, linv, L, y, E, A, AAt, P = ctx.arrays
+        M, D = A.shape[0], y.shape[1]
+        Gs = np.zeros((M, M)) if g_AAt is None else _array(g_AAt)
+        Gs = Gs + Gs.T
+        gp = np.zeros((M, D)) if g_P is None else _array(g_P)
+        dE = (linv.T @ Gs) @ A
+        dE += (linv.T @ gp) @ y.T
+        d_linv = (Gs @ AAt + gp @ P.T) @ L.T
+        dE *= E  # through the exp: d arg
+        row, col = dE.sum(1), dE.sum(0)
+        d_zs = 2.0 * (dE @ xs) - 2.0 * zs * row[:, None]
+        d_xs = 2.0 * (dE.T @ zs) - 2.0 * xs * col[:, None]
+        ctx.arrays = None
+        return (torch.from_numpy(d_zs), torch.from_numpy(d_xs), torch.from_numpy(d_linv), None, None)
+
+
+def inducing_products(Zs: torch.Tensor, Xs: torch.Tensor, L_inv: torch.Tensor, L: torch.Tensor,
+                      Y: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """``(A A^T, A Y, tr(A A^T))`` with ``A = L^-1 exp(2 Zs Xs^T - |Zs|^2 - |Xs|^2)``, differentiable in ``Zs``,
+    ``Xs`` and ``L_inv`` (``L`` is ``L_inv``'s inverse, read only to form the factor's gradient; ``Y`` is constant).
+
+    :param Zs: ``(M, Q)`` inducing inputs over ``l sqrt(2)``.
+    :param Xs: ``(N, Q)`` latent points over ``l sqrt(2)``.
+    :param L_inv: ``(M, M)`` inverse of the lower factor ``L``.
+    :param Y: ``(N, D)`` targets.
+    """
+    AAt, P = _InducingProducts.apply(Zs, Xs, L_inv, L, Y)
+    return AAt, P, AAt.diagonal().sum()
