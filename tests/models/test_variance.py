@@ -77,4 +77,21 @@ def test_the_models_variance_stays_within_the_documented_tolerance_of_the_torch_
     signal = float(model.views["robot"].kernel.variance.detach())
     scale = model._stds["robot"].numpy() ** 2
     err = (var - var_t) / scale  # standardised units
-    assert err.max() <= VARIANCE_TOL * signal and err.min() >= -1e-10
+    # never under the torch path's variance but for the rounding of the two (the lower end of the dropped part
+    # added brings the form within about 1e-10 of the exact one, where either path's rounding shows)
+    assert err.max() <= VARIANCE_TOL * signal and err.min() >= -1e-9
+
+
+def test_points_the_first_tier_leaves_wide_read_the_second_before_the_factor(problem, monkeypatch):
+    X, L, noise, queries = problem
+    quad = LowRankVariance(L, noise, 1e-6)
+    assert 0 < quad.first < quad.rank  # two tiers of eigenvectors
+    Ks = rbf(np.concatenate([queries, X[::3] + 0.05]), X)
+    tiers, exact_rows = [], []
+    tier, exact = quad._tier, quad.exact
+    monkeypatch.setattr(quad, "_tier", lambda K, kk, rows, cut: tiers.append(len(K)) or tier(K, kk, rows, cut))
+    monkeypatch.setattr(quad, "exact", lambda K: exact_rows.append(len(K)) or exact(K))
+    err = exact_form(L, Ks) - quad(Ks)
+    assert len(tiers) == 2 and 0 < tiers[1] < tiers[0]  # some points needed the second tier, not all
+    assert sum(exact_rows) < tiers[1]  # and it settled most of them without the factor
+    assert err.max() <= 1e-6 and err.min() >= -1e-10
