@@ -26,7 +26,8 @@ from pyro.contrib.gp import kernels as gpk
 from rehabgp.models.kernels import reads_all_inputs
 from rehabgp.models.linalg import cholesky_with_jitter
 
-__all__ = ["fused_kind", "kernel_from_r2", "kernel_vector", "square_distances", "fused_log_marginal", "workspace"]
+__all__ = ["fused_kind", "kernel_from_r2", "kernel_vector", "square_distances", "fused_log_marginal", "workspace",
+           "current_workspace"]
 
 _LOG_2PI = math.log(2.0 * math.pi)
 _SQRT3 = math.sqrt(3.0)
@@ -70,6 +71,12 @@ def workspace() -> Iterator[None]:
         yield
     finally:
         _local.blocks = previous
+
+
+def current_workspace() -> dict | None:
+    """The blocks of the :func:`workspace` running in this thread (``None`` outside one): other objectives keep
+    their own reusable blocks there, under keys of their own."""
+    return getattr(_local, "blocks", None)
 
 
 def _reuse(blocks: dict | None, key: Any, X: torch.Tensor) -> Any:

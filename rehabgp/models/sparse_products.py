@@ -26,6 +26,8 @@ from typing import Any
 import numpy as np
 import torch
 
+from rehabgp.models.fused import current_workspace
+
 __all__ = ["inducing_products", "uses_numpy_products"]
 
 
@@ -38,37 +40,68 @@ def _array(t: torch.Tensor) -> np.ndarray:
     return t.detach().numpy()
 
 
+class _Blocks:
+    """A view's four ``M x N`` arrays, kept by the running :func:`~rehabgp.models.fused.workspace` and lent to one
+    forward and its backward at a time (an evaluation whose backward has not run yet keeps them)."""
+
+    def __init__(self, shape: tuple[int, int]):
+        self.arrays = [np.empty(shape) for _ in range(4)]
+        self.lent = False
+
+
+def _borrow(key: Any, shape: tuple[int, int]) -> _Blocks | None:
+    blocks = current_workspace()
+    if blocks is None:
+        return None
+    entry = blocks.get(key)
+    if entry is None or entry.arrays[0].shape != shape:
+        entry = blocks[key] = _Blocks(shape)
+    return None if entry.lent else entry
+
+
 class _InducingProducts(torch.autograd.Function):
     @staticmethod
     def forward(ctx: Any, Zs: torch.Tensor, Xs: torch.Tensor, L_inv: torch.Tensor, L: torch.Tensor,
                 Y: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         zs, xs, linv, y = _array(Zs), _array(Xs), _array(L_inv), _array(Y)
+        shape = (zs.shape[0], xs.shape[0])
+        # inside a fit, the blocks of the evaluation before are written into (no M x N block mapped afresh)
+        entry = _borrow(("sparse_products", y.ctypes.data, y.shape), shape)
+        E, A = (None, None) if entry is None else entry.arrays[:2]
         # the exponent 2 zs.xs - |zs|^2 - |xs|^2 as one product of (Q + 2)-column blocks: one pass over M x N
         left = np.concatenate([zs, -(zs * zs).sum(1, keepdims=True), -np.ones((zs.shape[0], 1))], axis=1)
         right = np.concatenate([2.0 * xs, np.ones((xs.shape[0], 1)), (xs * xs).sum(1, keepdims=True)], axis=1)
-        E = left @ right.T
+        E = np.matmul(left, right.T, out=E)
         torch.exp(torch.from_numpy(E), out=torch.from_numpy(E))  # torch's vectorised exp: 2.5x NumPy's here
-        A = linv @ E
+        A = np.matmul(linv, E, out=A)
         AAt = A @ A.T  # NumPy sees the transpose of the same buffer: a symmetric rank-k update
         P = A @ y
-        ctx.arrays = (zs, xs, linv, _array(L), y, E, A, AAt, P)
+        if any(ctx.needs_input_grad):
+            ctx.arrays = (zs, xs, linv, _array(L), y, E, A, AAt, P)
+            ctx.entry = entry
+            if entry is not None:
+                entry.lent = True
         return torch.from_numpy(AAt), torch.from_numpy(P)
 
     @staticmethod
     def backward(ctx: Any, g_AAt: torch.Tensor | None, g_P: torch.Tensor | None) -> tuple[Any, ...]:
         zs, xs, linv, L, y, E, A, AAt, P = ctx.arrays
+        entry = ctx.entry
+        dE, extra = (None, None) if entry is None else entry.arrays[2:]
         M, D = A.shape[0], y.shape[1]
         Gs = np.zeros((M, M)) if g_AAt is None else _array(g_AAt)
         Gs = Gs + Gs.T
         gp = np.zeros((M, D)) if g_P is None else _array(g_P)
-        dE = (linv.T @ Gs) @ A
-        dE += (linv.T @ gp) @ y.T
+        dE = np.matmul(linv.T @ Gs, A, out=dE)
+        dE += np.matmul(linv.T @ gp, y.T, out=extra)
         d_linv = (Gs @ AAt + gp @ P.T) @ L.T
         dE *= E  # through the exp: d arg
         row, col = dE.sum(1), dE.sum(0)
         d_zs = 2.0 * (dE @ xs) - 2.0 * zs * row[:, None]
         d_xs = 2.0 * (dE.T @ zs) - 2.0 * xs * col[:, None]
         ctx.arrays = None
+        if entry is not None:
+            entry.lent = False
         return (torch.from_numpy(d_zs), torch.from_numpy(d_xs), torch.from_numpy(d_linv), None, None)
 
 

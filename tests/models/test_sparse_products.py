@@ -73,3 +73,40 @@ def test_kmeans_of_many_rows_runs_on_evenly_spaced_ones(monkeypatch):
     assert torch.equal(kmeans(X, 6, seed=2), kmeans(X[rows], 6, seed=2))
     monkeypatch.setattr(sparse_module, "KMEANS_MAX_POINTS", 10_000)
     assert not torch.equal(kmeans(X, 6, seed=2), kmeans(X[rows], 6, seed=2))
+
+
+def test_inside_a_workspace_the_blocks_are_reused_and_never_shared_by_two_pending_graphs():
+    from rehabgp.models.fused import current_workspace, workspace
+
+    gen = torch.Generator().manual_seed(5)
+    M, N, Q, D = 6, 40, 2, 3
+    L = torch.linalg.cholesky(torch.eye(M, dtype=torch.float64) * 2.0)
+    Y = torch.randn(N, D, generator=gen, dtype=torch.float64)
+
+    def evaluate(Zs, Xs):
+        z, x, l_inv = Zs.clone().requires_grad_(), Xs.clone().requires_grad_(), torch.linalg.inv(L).requires_grad_()
+        AAt, P, trace = inducing_products(z, x, l_inv, L, Y)
+        return (AAt.sum() + P.sum() + trace), (z, x, l_inv)
+
+    inputs = [(torch.randn(M, Q, generator=gen, dtype=torch.float64), torch.randn(N, Q, generator=gen,
+                                                                                 dtype=torch.float64))
+              for _ in range(3)]
+    reference = []
+    for Zs, Xs in inputs:  # no workspace: fresh arrays every time
+        loss, leaves = evaluate(Zs, Xs)
+        loss.backward()
+        reference.append([float(loss)] + [t.grad.clone() for t in leaves])
+    with workspace():
+        first, first_leaves = evaluate(*inputs[0])
+        second, second_leaves = evaluate(*inputs[1])  # the first graph still holds its blocks: fresh ones here
+        second.backward()
+        first.backward()
+        third, third_leaves = evaluate(*inputs[2])  # both returned: the reused blocks
+        third.backward()
+        lent = [v for v in current_workspace().values() if hasattr(v, "lent")]
+        assert len(lent) == 1 and not lent[0].lent  # one view's blocks, returned by the last backward
+    for (loss, leaves), ref in zip([(first, first_leaves), (second, second_leaves), (third, third_leaves)],
+                                   reference):
+        assert float(loss) == ref[0]
+        for t, g in zip(leaves, ref[1:]):
+            assert torch.equal(t.grad, g)
