@@ -89,13 +89,15 @@ def section_api(args: Any, keep: dict[str, Any]) -> dict[str, Any]:
     signal = np.concatenate([[float(model.parts[name].views[model.robot_view].kernel.variance.detach())]
                              * len(model.part_specs[name]["robot"]) for name in model.part_specs])
     err = (np.abs(reference["fast variance"] - reference["torch path"])[:, order] / scale).max(0) / signal
-    ranks = {name: part.views[model.robot_view]._small_batch_arrays()["quad"].rank
-             for name, part in model.parts.items()}
-    out = {"rows": rows, "ranks": ranks, "variance_tol": variance.VARIANCE_TOL,
+    quads = {name: part.views[model.robot_view]._small_batch_arrays()["quad"] for name, part in model.parts.items()}
+    ranks = {name: quad.rank for name, quad in quads.items()}
+    first = {name: quad.first for name, quad in quads.items()}  # the eigenvectors every point reads
+    out = {"rows": rows, "ranks": ranks, "first_tier": first, "variance_tol": variance.VARIANCE_TOL,
            "max_variance_error_over_signal": float(err.max()), "within_tol": bool(err.max() <= variance.VARIANCE_TOL)}
     print(f"  api: ranks {ranks}, largest variance error {err.max():.2e} x signal variance", file=sys.stderr)
     out["table"] = table(
-        f"(3b) documented API, one frame with its variance, N = {n} (ranks kept {ranks}; largest variance error "
+        f"(3b) documented API, one frame with its variance, N = {n} (ranks kept {ranks}, first tier {first}; "
+        f"largest variance error "
         f"{err.max():.1e} x the signal variance, tolerance {variance.VARIANCE_TOL:g})",
         rows, [("call", "call", "s"), ("variant", "variant", "s"), ("p50_ms", "p50 ms", ".3f"),
                ("p99_ms", "p99 ms", ".3f"), ("cpu_p50_ms", "CPU p50 ms", ".3f"), ("cpu_p99_ms", "CPU p99 ms", ".3f"),
