@@ -17,7 +17,8 @@ forward, three backward) and a dozen ``M x N`` temporaries; by hand the backward
 The forward products are the same as autograd's path (``A`` from ``L^-1 E``, never ``A A^T`` from
 ``E E^T``, which squares the conditioning), so the bound keeps its digits; NumPy's BLAS runs these shapes about
 twice as fast as torch's on the project machine (``A A^T`` as a symmetric rank-k update), and every step
-writes into its own arrays in place.
+writes in place: inside a fit (:func:`~rehabgp.models.fused.workspace`) into the four ``M x N`` blocks of the
+evaluation before, lent to one forward and its backward at a time.
 """
 from __future__ import annotations
 
