@@ -164,7 +164,7 @@ def section_gpy(args: argparse.Namespace) -> dict[str, Any]:
             for settings in model_args:
                 row: dict[str, Any] = {"data": data, "n": n, "settings": settings_text(settings), "load_before": load()}
                 with PeakRSS() as mem:
-                    ours = fit_rehabgp(Y, max_iter=ours_iters, **settings)
+                    ours = fit_rehabgp(Y, **{"max_iter": ours_iters, **settings})  # --model may set max_iter
                 row.update({"rehabgp_s": ours["seconds"], "rehabgp_cpu_s": ours["cpu_seconds"],
                             "rehabgp_nll": ours["nll"], "rehabgp_evals": ours["evaluations"],
                             "rehabgp_warm_evals": ours["warm_evaluations"], "rehabgp_iters": ours["iterations"],
