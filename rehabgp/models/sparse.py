@@ -136,15 +136,18 @@ class SparseGPView(Parameterized):
         # ``forward``, not ``__call__`` (see GPView._k): no sharing through Pyro's global param store
         return self.kernel.forward(X, Z, diag=diag)
 
+    def _scaled(self, Z: torch.Tensor, X: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """``Z`` and ``X`` over ``l sqrt(2)`` (RBF kernel): ``k(z, x) = v exp(-|z_s - x_s|^2)``."""
+        scale = 1.0 / (self.kernel.lengthscale.reshape(()) * 2.0 ** 0.5)
+        return Z * scale, X * scale
+
     def _k_cross(self, Z: torch.Tensor, X: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor | float]:
         """``(E, v)`` with ``K(Z, X) = v E`` (``M x N``): for an RBF kernel ``E`` comes from one ``addmm`` and one
         ``exp`` and ``v`` is the variance (fewer ``N x M`` passes forward and backward than the generic kernel
         call); else ``E`` is the kernel's own ``K`` and ``v = 1``."""
         if fused_kind(self.kernel) != "rbf":
             return self._k(Z, X), 1.0
-        l = self.kernel.lengthscale.reshape(())
-        scale = 1.0 / (l * 2.0 ** 0.5)
-        Zs, Xs = Z * scale, X * scale
+        Zs, Xs = self._scaled(Z, X)
         # -r2 / (2 l^2) = 2 z.x - |z|^2 - |x|^2 in scaled units (a rounding above 0 is harmless in the exp)
         arg = torch.addmm(-(Zs * Zs).sum(1, keepdim=True) - (Xs * Xs).sum(1)[None, :], Zs, Xs.T, alpha=2.0)
         return torch.exp(arg), self.kernel.variance
@@ -160,15 +163,9 @@ class SparseGPView(Parameterized):
         """``(L_uu, L_B, c, s, tr(A A^T))`` of the bound at latent points ``X`` (``A = L_uu^-1 K_uf / s``)."""
         s = self.noise.sqrt()
         Luu = self._kuu_factor()
-        if fused_kind(self.kernel) == "rbf" and uses_numpy_products(X, self.Z, self.Y):
-            v = self.kernel.variance
-            scale = 1.0 / (self.kernel.lengthscale.reshape(()) * 2.0 ** 0.5)
-            L = Luu * (s / v)
-            L_inv = torch.linalg.solve_triangular(L, torch.eye(L.shape[0], dtype=L.dtype, device=L.device), upper=False)
-            AAt, P, trace_AAt = inducing_products(self.Z * scale, X * scale, L_inv, L, self.Y)
-            LB, _ = cholesky_with_jitter(AAt + torch.eye(AAt.shape[0], dtype=AAt.dtype, device=AAt.device), self.name)
-            return Luu, LB, torch.linalg.solve_triangular(LB * s, P, upper=False), s, trace_AAt
-        E, v = self._k_cross(self.Z, X)
+        # on the CPU an RBF view's N-sized products go through NumPy with a hand-written backward
+        by_hand = fused_kind(self.kernel) == "rbf" and uses_numpy_products(X, self.Z, self.Y)
+        E, v = (None, self.kernel.variance) if by_hand else self._k_cross(self.Z, X)
         # A = L_uu^-1 K_uf / s through the M x M inverse of the scaled factor: one product over the N frames
         # forward and two backward, where a triangular solve against the (M, N) right-hand side also copies it
         # and solves again backward; within 1e-12 of the solve at cond(K_uu) = 2.6e7. Not A A^T from K_uf K_fu
@@ -176,12 +173,16 @@ class SparseGPView(Parameterized):
         # at N = 1,500, M = 64)
         L = Luu * (s / v)
         L_inv = torch.linalg.solve_triangular(L, torch.eye(L.shape[0], dtype=L.dtype, device=L.device), upper=False)
-        A = L_inv @ E
-        AAt = A @ A.T
+        if by_hand:
+            AAt, AY, trace_AAt = inducing_products(*self._scaled(self.Z, X), L_inv, L, self.Y)
+        else:
+            A = L_inv @ E
+            AAt, AY = A @ A.T, A @ self.Y
+            trace_AAt = AAt.diagonal().sum()
         B = AAt + torch.eye(AAt.shape[0], dtype=AAt.dtype, device=AAt.device)
         LB, _ = cholesky_with_jitter(B, self.name)
-        c = torch.linalg.solve_triangular(LB * s, A @ self.Y, upper=False)
-        return Luu, LB, c, s, AAt.diagonal().sum()
+        c = torch.linalg.solve_triangular(LB * s, AY, upper=False)
+        return Luu, LB, c, s, trace_AAt
 
     def log_marginal(self, X: torch.Tensor) -> torch.Tensor:
         """The collapsed VFE lower bound on ``log p(Y | X)``, summed over the ``D`` columns."""

@@ -44,17 +44,19 @@ class LowRankVariance:
         # the second's (cut^2 = tol floor: a bound of [0, ||P k||^2 / floor] would be within the tolerance too).
         # Every point reads the first tier's eigenvectors; one whose interval is too wide, the second's as well;
         # one still too wide, the Cholesky factor.
-        self.cuts = (float(np.cbrt(self.tol * self.floor ** 2)), float(np.sqrt(self.tol * self.floor)))
+        #: (first tier's cut, second's): the larger, then the smaller
+        self.cuts = tuple(sorted((float(np.cbrt(self.tol * self.floor ** 2)), float(np.sqrt(self.tol * self.floor))),
+                                 reverse=True))
         self.first = 0
         if self.tol > 0.0 and self.floor > 0.0:
-            fine = min(self.cuts)
+            coarse, fine = self.cuts
             K = self.L @ self.L.T
             mu, U = scipy.linalg.eigh(K, subset_by_value=(self.floor + fine, np.inf), driver="evr")
             if mu.size < n // 2:  # otherwise the exact form reads no more than the factor would
                 order = np.argsort(-mu, kind="stable")
                 self.mu = mu[order]
                 self.W = np.ascontiguousarray((U[:, order] / np.sqrt(self.mu)).T)
-                self.first = int((self.mu > self.floor + max(self.cuts)).sum())
+                self.first = int((self.mu > self.floor + coarse).sum())
 
     @property
     def rank(self) -> int:
@@ -87,7 +89,7 @@ class LowRankVariance:
             return out
         # the dropped part lies in [||P k||^2 / (floor + cut), ||P k||^2 / floor]: its lower end is added, so the form
         # stays at or below the exact one (the variance at or above it)
-        coarse, fine = max(self.cuts), min(self.cuts)
+        coarse, fine = self.cuts
         kept, dropped, wide = self._tier(Ks[near], kk[near], slice(0, self.first), coarse)
         out[near] = kept + dropped / (self.floor + coarse)
         loose = near[wide]
