@@ -9,7 +9,8 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["compose_config", "paired_arrays", "single_view", "tanh_curves", "evenly"]
+__all__ = ["compose_config", "paired_arrays", "single_view", "tanh_curves", "evenly",
+           "single_view_held_out", "tanh_curves_held_out"]
 
 
 def compose_config(name: str = "train", overrides: list[str] | None = None) -> Any:
@@ -69,32 +70,67 @@ def evenly(n_total: int, n: int) -> np.ndarray:
     return np.arange(n) % n_total
 
 
+def _standardise(Y: np.ndarray, like: np.ndarray) -> np.ndarray:
+    """``Y`` centred and scaled by ``like``'s mean and single scale (a view's standardisation)."""
+    return (Y - like.mean(0)) / np.sqrt((like.std(0, ddof=1) ** 2).mean())
+
+
+def _single_view_raw(n: int, dim: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`single_view`'s frames before standardisation, and every frame of the held-out repetitions."""
+    reps = max(3, int(np.ceil(n / 900)))
+    H, R = paired_arrays(reps, seed)
+    Y = np.concatenate([H, R / 45.0], axis=1)
+    cols = np.sort(np.argsort(-Y.var(0))[:dim])
+    Ht, Rt = paired_arrays(3, seed, "test")
+    return Y[evenly(Y.shape[0], n)][:, cols], np.concatenate([Ht, Rt / 45.0], axis=1)[:, cols]
+
+
 def single_view(n: int, dim: int = 49, seed: int = 0) -> np.ndarray:
     """``(n, dim)`` rows for the single-view comparison with GPy: the ``dim`` highest-variance columns of the
     human features plus robot angles (67 columns), ``n`` frames evenly spaced over the recordings, standardised
     (centred, one scale for the whole view, as rehabgp's ``standardise: view``) so that both libraries fit the
     very same numbers."""
-    reps = max(3, int(np.ceil(n / 900)))
-    H, R = paired_arrays(reps, seed)
-    Y = np.concatenate([H, R / 45.0], axis=1)
-    cols = np.sort(np.argsort(-Y.var(0))[:dim])
-    Y = Y[evenly(Y.shape[0], n)][:, cols]
-    Y = Y - Y.mean(0)
-    return Y / np.sqrt((Y.std(0, ddof=1) ** 2).mean())
+    Y, _ = _single_view_raw(n, dim, seed)
+    return _standardise(Y, Y)
+
+
+def single_view_held_out(n: int, dim: int = 49, seed: int = 0) -> np.ndarray:
+    """The held-out frames of :func:`single_view`'s data: every frame of the therapist's test repetitions, the same
+    columns, standardised with the training frames' statistics."""
+    Y, Yt = _single_view_raw(n, dim, seed)
+    return _standardise(Yt, Y)
+
+
+def _curves(t1: np.ndarray, t2: np.ndarray) -> np.ndarray:
+    return np.concatenate([np.stack([np.cos(3 * np.pi * t1), np.sin(2 * np.pi * t1)], 1),
+                           np.stack([1.5 + 0.5 * np.sin(4 * np.pi * t2), 2.0 * t2 - 1.0], 1)])
+
+
+def _tanh_curves_raw(n: int, dim: int, seed: int, noise: float, held_out: bool) -> np.ndarray:
+    """:func:`tanh_curves`'s rows before standardisation, or (``held_out``) rows half-way between them."""
+    rng = np.random.default_rng(seed)
+    t1, t2 = np.linspace(0.0, 1.0, n // 2), np.linspace(0.0, 1.0, n - n // 2)
+    A, c = rng.normal(size=(2, dim)), rng.normal(scale=0.5, size=dim)
+    F = np.tanh(_curves(t1, t2) @ A + c)
+    if not held_out:
+        return F + noise * F.std(0) * rng.normal(size=F.shape)
+    Ft = np.tanh(_curves(0.5 * (t1[1:] + t1[:-1]), 0.5 * (t2[1:] + t2[:-1])) @ A + c)
+    return Ft + noise * F.std(0) * np.random.default_rng(seed + 104729).normal(size=Ft.shape)
 
 
 def tanh_curves(n: int, dim: int = 49, seed: int = 0, noise: float = 0.05) -> np.ndarray:
     """A second single-view data set, of another shape than :func:`single_view`'s: two smooth latent curves (half
     the rows each, a Lissajous loop and an S-shaped stroke beside it) mapped to ``dim`` columns through ``tanh`` of a
     random linear map, plus 5 % Gaussian noise per column, standardised as :func:`single_view`."""
-    rng = np.random.default_rng(seed)
-    t1, t2 = np.linspace(0.0, 1.0, n // 2), np.linspace(0.0, 1.0, n - n // 2)
-    X = np.concatenate([np.stack([np.cos(3 * np.pi * t1), np.sin(2 * np.pi * t1)], 1),
-                        np.stack([1.5 + 0.5 * np.sin(4 * np.pi * t2), 2.0 * t2 - 1.0], 1)])
-    F = np.tanh(X @ rng.normal(size=(2, dim)) + rng.normal(scale=0.5, size=dim))
-    Y = F + noise * F.std(0) * rng.normal(size=F.shape)
-    Y = Y - Y.mean(0)
-    return Y / np.sqrt((Y.std(0, ddof=1) ** 2).mean())
+    Y = _tanh_curves_raw(n, dim, seed, noise, held_out=False)
+    return _standardise(Y, Y)
+
+
+def tanh_curves_held_out(n: int, dim: int = 49, seed: int = 0, noise: float = 0.05) -> np.ndarray:
+    """Held-out rows of :func:`tanh_curves`'s data: the same curves and map, half-way between the training points,
+    with fresh noise, standardised with the training rows' statistics."""
+    Y = _tanh_curves_raw(n, dim, seed, noise, held_out=False)
+    return _standardise(_tanh_curves_raw(n, dim, seed, noise, held_out=True), Y)
 
 
 def test_frames(seed: int = 0) -> tuple[list[np.ndarray], list[str]]:

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["rehabgp_init", "fit_rehabgp", "fit_gpy", "gpy_available"]
+__all__ = ["rehabgp_init", "fit_rehabgp", "fit_gpy", "gpy_available", "held_out_error"]
 
 
 def gpy_available() -> str | None:
@@ -80,3 +80,19 @@ def fit_gpy(Y: np.ndarray, init: dict[str, Any], latent_dim: int = 2, max_iters:
     seconds, cpu = time.perf_counter() - start, time.process_time() - cpu
     return {"seconds": seconds, "cpu_seconds": cpu, "nll": float(-m.log_likelihood()), "evaluations": evals[0], "start_nll": start_nll,
             "model": m}
+
+
+def held_out_error(fit: dict[str, Any], Y_test: np.ndarray) -> float:
+    """Reconstruction error of held-out rows through the fitted back constraint and the GP mean (either
+    library's fit): RMSE over the rows' spread about their mean (0: perfect, 1: no better than the mean).
+
+    A lower training objective is not a better model by itself: the back constraint has a weight per training
+    point and no prior, so the objective can keep falling by fitting the training rows more tightly; this
+    figure says what the fit does on rows it has not seen."""
+    m = fit["model"]
+    if hasattr(m, "mapping"):  # GPy's BCGPLVM: X = mapping(Y), then the GP's posterior mean
+        mean = np.asarray(m.predict(np.asarray(m.mapping.f(Y_test)))[0])
+    else:
+        mean = np.asarray(m.predict("y", m.latent({"y": Y_test}))[0])
+    spread = np.sqrt(((Y_test - Y_test.mean(0)) ** 2).mean())
+    return float(np.sqrt(((mean - Y_test) ** 2).mean()) / spread)

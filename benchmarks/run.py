@@ -132,14 +132,15 @@ def settings_text(settings: dict[str, Any]) -> str:
 
 
 def section_gpy(args: argparse.Namespace) -> dict[str, Any]:
-    from bench_data import single_view, tanh_curves
-    from gpy_compare import fit_gpy, fit_rehabgp, gpy_available, rehabgp_init
+    from bench_data import single_view, single_view_held_out, tanh_curves, tanh_curves_held_out
+    from gpy_compare import fit_gpy, fit_rehabgp, gpy_available, held_out_error, rehabgp_init
 
     version = gpy_available()
     sizes = [150, 300] if args.quick else [int(n) for n in args.gpy_sizes.split(",")]
     iters = 60 if args.quick else args.gpy_iters
     ours_iters = 30 if args.quick else args.max_iter
     datasets = {"keraal": single_view, "tanh_curves": tanh_curves}
+    held_out = {"keraal": single_view_held_out, "tanh_curves": tanh_curves_held_out}
     names = [d.strip() for d in args.gpy_data.split(",") if d.strip()]
     unknown = sorted(set(names) - set(datasets))
     if unknown:
@@ -154,7 +155,7 @@ def section_gpy(args: argparse.Namespace) -> dict[str, Any]:
         fit_gpy(warm, rehabgp_init(warm), max_iters=3)
     for data in names:
         for n in sizes:
-            Y = datasets[data](n)
+            Y, Y_test = datasets[data](n), held_out[data](n)
             gp: dict[str, Any] = {}
             gp_mib = None
             if version:
@@ -168,13 +169,14 @@ def section_gpy(args: argparse.Namespace) -> dict[str, Any]:
                 row.update({"rehabgp_s": ours["seconds"], "rehabgp_cpu_s": ours["cpu_seconds"],
                             "rehabgp_nll": ours["nll"], "rehabgp_evals": ours["evaluations"],
                             "rehabgp_warm_evals": ours["warm_evaluations"], "rehabgp_iters": ours["iterations"],
-                            "rehabgp_peak_mib": mem.mib})
+                            "rehabgp_peak_mib": mem.mib, "rehabgp_held_out": held_out_error(ours, Y_test)})
                 if args.autograd:
                     plain = fit_rehabgp(Y, max_iter=iters, fused=False, warm_start=None)
                     row.update({"autograd_s": plain["seconds"], "autograd_nll": plain["nll"]})
                 if gp:
                     row.update({"gpy_s": gp["seconds"], "gpy_cpu_s": gp["cpu_seconds"], "gpy_nll": gp["nll"],
                                 "gpy_evals": gp["evaluations"], "gpy_start_nll": gp["start_nll"], "gpy_peak_mib": gp_mib,
+                                "gpy_held_out": held_out_error(gp, Y_test),
                                 "speedup": gp["seconds"] / ours["seconds"],
                                 "cpu_speedup": gp["cpu_seconds"] / ours["cpu_seconds"],
                                 "better_or_equal": ours["nll"] <= gp["nll"] + 1e-6 * abs(gp["nll"])})
@@ -199,7 +201,8 @@ def section_gpy(args: argparse.Namespace) -> dict[str, Any]:
          ("rehabgp_s", "rehabgp s", ".1f"),
          ("rehabgp_evals", "evals", "d"), ("rehabgp_warm_evals", "warm evals", "d"),
          ("rehabgp_nll", "rehabgp NLL", ".1f"), ("gpy_s", "GPy s", ".1f"), ("gpy_evals", "GPy evals", "d"),
-         ("gpy_nll", "GPy NLL", ".1f"), ("speedup", "speedup", ".1f"), ("cpu_speedup", "CPU speedup", ".1f"),
+         ("gpy_nll", "GPy NLL", ".1f"), ("rehabgp_held_out", "rehabgp held-out", ".4f"),
+         ("gpy_held_out", "GPy held-out", ".4f"), ("speedup", "speedup", ".1f"), ("cpu_speedup", "CPU speedup", ".1f"),
          ("rehabgp_s_to_gpy_nll", "s to GPy NLL", ".1f"), ("speedup_to_gpy_nll", "speedup to GPy NLL", ".1f"),
          ("cpu_speedup_to_gpy_nll", "CPU speedup to GPy NLL", ".1f"),
          ("rehabgp_peak_mib", "rehabgp MiB", ".0f"), ("gpy_peak_mib", "GPy MiB", ".0f")])

@@ -68,3 +68,29 @@ def test_the_busy_neighbour_variant_fits_in_its_own_process():
                           text=True, check=True)
     row = json.loads(done.stdout.strip().splitlines()[-1])
     assert row["threads"] == 1 and row["seconds"] > 0 and row["evaluations"] >= 2
+
+
+def test_quick_gpy_rows_report_the_held_out_error(suite, tmp_path):
+    out = tmp_path / "bench.json"
+    suite.main(["--quick", "--sections", "gpy", "--threads", "1", "--gpy-data", "tanh_curves", "--json", str(out)])
+    rows = json.loads(out.read_text())["sections"]["gpy"]["rows"]
+    assert [r["n"] for r in rows] == [150, 300]
+    for row in rows:
+        # reconstruction of unseen rows through the back constraint: far better than their mean, not perfect
+        assert 0.0 < row["rehabgp_held_out"] < 0.5
+        if "gpy_nll" in row:
+            assert 0.0 < row["gpy_held_out"] < 0.5
+
+
+def test_held_out_rows_share_the_training_rows_standardisation():
+    import numpy as np
+    from bench_data import single_view, single_view_held_out, tanh_curves, tanh_curves_held_out
+
+    Y, Yt = tanh_curves(200), tanh_curves_held_out(200)
+    assert Yt.shape == (198, 49) and np.isfinite(Yt).all()
+    assert not np.isin(Yt, Y).any()  # other rows, fresh noise
+    # the same curves and map: the same statistics, to the sampling
+    assert np.abs(Yt.mean(0) - Y.mean(0)).max() < 0.05 and abs(Yt.std() / Y.std() - 1.0) < 0.05
+    K, Kt = single_view(300), single_view_held_out(300)
+    assert Kt.shape[1] == K.shape[1] == 49 and Kt.shape[0] > 300
+    assert abs(K.mean()) < 1e-12 and abs(Kt.mean()) > 1e-6  # centred by the training rows, not by their own
