@@ -30,18 +30,18 @@ def _variant(name: str, tol: float | None, small: int | None) -> Any:
     """A context setting the variance tolerance and the small-batch size for one variant."""
     import contextlib
 
-    import rehabgp.models.gplvm as gplvm
+    import rehabgp.models.inference as inference
     import rehabgp.models.variance as variance
 
     @contextlib.contextmanager
     def ctx():
-        before = variance.VARIANCE_TOL, gplvm.SMALL_BATCH
+        before = variance.VARIANCE_TOL, inference.SMALL_BATCH
         variance.VARIANCE_TOL = before[0] if tol is None else tol
-        gplvm.SMALL_BATCH = before[1] if small is None else small
+        inference.SMALL_BATCH = before[1] if small is None else small
         try:
             yield name
         finally:
-            variance.VARIANCE_TOL, gplvm.SMALL_BATCH = before
+            variance.VARIANCE_TOL, inference.SMALL_BATCH = before
     return ctx()
 
 

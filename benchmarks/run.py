@@ -331,14 +331,14 @@ def section_latency(args: argparse.Namespace, keep: dict[str, Any]) -> dict[str,
             rec300 = Recording(recs[0][:300], 30.0, list(KINECT_V2_JOINTS), kind="skeleton")
             batch_torch = percentiles(_time_calls(trained.map_recording, [rec300] * 5, 1))
             # the documented API, one frame of features at a time: latent points, then mean and variance per part
-            import rehabgp.models.gplvm as gplvm
+            import rehabgp.models.inference as inference
 
             api = percentiles(_time_calls(lambda h: trained.model.map_to_robot(h[None]), list(H) * repeat, 1))
-            small, gplvm.SMALL_BATCH = gplvm.SMALL_BATCH, 0
+            small, inference.SMALL_BATCH = inference.SMALL_BATCH, 0
             try:
                 api_torch = percentiles(_time_calls(lambda h: trained.model.map_to_robot(h[None]), list(H[:100]), 1))
             finally:
-                gplvm.SMALL_BATCH = small
+                inference.SMALL_BATCH = small
             ref, _ = trained.model.map_to_robot(H)
             low, high = trained.robot_space.spec.limit_arrays(trained.robot_space.motors)
             agree = float(np.abs(sp.predict_batch(H) - np.clip(ref, low, high)).max())

@@ -10,7 +10,7 @@ Data are standardised per column; everything runs in float64.
 from __future__ import annotations
 
 import math
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Mapping
 
 import numpy as np
 import torch
@@ -19,21 +19,18 @@ from torch import nn
 
 from rehabgp.errors import ConfigError, DataError, NumericalError
 from rehabgp.models.backconstraint import RBFBackConstraint, median_bandwidth
-from rehabgp.models.device import as_tensor, resolve_device, to_numpy
-from rehabgp.models.fused import fused_kind, fused_log_marginal
+from rehabgp.models.device import resolve_device
 from rehabgp.models.kernels import kernel_spec, make_kernel, prior_spec
-from rehabgp.models.linalg import cholesky_with_jitter, fixed_features_map, gaussian_log_marginal
+from rehabgp.models.inference import LatentInference
+from rehabgp.models.initialisation import pca_latent
+from rehabgp.models.objective import JointObjective
 from rehabgp.models.persistence import ModelFile
 from rehabgp.models.sparse import SparseGPView, inducing_points, kmeans
 from rehabgp.models.training import FitResult, exact_warm_start, optimise, sparse_warm_frames
-from rehabgp.models.uncertain import expected_rbf_mean, is_squared_exponential
 from rehabgp.models.views import GPView
 
 __all__ = ["GPView", "SparseGPView", "SharedGPLVM", "FitResult"]
 
-_LOG_2PI = math.log(2.0 * math.pi)
-#: ``latent`` and ``predict`` take a numpy path (no torch call, cached factors) for at most this many points
-SMALL_BATCH = 32
 #: default number of back-constraint centres of the sparse model (k-means of the back-view data)
 SPARSE_BACK_CENTRES = 256
 #: relative ridge of the sparse model's back-constraint least squares onto a warm start's latent points. The
@@ -58,7 +55,7 @@ def _check_view_weights(view_weights: Mapping[str, float] | None) -> dict[str, f
     return out
 
 
-class SharedGPLVM(ModelFile, Parameterized):
+class SharedGPLVM(LatentInference, JointObjective, ModelFile, Parameterized):
     """A shared GP-LVM whose latent points come from an RBF back constraint.
 
     >>> m = SharedGPLVM(latent_dim=2, kernel="rbf")
@@ -243,103 +240,6 @@ class SharedGPLVM(ModelFile, Parameterized):
             raise DataError(f"need at least {max(3, self.latent_dim + 1)} paired frames to fit, got {n}")
         return out
 
-    def _initial_latent(self, data: dict[str, torch.Tensor], back_view: str, restart: int = 0) -> torch.Tensor:
-        if self.init == "pca_back":
-            Ycat = data[back_view]
-        else:  # each view counts equally whatever its dimension, times its objective weight
-            # (scaling a view by sqrt(w) is what weighting its log likelihood by w does to PCA)
-            Ycat = torch.cat([Y * math.sqrt(self.view_weights.get(name, 1.0) / Y.shape[1])
-                              for name, Y in data.items()], dim=1)
-        Yc = Ycat - Ycat.mean(0)
-        U, S, _ = torch.linalg.svd(Yc, full_matrices=False)
-        Q = self.latent_dim
-        X = U[:, :Q] * S[:Q]
-        if X.shape[1] < Q:  # fewer data dimensions than latent ones
-            gen = torch.Generator().manual_seed(self.seed)
-            noise = torch.randn(X.shape[0], Q - X.shape[1], generator=gen, dtype=X.dtype, device="cpu").to(X.device)
-            X = torch.cat([X, 1e-2 * noise], 1)
-        # deterministic sign, unit variance per latent dimension
-        signs = torch.sign(X[X.abs().argmax(0), torch.arange(Q, device=X.device)])
-        X = X * torch.where(signs == 0, torch.ones_like(signs), signs)
-        X = X / X.std(0).clamp_min(1e-8)
-        if restart:
-            # another start: the PCA solution plus a seeded random mix of the leading principal
-            # components (a smooth function of the data, which the back constraint can follow)
-            k = min(Q + 3, S.shape[0])
-            P = U[:, :k] * S[:k]
-            P = P / P.std(0).clamp_min(1e-8)
-            gen = torch.Generator().manual_seed(self.seed + 7919 * restart)
-            mix = torch.randn(k, Q, generator=gen, dtype=X.dtype, device="cpu").to(X.device) / math.sqrt(k)
-            X = X + self.restart_scale * (P @ mix)
-            X = X / X.std(0).clamp_min(1e-8)
-        return X
-
-    # ------------------------------------------------------------------ objective
-    def _train_features(self) -> torch.Tensor:
-        """``K_bc(Y_b, C)`` of the training back-view data: fixed (the bandwidth and centres are), so cached."""
-        bc = self.back_constraints[self.back_view]
-        key = (id(bc), id(self._Yback), bc.bandwidth)
-        cached = getattr(self, "_phi_cache", None)
-        if cached is None or cached[0] != key:
-            with torch.no_grad():
-                cached = (key, bc.features(self._Yback))
-            self._phi_cache = cached
-        return cached[1]
-
-    def _latent_train(self) -> torch.Tensor:
-        bc = self.back_constraints[self.back_view]
-        if self.is_sparse:  # large N: the weights' gradient in the faster orientation (the exact path keeps its digits)
-            return fixed_features_map(self._train_features(), bc.weights, bc.bias)
-        return torch.addmm(bc.bias, self._train_features(), bc.weights)
-
-    def _fused_kinds(self) -> list[str] | None:
-        """Each view's fused kernel kind, or ``None`` where one view needs the generic autograd path."""
-        if not getattr(self, "fused", True):
-            return None
-        kinds = []
-        for view in self.views.values():
-            kind = fused_kind(view.kernel) if type(view) is GPView else None
-            if kind is None:
-                return None
-            kinds.append(kind)
-        return kinds
-
-    def _weights(self) -> list[float]:
-        """Each view's factor in the training objective (1 unless ``view_weights`` names it)."""
-        return [self.view_weights.get(name, 1.0) for name in self.views]
-
-    def _joint_log_marginal(self, X: torch.Tensor, Ys: Sequence[torch.Tensor] | None = None,
-                            weighted: bool = False) -> torch.Tensor:
-        """``sum_v w_v log p(Y_v | X)`` (``w_v = 1`` unless ``weighted``); ``Ys`` replaces the views' targets."""
-        views = list(self.views.values())
-        Ys = [v.Y for v in views] if Ys is None else list(Ys)
-        weights = self._weights() if weighted else [1.0] * len(views)
-        kinds = self._fused_kinds()
-        if kinds is None:
-            total = torch.zeros((), dtype=torch.float64, device=X.device)
-            for view, Y, w in zip(views, Ys, weights):
-                lm = view.log_marginal(X) if Y is view.Y else gaussian_log_marginal(view.covariance(X), Y, view.name)
-                total = total + w * lm
-            return total
-        hypers = [t for v in views for t in (v.kernel.variance, v.kernel.lengthscale, v.noise)]
-        return fused_log_marginal(X, kinds, Ys, [v.name for v in views], hypers, weights)
-
-    def objective(self) -> torch.Tensor:
-        """The negative training objective: the joint log marginal likelihood, each view weighted by
-        ``view_weights``, plus the hyperparameters' log priors."""
-        X = self._latent_train()
-        total = self._joint_log_marginal(X, weighted=True)
-        for view in self.views.values():
-            total = total + view.log_prior()
-        return -total
-
-    def log_likelihood(self) -> float:
-        """Joint log marginal likelihood ``sum_v log p(Y_v | X, Phi_v)`` at the fitted parameters."""
-        self._check_fitted()
-        with torch.no_grad():
-            X = self._latent_train()
-            return float(self._joint_log_marginal(X))
-
     # ------------------------------------------------------------------ fitting
     def build(self, views: Mapping[str, Any], back_view: str, restart: int = 0,
               initial_latent: torch.Tensor | None = None) -> "SharedGPLVM":
@@ -366,7 +266,11 @@ class SharedGPLVM(ModelFile, Parameterized):
                 std = torch.full_like(std, float(torch.sqrt((std ** 2).mean())))
             self._stds[k] = torch.where(std > 1e-8 * (1.0 + v.abs().max()), std, torch.ones_like(std))
         std_data = {k: self._standardise(k, v) for k, v in data.items()}
-        X0 = self._initial_latent(std_data, back_view, restart) if initial_latent is None else initial_latent
+        if initial_latent is None:
+            X0 = pca_latent(std_data, self.latent_dim, self.seed, self.view_weights,
+                            back_view if self.init == "pca_back" else None, restart, self.restart_scale)
+        else:
+            X0 = initial_latent
         Yb = std_data[back_view]
         self.register_buffer("_Yback", Yb)
         bandwidth = self.bandwidth or self.bandwidth_scale * median_bandwidth(Yb)
@@ -467,170 +371,6 @@ class SharedGPLVM(ModelFile, Parameterized):
         if self.is_fitted:
             self._condition()  # the prediction caches, factorised again on the device
         return self
-
-    # ------------------------------------------------------------------ inference
-    @property
-    def X_train(self) -> np.ndarray:
-        """The training latent points ``h(Y_b)``, ``(N, Q)``."""
-        self._check_fitted()
-        return to_numpy(self._X_train).copy()
-
-    def latent(self, views: Mapping[str, Any]) -> np.ndarray:
-        """Latent points of new observations through a back constraint.
-
-        :param views: ``{name: (M, D) array}`` with one entry naming a back-constrained view
-            (the training back view, or another such as ``"patient"`` added by adaptation).
-        """
-        self._check_fitted()
-        if len(views) != 1:
-            raise ConfigError(f"latent() takes one back-constrained view, got {sorted(views)}")
-        (name, Y), = views.items()
-        arr = np.asarray(Y, dtype=np.float64)
-        if arr.ndim == 1:
-            arr = arr[None, :]
-        if arr.ndim == 2 and arr.shape[0] <= SMALL_BATCH:
-            small = self._small_back_constraint(name)
-            if small is not None and arr.shape[1] == small[0].shape[1]:
-                C, c2, W, b, mean, std, gamma = small
-                Y = (arr - mean) / std
-                r2 = np.maximum(c2[None, :] - 2.0 * Y @ C.T + (Y * Y).sum(1, keepdims=True), 0.0)
-                return np.exp(gamma * r2) @ W + b
-        if name not in self.back_constraints:
-            raise ConfigError(f"no back constraint for view {name!r}; have {sorted(self.back_constraints)}")
-        data_view = self.back_data_view(name)
-        expected = self.views[data_view].dim
-        if arr.ndim != 2 or arr.shape[1] != expected:
-            raise DataError(f"view {name!r}: expected (M, {expected}) features, got shape {arr.shape}")
-        Yt = self._standardise(data_view, torch.as_tensor(arr, device=self.device))
-        with torch.no_grad():
-            return to_numpy(self.back_constraints[name](Yt))
-
-    def _small_back_constraint(self, name: str) -> tuple[Any, ...] | None:
-        """Numpy copies of an RBF back constraint (centres, their squared norms, weights, bias), of its data
-        view's standardisation and its ``-1 / (2 bandwidth^2)``, remade whenever the weights change (adaptation
-        optimises them in place); ``None`` for no such constraint or another kind. The module dictionaries are
-        read directly: a Pyro module's attribute lookup costs microseconds, and a frame makes several."""
-        bc = self._modules["back_constraints"]._modules.get(name)
-        if type(bc) is not RBFBackConstraint:
-            return None
-        weights, bias = bc._parameters["weights"], bc._parameters["bias"]
-        key = (id(bc), weights._version, bias._version, id(weights), id(bias))
-        cache = self.__dict__.setdefault("_small_bc", {})
-        if name not in cache or cache[name][0] != key:
-            data_view = self.back_data_view(name)
-            with torch.no_grad():
-                arrays = (bc.centres, bc._c2, weights, bias, self._means[data_view], self._stds[data_view])
-                cache[name] = (key, tuple(to_numpy(a).copy() for a in arrays) + (-0.5 / bc.bandwidth ** 2,))
-        return cache[name][1]
-
-    def back_data_view(self, name: str) -> str:
-        """The observation view whose standardisation a back constraint reads (patient -> therapist)."""
-        return getattr(self, "_back_sources", {}).get(name, name)
-
-    def add_back_constraint(self, name: str, source: str | None = None) -> RBFBackConstraint:
-        """A new back constraint ``name`` (e.g. ``"patient"``) starting as a copy of ``source``'s.
-
-        The new constraint reads features of the same space as ``source`` and owns its own weights;
-        every other part of the model is unchanged.
-        """
-        self._check_fitted()
-        source = source or self.back_view
-        if source not in self.back_constraints:
-            raise ConfigError(f"no back constraint {source!r} to copy")
-        bc = self.back_constraints[source].copy()
-        self.back_constraints[name] = bc
-        sources = dict(getattr(self, "_back_sources", {}))
-        sources[name] = self.back_data_view(source)
-        self._back_sources = sources
-        return bc
-
-    def predict(self, view: str, X: Any, full_cov: bool = False, include_noise: bool = False
-                ) -> tuple[np.ndarray, np.ndarray]:
-        """Predictive mean ``(M, D)`` and variance ``(M, D)`` of a view at latent points, in data units.
-
-        With ``full_cov`` the second output is the ``(M, M)`` covariance shared by all columns
-        in standardised units (multiply by ``std**2`` per column).
-        """
-        self._check_fitted()
-        views = self._modules["views"]._modules  # the module dictionary itself: no Pyro attribute lookup
-        if view not in views:
-            raise ConfigError(f"no view {view!r}; have {self.view_names}")
-        Xn = np.asarray(X, dtype=np.float64)
-        if Xn.ndim != 2 or Xn.shape[1] != self.latent_dim:
-            raise DataError(f"latent points must be (M, {self.latent_dim}), got {tuple(Xn.shape)}")
-        gp = views[view]
-        if not full_cov and Xn.shape[0] <= SMALL_BATCH and type(gp) is GPView:
-            small = gp.predict_small(Xn, include_noise=include_noise)
-            if small is not None:
-                std, mu = self._small_standardisation(view)
-                return small[0] * std + mu, small[1][:, None] * std ** 2
-        mean, var = gp.predict(as_tensor(Xn, self.device), full_cov=full_cov, include_noise=include_noise)
-        mean = mean * self._stds[view] + self._means[view]
-        if full_cov:
-            return to_numpy(mean), to_numpy(var)
-        return to_numpy(mean), to_numpy(var[:, None] * self._stds[view] ** 2)
-
-    def _small_standardisation(self, view: str) -> tuple[np.ndarray, np.ndarray]:
-        cache = self.__dict__.setdefault("_small_std", {})
-        if view not in cache:
-            cache[view] = (to_numpy(self._stds[view]).copy(), to_numpy(self._means[view]).copy())
-        return cache[view]
-
-    def predict_expected(self, view: str, mean: Any, cov: Any, n_samples: int = 64, seed: int | None = None
-                         ) -> np.ndarray:
-        """The expected posterior mean of ``view`` at uncertain latent points ``x_t ~ N(mean_t, cov_t)``.
-
-        Exact for an RBF kernel (:func:`~rehabgp.models.uncertain.expected_rbf_mean`), else the
-        average of the mean over ``n_samples`` seeded draws.
-
-        :param mean: ``(T, Q)`` latent means.
-        :param cov: ``(T, Q, Q)`` latent covariances.
-        :return: ``(T, D)`` in data units.
-        """
-        self._check_fitted()
-        if view not in self.views:
-            raise ConfigError(f"no view {view!r}; have {self.view_names}")
-        mu, S = as_tensor(mean, self.device), as_tensor(cov, self.device)
-        Q = self.latent_dim
-        if mu.ndim != 2 or mu.shape[1] != Q or S.shape != (mu.shape[0], Q, Q):
-            raise DataError(f"uncertain latent points must be (T, {Q}) means and (T, {Q}, {Q}) covariances, "
-                            f"got {tuple(mu.shape)} and {tuple(S.shape)}")
-        gp = self.views[view]
-        with torch.no_grad():
-            if is_squared_exponential(gp.kernel):
-                support, alpha = gp.mean_support()
-                out = expected_rbf_mean(support, alpha, gp.kernel.variance, gp.kernel.lengthscale, mu, S)
-            else:
-                eye = torch.eye(Q, dtype=S.dtype, device=S.device)
-                chol = torch.linalg.cholesky(0.5 * (S + S.transpose(-1, -2)) + 1e-10 * eye)
-                gen = torch.Generator().manual_seed(self.seed if seed is None else int(seed))
-                out = torch.zeros(mu.shape[0], gp.dim, dtype=mu.dtype, device=mu.device)
-                for _ in range(int(n_samples)):  # the CPU's draws whatever the device
-                    eps = torch.randn(mu.shape, generator=gen, dtype=mu.dtype, device="cpu").to(mu.device)
-                    out += gp.predict(mu + torch.einsum("tij,tj->ti", chol, eps))[0]
-                out /= int(n_samples)
-        return to_numpy(out * self._stds[view] + self._means[view])
-
-    def sample(self, view: str, X: Any, n_samples: int = 10, seed: int | None = None,
-               include_noise: bool = False) -> np.ndarray:
-        """Joint posterior samples of a whole sequence, ``(n_samples, M, D)`` in data units.
-
-        Each column is drawn from the GP posterior with the full ``M x M`` covariance over the
-        sequence, so a sample is a smooth trajectory, not independent frames.
-        """
-        mean, cov = self.predict(view, X, full_cov=True, include_noise=include_noise)
-        cov_t = torch.as_tensor(cov, device=self.device)
-        cov_t = 0.5 * (cov_t + cov_t.T)
-        L, _ = cholesky_with_jitter(cov_t, f"{view} (posterior)",
-                                    jitters=(1e-10, 1e-8, 1e-6, 1e-4, 1e-2))
-        gen = torch.Generator().manual_seed(self.seed if seed is None else int(seed))
-        eps = torch.randn(int(n_samples), L.shape[0], mean.shape[1], generator=gen, dtype=torch.float64, device="cpu")
-        draws = to_numpy(torch.einsum("ij,sjd->sid", L, eps.to(self.device)))  # the CPU's draws
-        return mean[None] + draws * to_numpy(self._stds[view])[None, None, :]
-
-    def reconstruct(self, view: str, X: Any) -> np.ndarray:
-        """Predictive mean of ``view`` at ``X`` (e.g. the human pose of latent points)."""
-        return self.predict(view, X)[0]
 
     # ------------------------------------------------------------------ persistence
     def state(self) -> dict[str, Any]:

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from gp_helpers import paired_views
 
-import rehabgp.models.gplvm as gplvm
+import rehabgp.models.inference as inference
 from rehabgp.models import SharedGPLVM
 from rehabgp.models.variance import VARIANCE_TOL, LowRankVariance
 
@@ -67,12 +67,12 @@ def test_the_models_variance_stays_within_the_documented_tolerance_of_the_torch_
     mean, var = model.predict("robot", X)
     quad = model.views["robot"]._small_batch_arrays()["quad"]
     assert 0 < quad.rank < 200
-    before = gplvm.SMALL_BATCH
-    gplvm.SMALL_BATCH = 0
+    before = inference.SMALL_BATCH
+    inference.SMALL_BATCH = 0
     try:
         mean_t, var_t = model.predict("robot", X)
     finally:
-        gplvm.SMALL_BATCH = before
+        inference.SMALL_BATCH = before
     np.testing.assert_allclose(mean, mean_t, rtol=1e-9, atol=1e-9)
     signal = float(model.views["robot"].kernel.variance.detach())
     scale = model._stds["robot"].numpy() ** 2

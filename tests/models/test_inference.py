@@ -6,18 +6,18 @@ import pytest
 import torch
 from gp_helpers import paired_views
 
-import rehabgp.models.gplvm as gplvm
+import rehabgp.models.inference as inference
 from rehabgp.models import SharedGPLVM
 
 
 def both_paths(model, query, include_noise=False):
     fast = model.predict("robot", model.latent({"human": query}), include_noise=include_noise)
-    before = gplvm.SMALL_BATCH
-    gplvm.SMALL_BATCH = 0
+    before = inference.SMALL_BATCH
+    inference.SMALL_BATCH = 0
     try:
         slow = model.predict("robot", model.latent({"human": query}), include_noise=include_noise)
     finally:
-        gplvm.SMALL_BATCH = before
+        inference.SMALL_BATCH = before
     return fast, slow
 
 
