@@ -50,6 +50,23 @@ class _Blocks:
         self.lent = False
 
 
+class _Lease:
+    """The loan of a :class:`_Blocks` to one forward: returned by its backward, or when its graph is freed without
+    one (an evaluation abandoned by a failed objective), so that the next evaluations reuse the blocks again."""
+
+    def __init__(self, entry: _Blocks):
+        self.entry: _Blocks | None = entry
+        entry.lent = True
+
+    def end(self) -> None:
+        if self.entry is not None:
+            self.entry.lent = False
+            self.entry = None
+
+    def __del__(self) -> None:
+        self.end()
+
+
 def _borrow(key: Any, shape: tuple[int, int]) -> _Blocks | None:
     blocks = current_workspace()
     if blocks is None:
@@ -80,8 +97,7 @@ class _InducingProducts(torch.autograd.Function):
         if any(ctx.needs_input_grad):
             ctx.arrays = (zs, xs, linv, _array(L), y, E, A, AAt, P)
             ctx.entry = entry
-            if entry is not None:
-                entry.lent = True
+            ctx.lease = None if entry is None else _Lease(entry)
         return torch.from_numpy(AAt), torch.from_numpy(P)
 
     @staticmethod
@@ -101,8 +117,8 @@ class _InducingProducts(torch.autograd.Function):
         d_zs = 2.0 * (dE @ xs) - 2.0 * zs * row[:, None]
         d_xs = 2.0 * (dE.T @ zs) - 2.0 * xs * col[:, None]
         ctx.arrays = None
-        if entry is not None:
-            entry.lent = False
+        if ctx.lease is not None:
+            ctx.lease.end()
         return (torch.from_numpy(d_zs), torch.from_numpy(d_xs), torch.from_numpy(d_linv), None, None)
 
 

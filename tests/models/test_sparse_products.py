@@ -110,3 +110,24 @@ def test_inside_a_workspace_the_blocks_are_reused_and_never_shared_by_two_pendin
         assert float(loss) == ref[0]
         for t, g in zip(leaves, ref[1:]):
             assert torch.equal(t.grad, g)
+
+
+def test_an_evaluation_abandoned_before_its_backward_returns_the_blocks():
+    from rehabgp.models.fused import current_workspace, workspace
+
+    gen = torch.Generator().manual_seed(3)
+    M, N, Q, D = 6, 40, 2, 3
+    Zs, Xs = torch.randn(M, Q, generator=gen, dtype=torch.float64), torch.randn(N, Q, generator=gen, dtype=torch.float64)
+    Y = torch.randn(N, D, generator=gen, dtype=torch.float64)
+    L = torch.linalg.cholesky(torch.eye(M, dtype=torch.float64) * 2.0)
+    with workspace():
+        outputs = inducing_products(Zs.clone().requires_grad_(), Xs, torch.linalg.inv(L).requires_grad_(), L, Y)
+        lent = [v for v in current_workspace().values() if hasattr(v, "lent")]
+        assert len(lent) == 1 and lent[0].lent  # lent to the graph above
+        first = lent[0].arrays[0]
+        del outputs  # a failed objective drops its graph without a backward
+        assert not lent[0].lent
+        again = inducing_products(Zs.clone().requires_grad_(), Xs, torch.linalg.inv(L).requires_grad_(), L, Y)
+        assert current_workspace()[next(iter(current_workspace()))].arrays[0] is first and lent[0].lent  # reused
+        again[0].sum().backward()
+        assert not lent[0].lent
