@@ -77,9 +77,22 @@ def test_the_models_variance_stays_within_the_documented_tolerance_of_the_torch_
     signal = float(model.views["robot"].kernel.variance.detach())
     scale = model._stds["robot"].numpy() ** 2
     err = (var - var_t) / scale  # standardised units
-    # never under the torch path's variance but for the rounding of the two (the lower end of the dropped part
-    # added brings the form within about 1e-10 of the exact one, where either path's rounding shows)
-    assert err.max() <= VARIANCE_TOL * signal and err.min() >= -1e-9
+    # never under the torch path's variance but for the rounding of the two: the lower end of the dropped part
+    # added brings the form within rounding of the exact one, and a form k^T K^-1 k computed in float64 is only
+    # known to about N eps ||K^-1|| ||k||^2 (||K^-1|| <= 1 / floor)
+    arrays = model.views["robot"]._small_batch_arrays()
+    Ks = rbf_rows(X, arrays)
+    rounding = len(arrays["X"]) * np.finfo(float).eps * (Ks * Ks).sum(1) / quad.floor
+    assert err.max() <= VARIANCE_TOL * signal
+    assert (err.min(1) >= -rounding).all() and rounding.max() < 1e-8
+
+
+def rbf_rows(X: np.ndarray, arrays: dict) -> np.ndarray:
+    """The kernel rows ``k(x, X_train)`` the fast variance reads, from its own cached arrays."""
+    from rehabgp.models.fused import kernel_vector
+
+    r2 = np.maximum(arrays["x2"][None, :] - 2.0 * X @ arrays["X"].T + (X * X).sum(1, keepdims=True), 0.0)
+    return kernel_vector(arrays["kind"], r2, arrays["variance"], arrays["lengthscale"])
 
 
 def test_points_the_first_tier_leaves_wide_read_the_second_before_the_factor(problem, monkeypatch):
