@@ -106,31 +106,30 @@ def _curves(t1: np.ndarray, t2: np.ndarray) -> np.ndarray:
                            np.stack([1.5 + 0.5 * np.sin(4 * np.pi * t2), 2.0 * t2 - 1.0], 1)])
 
 
-def _tanh_curves_raw(n: int, dim: int, seed: int, noise: float, held_out: bool) -> np.ndarray:
-    """:func:`tanh_curves`'s rows before standardisation, or (``held_out``) rows half-way between them."""
+def _tanh_curves_raw(n: int, dim: int, seed: int, noise: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`tanh_curves`'s rows before standardisation, and rows half-way between them (fresh noise)."""
     rng = np.random.default_rng(seed)
     t1, t2 = np.linspace(0.0, 1.0, n // 2), np.linspace(0.0, 1.0, n - n // 2)
     A, c = rng.normal(size=(2, dim)), rng.normal(scale=0.5, size=dim)
     F = np.tanh(_curves(t1, t2) @ A + c)
-    if not held_out:
-        return F + noise * F.std(0) * rng.normal(size=F.shape)
+    Y = F + noise * F.std(0) * rng.normal(size=F.shape)
     Ft = np.tanh(_curves(0.5 * (t1[1:] + t1[:-1]), 0.5 * (t2[1:] + t2[:-1])) @ A + c)
-    return Ft + noise * F.std(0) * np.random.default_rng(seed + 104729).normal(size=Ft.shape)
+    return Y, Ft + noise * F.std(0) * np.random.default_rng(seed + 104729).normal(size=Ft.shape)
 
 
 def tanh_curves(n: int, dim: int = 49, seed: int = 0, noise: float = 0.05) -> np.ndarray:
     """A second single-view data set, of another shape than :func:`single_view`'s: two smooth latent curves (half
     the rows each, a Lissajous loop and an S-shaped stroke beside it) mapped to ``dim`` columns through ``tanh`` of a
     random linear map, plus 5 % Gaussian noise per column, standardised as :func:`single_view`."""
-    Y = _tanh_curves_raw(n, dim, seed, noise, held_out=False)
+    Y, _ = _tanh_curves_raw(n, dim, seed, noise)
     return _standardise(Y, Y)
 
 
 def tanh_curves_held_out(n: int, dim: int = 49, seed: int = 0, noise: float = 0.05) -> np.ndarray:
     """Held-out rows of :func:`tanh_curves`'s data: the same curves and map, half-way between the training points,
     with fresh noise, standardised with the training rows' statistics."""
-    Y = _tanh_curves_raw(n, dim, seed, noise, held_out=False)
-    return _standardise(_tanh_curves_raw(n, dim, seed, noise, held_out=True), Y)
+    Y, Yt = _tanh_curves_raw(n, dim, seed, noise)
+    return _standardise(Yt, Y)
 
 
 def test_frames(seed: int = 0) -> tuple[list[np.ndarray], list[str]]:

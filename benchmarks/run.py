@@ -139,8 +139,8 @@ def section_gpy(args: argparse.Namespace) -> dict[str, Any]:
     sizes = [150, 300] if args.quick else [int(n) for n in args.gpy_sizes.split(",")]
     iters = 60 if args.quick else args.gpy_iters
     ours_iters = 30 if args.quick else args.max_iter
-    datasets = {"keraal": single_view, "tanh_curves": tanh_curves}
-    held_out = {"keraal": single_view_held_out, "tanh_curves": tanh_curves_held_out}
+    # each data set's training rows and held-out rows
+    datasets = {"keraal": (single_view, single_view_held_out), "tanh_curves": (tanh_curves, tanh_curves_held_out)}
     names = [d.strip() for d in args.gpy_data.split(",") if d.strip()]
     unknown = sorted(set(names) - set(datasets))
     if unknown:
@@ -155,13 +155,14 @@ def section_gpy(args: argparse.Namespace) -> dict[str, Any]:
         fit_gpy(warm, rehabgp_init(warm), max_iters=3)
     for data in names:
         for n in sizes:
-            Y, Y_test = datasets[data](n), held_out[data](n)
+            Y, Y_test = (make(n) for make in datasets[data])
             gp: dict[str, Any] = {}
             gp_mib = None
             if version:
                 with PeakRSS() as mem:
                     gp = fit_gpy(Y, rehabgp_init(Y), max_iters=iters)
                 gp_mib = mem.mib
+                gp_held_out = held_out_error(gp, Y_test)
             for settings in model_args:
                 row: dict[str, Any] = {"data": data, "n": n, "settings": settings_text(settings), "load_before": load()}
                 with PeakRSS() as mem:
@@ -176,7 +177,7 @@ def section_gpy(args: argparse.Namespace) -> dict[str, Any]:
                 if gp:
                     row.update({"gpy_s": gp["seconds"], "gpy_cpu_s": gp["cpu_seconds"], "gpy_nll": gp["nll"],
                                 "gpy_evals": gp["evaluations"], "gpy_start_nll": gp["start_nll"], "gpy_peak_mib": gp_mib,
-                                "gpy_held_out": held_out_error(gp, Y_test),
+                                "gpy_held_out": gp_held_out,
                                 "speedup": gp["seconds"] / ours["seconds"],
                                 "cpu_speedup": gp["cpu_seconds"] / ours["cpu_seconds"],
                                 "better_or_equal": ours["nll"] <= gp["nll"] + 1e-6 * abs(gp["nll"])})
