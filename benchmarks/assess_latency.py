@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Any
@@ -52,14 +53,14 @@ def measure(model_path: str | None, seconds: float, repeats: int, exercise: str,
     with initialize_config_module("rehabgp_conf", version_base="1.3"):
         cfg = compose("demo", overrides=[f"seed={seed}", "progress=false", "tracking.enabled=false", *overrides])
     configure_threads(cfg)
-    if model_path is None:
-        trained, _, _ = train(cfg)
-        path = Path(os.environ.get("TMPDIR", "/tmp")) / f"assess_latency_{os.getpid()}.pt"
-        trained.save(path, overwrite=True)
-        model_path = str(path)
-    start = time.perf_counter()
-    trained = load_trained(model_path)
-    load_s = time.perf_counter() - start
+    with tempfile.TemporaryDirectory(prefix="assess_latency_") as scratch:
+        if model_path is None:  # a model of the demo's config, saved and loaded as a user's would be, then removed
+            trained, _, _ = train(cfg)
+            model_path = str(Path(scratch) / "model.pt")
+            trained.save(model_path, overwrite=True)
+        start = time.perf_counter()
+        trained = load_trained(model_path)
+        load_s = time.perf_counter() - start
     start = time.perf_counter()
     assessor = fitted_assessor(trained, exercise, cfg.assessment)
     calibrate_s = time.perf_counter() - start
