@@ -161,7 +161,7 @@ def pose_frames(doc: Any, path: PathLike, joints: Sequence[str], dims: int, what
                         f"the object has keys {keys}", path, "positions")
     positions = doc["positions"]
     if not isinstance(positions, dict) or not positions:
-        raise DataError(f"expected 'positions' to be a non-empty object of frames", path, "positions")
+        raise DataError("expected 'positions' to be a non-empty object of frames", path, "positions")
     numbers = []
     for key in positions:
         try:

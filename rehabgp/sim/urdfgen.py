@@ -9,7 +9,7 @@ have to be physically valid.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Iterable, Mapping, Sequence
 from xml.sax.saxutils import quoteattr
 
