@@ -5,6 +5,7 @@ import logging
 import os
 import subprocess
 import sys
+from pathlib import Path
 from typing import Callable
 
 import pytest
@@ -12,6 +13,17 @@ import pytest
 from rehabgp.schema import register
 
 register()  # every command's schema: the tests compose any command's config (a command registers only its own)
+
+#: the shared KERAAL samples (read-only, beside the project; absent on a user's machine)
+KERAAL_ROOT = Path(__file__).resolve().parents[1] / ".." / "shared" / "data" / "keraal"
+
+
+@pytest.fixture(scope="session")
+def keraal_root() -> Path:
+    """The shared KERAAL samples' folder; the test skips, saying why, where it is absent."""
+    if not KERAAL_ROOT.is_dir():
+        pytest.skip(f"KERAAL samples not found at {KERAAL_ROOT.resolve()} (shared, read-only data)")
+    return KERAAL_ROOT
 
 
 @pytest.fixture(scope="session")

@@ -10,8 +10,10 @@ Recordings are found per group and modality (``kinect`` ``.txt``, ``vicon`` ``.t
 ``blazepose`` ``.json``, ``openpose`` ``.json``; any depth below the modality folder) and
 described by :func:`~rehabgp.data.filenames.parse_keraal_name`: the exercise (else the
 name of an exercise folder above the file), the label (``correct`` for ``C``, the error
-code such as ``E1B1`` otherwise; groups 1A/1B/2A/2B name no label in the file name, their
-recordings get ``"unlabelled"``: the Anvil annotations are not read here), the
+code such as ``E1B1`` otherwise; groups 1A/1B/2A/2B name no label in the file name: a
+recording the doctors annotated (``groupXX/annotator*/*.anvil``,
+:mod:`~rehabgp.data.keraal_annotations`) gets theirs, ``correct``, the error type such as
+``Error1``, ``incorrect`` or ``disputed`` where annotators disagree; any other ``"unlabelled"``), the
 participant and trial (the subject). Roles: groups 3, 2A and 2B (healthy participants)
 are ``therapist`` (split ``train``), groups 1A and 1B (patients) ``patient`` (split ``test``).
 
@@ -45,12 +47,14 @@ from __future__ import annotations
 import logging
 import os
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+from rehabgp.data.anvil import load_anvil
 from rehabgp.data.datasets import PairedSequence
 from rehabgp.data.filenames import EXERCISES, parse_keraal_name
+from rehabgp.data.keraal_annotations import annotated_label, annotation_key, index_annotations
 from rehabgp.data.pairing import PairAligner, load_robot_file, resolve_path
 from rehabgp.data.recording import Recording
 from rehabgp.errors import ConfigError, DataError
@@ -78,6 +82,8 @@ class KeraalEntry:
     subject: str
     role: str
     split: str
+    #: the doctors' annotation files of this recording (one per annotator; empty where there are none)
+    annotations: list[Path] = field(default_factory=list)
 
 
 def _groups(root: Path) -> dict[str, Path]:
@@ -113,6 +119,7 @@ def index_keraal(root: str | os.PathLike, modality: str = "kinect", groups: list
     if unknown:
         raise ConfigError(f"unknown KERAAL groups {unknown}; the dataset has {sorted(GROUP_ROLES)}")
     entries: list[KeraalEntry] = []
+    doctors = index_annotations(root)
     for group in wanted:
         if group not in present:
             log.warning("%s: no folder group%s", root, group[1:])
@@ -131,12 +138,13 @@ def index_keraal(root: str | os.PathLike, modality: str = "kinect", groups: list
             if exercise is None:
                 log.warning("%s: no exercise code in the name or the folders; skipped", path)
                 continue
-            label = fields.get("label") or _UNLABELLED
+            annotations = doctors.get(annotation_key(path, exercise) or (), [])
+            label = fields.get("label") or _doctors_label(annotations) or _UNLABELLED
             subject = "".join(x for x in (fields.get("participant"), fields.get("trial")) if x) or \
                 (fields.get("recording") or "")
             role = GROUP_ROLES[group]
             entries.append(KeraalEntry(path, group, exercise, label, subject, role,
-                                       "test" if role == "patient" else "train"))
+                                       "test" if role == "patient" else "train", list(annotations)))
     if exercises is not None:
         keep = {str(e).upper() for e in exercises}
         entries = [e for e in entries if e.exercise in keep]
@@ -149,6 +157,18 @@ def index_keraal(root: str | os.PathLike, modality: str = "kinect", groups: list
                         + ("" if exercises is None else f", exercises {list(exercises)}")
                         + ("" if labels is None else f", labels {list(labels)}"), root)
     return entries
+
+
+def _doctors_label(paths: list[Path]) -> str | None:
+    """The annotators' label of a recording (``None``: no annotation, or one that cannot be read, with a warning:
+    the recording stays unlabelled rather than the folder unreadable)."""
+    if not paths:
+        return None
+    try:
+        return annotated_label([load_anvil(p) for p in paths])
+    except DataError as exc:
+        log.warning("%s; the recording it annotates stays unlabelled", exc)
+        return None
 
 
 def _programs(root: Path, overrides: Mapping[str, Any] | None) -> dict[str, Path]:
