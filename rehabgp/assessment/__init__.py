@@ -17,15 +17,20 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from rehabgp.assessment.annotated import UNKNOWN_LABELS
 from rehabgp.assessment.assessor import Assessment, Assessor, smooth
 from rehabgp.assessment.baselines import DataGMMScore, DTWMeanScore
 from rehabgp.assessment.strategies import (IdealPoseScore, LatentGMRScore, ScoreStrategy,
                                            align_index)
 from rehabgp.errors import ConfigError, DataError
 
-__all__ = ["assess", "build_assessor", "training_examples", "fitted_assessor", "Assessment", "Assessor",
-           "ScoreStrategy", "LatentGMRScore", "IdealPoseScore", "DataGMMScore", "DTWMeanScore", "align_index",
-           "smooth"]
+__all__ = ["assess", "build_assessor", "training_examples", "NOT_ERROR_KINDS", "fitted_assessor", "Assessment",
+           "Assessor", "ScoreStrategy", "LatentGMRScore", "IdealPoseScore", "DataGMMScore", "DTWMeanScore",
+           "align_index", "smooth"]
+
+
+#: training labels that are not a kind of error to recognise
+NOT_ERROR_KINDS = UNKNOWN_LABELS | {"incorrect"}
 
 
 def build_assessor(node: Any = None) -> Assessor:
@@ -42,6 +47,9 @@ def build_assessor(node: Any = None) -> Assessor:
 def training_examples(trained: Any, exercise: str, source: Any = None
                       ) -> tuple[list[np.ndarray], dict[str, list[np.ndarray]], float]:
     """The model's training sequences of an exercise: correct demonstrations, ``{error: [...]}`` and the frame rate.
+
+    Labels that name no kind of error (:data:`NOT_ERROR_KINDS`: unlabelled, disputed, ``incorrect``) give no
+    error example.
 
     Read from ``source``, or else from the data source the model file records (the embedded
     synthetic default is regenerated from its seed).
@@ -63,7 +71,8 @@ def training_examples(trained: Any, exercise: str, source: Any = None
         raise DataError(f"the model's data has no correct {role} training sequence of {exercise}")
     errors: dict[str, list[np.ndarray]] = {}
     for s in seqs:
-        if s.label != "correct":
+        # an unlabelled, disputed or merely "incorrect" recording is no example of a kind of error
+        if s.label != "correct" and s.label not in NOT_ERROR_KINDS:
             errors.setdefault(s.label, []).append(trained.human_space.encode(s.human))
     return demos, errors, float(seqs[0].human.fps)
 

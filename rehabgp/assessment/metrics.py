@@ -39,10 +39,10 @@ def task_metrics(cases: Sequence, results: Sequence, error_kinds: Sequence[str] 
     * ``auc``, ``balanced_accuracy``: correct against incorrect (task 1);
     * ``error_accuracy``: over incorrect cases of a kind in ``error_kinds`` (those training has
       examples of), the recognised error is the case's (task 2; ``nan`` where there are none);
-    * ``body_part_accuracy``: over incorrect cases, the part most responsible is one the error
-      concerns (task 3; an unflagged case names none and counts as wrong);
-    * ``temporal_iou``: over incorrect cases, the mean IoU of the flagged frames with the error's
-      span (task 4);
+    * ``body_part_accuracy``: over incorrect cases whose parts are known, the part most responsible is
+      one the error concerns (task 3; an unflagged case names none and counts as wrong);
+    * ``temporal_iou``: over incorrect cases whose span is known (a mask with a frame set), the mean IoU
+      of the flagged frames with the error's span (task 4);
     * ``false_alarm_rate``, ``detection_rate``: the flag rates of correct and incorrect cases.
     """
     wrong = np.array([c.label != "correct" for c in cases])
@@ -50,14 +50,16 @@ def task_metrics(cases: Sequence, results: Sequence, error_kinds: Sequence[str] 
     scores = np.array([r.score for r in results])
     incorrect = [(c, r) for c, r in zip(cases, results) if c.label != "correct"]
     known = [(c, r) for c, r in incorrect if c.label in set(error_kinds)]
+    located = [(c, r) for c, r in incorrect if len(c.parts)]
+    spanned = [(c, r) for c, r in incorrect if np.any(c.mask)]
     return {
         "auc": auc(scores[~wrong], scores[wrong]),
         "balanced_accuracy": balanced_accuracy(wrong, flagged),
         "error_accuracy": float(np.mean([r.error == c.label for c, r in known])) if known else float("nan"),
-        "body_part_accuracy": float(np.mean([r.body_part in c.parts for c, r in incorrect])) if incorrect
+        "body_part_accuracy": float(np.mean([r.body_part in c.parts for c, r in located])) if located
         else float("nan"),
-        "temporal_iou": float(np.mean([temporal_iou(r.mask(len(c.mask)), c.mask) for c, r in incorrect]))
-        if incorrect else float("nan"),
+        "temporal_iou": float(np.mean([temporal_iou(r.mask(len(c.mask)), c.mask) for c, r in spanned]))
+        if spanned else float("nan"),
         "false_alarm_rate": float(flagged[~wrong].mean()) if (~wrong).any() else float("nan"),
         "detection_rate": float(flagged[wrong].mean()) if wrong.any() else float("nan"),
     }
