@@ -18,11 +18,14 @@ back constraint: the flag rates before and after.
 
 Results: ``{"assessment": {"tables": {method: {exercise: metrics}}, "patient": {...}, ...}}``.
 
-Recorded data (a KERAAL folder, ``data=keraal``): no labelled test set can be generated, so the
-source's incorrect recordings that training did not read (train with ``data.labels=[correct]``)
-are assessed against its correct ones (the correct recordings are assessed too, in-sample), and
-the doctors' Anvil annotations found under the folder are parsed into the report's format:
-``{"assessment": {"recordings": {name: report}, "annotations": {name: {...}}}}``::
+Recorded data (a KERAAL folder, ``data=keraal``): no labelled test set can be generated, so every
+recording of the folder is assessed against the correct recordings training read (train with
+``data.labels=[correct]``), and those training did not read are scored against what is known of them
+(``agreement``, per exercise and over all): the doctors' Anvil annotations where the recording has any
+(groups 1A and 2A of the full dataset: label, error, body part, time spans; ``doctor_parts`` maps their
+``bodyPart`` onto the model's parts), else the label in the file name (group 3: task 1 only). The
+annotations found under the folder are also parsed into the report's format:
+``{"assessment": {"recordings": {name: report}, "annotations": {name: {...}}, "agreement": {...}}}``::
 
     python experiments/assessment.py data=keraal data.root=../shared/data/keraal data.modality=vicon \
         sensor=vicon data.alignment=resample "data.labels=[correct]"
@@ -41,6 +44,7 @@ import numpy as np
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from rehabgp.assessment import build_assessor, training_examples
+from rehabgp.assessment.annotated import agreement, recorded_case
 from rehabgp.assessment.metrics import task_metrics
 from rehabgp.evaluation import format_table
 from rehabgp.workflow import TrainedModel, container
@@ -56,6 +60,8 @@ DEFAULTS: dict[str, Any] = {
     "baselines": ["data_gmm", "dtw_mean"],
     "patient": {"exercise": "RTK", "adapted": "arms_not_raised", "other": "arms_not_outstretched", "n_reps": 10},
     "figures": True,
+    # recorded data: the doctors' bodyPart values -> the model's parts (null: rehabgp.data.keraal_annotations')
+    "doctor_parts": None,
 }
 METRICS = {"auc": "AUC", "balanced_accuracy": "balanced accuracy", "error_accuracy": "error accuracy",
            "body_part_accuracy": "body-part accuracy", "temporal_iou": "temporal IoU"}
@@ -211,9 +217,10 @@ def _same_file(path: Any) -> tuple[int, int] | str:
 
 
 def _recorded(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any) -> tuple[dict[str, Any], str]:
-    """A KERAAL folder: its recordings of every exercise assessed, its doctors' annotations parsed."""
+    """A KERAAL folder: its recordings of every exercise assessed, its doctors' annotations parsed, and the
+    assessments of the recordings training did not read scored against what is known of them (the doctors'
+    annotations, else the label in the file name)."""
     from rehabgp.assessment.report import from_anvil
-    from rehabgp.data.anvil import load_anvil
     from rehabgp.data.keraal import index_keraal
     from rehabgp.data.loaders import load_recording
 
@@ -221,9 +228,11 @@ def _recorded(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any) 
         log.warning("assessment: the source is neither synthetic nor a KERAAL folder; nothing to assess")
         return {"assessment": {}}, "Table 3: skipped (the data source is neither synthetic nor a KERAAL folder)"
     root = source.path
+    mapping = settings(cfg).get("doctor_parts") or None
     trained_on = {_same_file(s.extra["file"]) for s in source.sequences() if s.split == "train" and "file" in s.extra}
     reports: dict[str, Any] = {}
     rows = []
+    scored: dict[str, tuple[list, list, list[str]]] = {}
     for ex in source.exercises:
         entries = index_keraal(root, source.modality, source.groups, [ex], None)
         demos, errors, fps = training_examples(trained, ex, source)
@@ -232,24 +241,75 @@ def _recorded(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any) 
             rec = load_recording(entry.path)
             assessor.fps = float(rec.fps)
             name = entry.path.relative_to(root).as_posix()  # two groups may hold recordings of the same name
-            r = assessor.assess(trained.human_space.encode(rec), name=name).to_dict()
+            result = assessor.assess(trained.human_space.encode(rec), name=name)
+            r = result.to_dict()
             r.pop("frame_scores")
-            r.update({"truth": entry.label, "in_training": _same_file(entry.path) in trained_on})
+            doctors = _annotations(entry.annotations)
+            r.update({"truth": entry.label, "in_training": _same_file(entry.path) in trained_on,
+                      "doctors": {p.name: from_anvil(a) for p, a in doctors}})
             reports[name] = r
+            case = None if r["in_training"] else recorded_case(
+                name, entry.label, [a for _, a in doctors], rec.n_frames, rec.fps, assessor.strategy.parts(trained),
+                mapping)
+            if case is not None:
+                cases, results, _ = scored.setdefault(ex, ([], [], list(errors)))
+                cases.append(case)
+                results.append(result)
             spans = ", ".join(f"{s['start_s']:.1f}-{s['end_s']:.1f}" for s in r["segments"][:3])
             rows.append([name, entry.label, "yes" if r["in_training"] else "no", f"{r['score']:.2f}",
                          f"{r['threshold']:.2f}", r["label"], r["body_part"] or "-", spans or "-"])
-    annotations = {f.relative_to(root).as_posix(): from_anvil(load_anvil(f))
-                   for f in sorted(root.glob("group*/annotator*/*.anvil"))}
+    annotations = {f.relative_to(root).as_posix(): from_anvil(a)
+                   for f, a in _annotations(sorted(root.glob("group*/annotator*/**/*.anvil")))}
     table = format_table(["recording", "truth", "trained on", "score", "threshold", "verdict", "part", "spans (s)"],
                          rows, title="Assessment of the recorded data (thresholds from the correct recordings)")
     if annotations:
         table += "\ndoctors' annotations: " + "; ".join(
             f"{n}: {a['label']}" + (f" {a['error']} {a['body_part']}" if a["error"] else "")
             for n, a in annotations.items())
+    agreed = _agreement(scored)
+    if agreed:
+        table += "\n\n" + _agreement_table(agreed)
     if logger is not None:
         logger.metrics({f"assessment.{n}.score": r["score"] for n, r in reports.items()})
-    return {"assessment": {"recordings": reports, "annotations": annotations}}, table
+        logger.metrics({f"assessment.agreement.{ex}.{k}": v for ex, ms in agreed.items() for k, v in ms.items()
+                        if np.isfinite(v)})
+    return {"assessment": {"recordings": reports, "annotations": annotations, "agreement": agreed}}, table
+
+
+def _annotations(paths: Any) -> list[tuple[Path, Any]]:
+    """``[(path, annotation)]`` of the files that read (one that does not is named in a warning and left out)."""
+    from rehabgp.data.anvil import load_anvil
+    from rehabgp.errors import DataError
+
+    out = []
+    for path in paths:
+        try:
+            out.append((Path(path), load_anvil(path)))
+        except DataError as exc:
+            log.warning("%s; left out", exc)
+    return out
+
+
+def _agreement(scored: dict[str, tuple[list, list, list[str]]]) -> dict[str, dict[str, float]]:
+    """The four tasks per exercise and over all (``"all"``) for the recordings of known label training did not
+    read (:func:`rehabgp.assessment.annotated.agreement`)."""
+    out = {ex: agreement(cases, results, kinds) for ex, (cases, results, kinds) in scored.items()}
+    if len(scored) > 1:
+        out["all"] = agreement([c for cs, _, _ in scored.values() for c in cs],
+                               [r for _, rs, _ in scored.values() for r in rs],
+                               sorted({k for _, _, ks in scored.values() for k in ks}))
+    return out
+
+
+def _agreement_table(agreed: dict[str, dict[str, float]]) -> str:
+    def cell(v: float) -> str:
+        return "-" if not np.isfinite(v) else f"{v:.3f}"
+
+    rows = [[ex, f"{m['n']:.0f}", f"{m['n_incorrect']:.0f}", f"{m['n_annotated']:.0f}",
+             *(cell(m[k]) for k in METRICS)] for ex, m in agreed.items()]
+    return format_table(["exercise", "recordings", "incorrect", "annotated", *METRICS.values()], rows,
+                        title="Against what is known of the recordings training did not read (the doctors' "
+                              "annotations, else the file name's label)")
 
 
 def run(cfg: DictConfig) -> dict[str, Any]:

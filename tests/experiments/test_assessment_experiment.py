@@ -89,24 +89,22 @@ def test_the_adapted_patient_check(evaluated):
     assert np.isfinite(patient["trunk_bent.after"])
 
 
-KERAAL = Path(__file__).resolve().parents[2] / ".." / "shared" / "data" / "keraal"
-
-
-@pytest.mark.slow
-def test_the_keraal_sample(tmp_path):
-    """Vicon: trained on the correct recordings, the CTK error recordings (held out) are flagged."""
+def _evaluated_on(root: Path, out: Path, *overrides: str) -> tuple[dict, str]:
+    """The experiment on a KERAAL folder's Vicon recordings, trained on its correct ones (shrunk)."""
     from rehabgp_experiments.assessment import evaluate
 
-    if not KERAAL.is_dir():
-        pytest.skip(f"KERAAL samples not found at {KERAAL.resolve()} (shared, read-only data)")
-    overrides = ["data=keraal", f"data.root={KERAAL}", "data.modality=vicon", "sensor=vicon",
-                 "data.alignment=resample", "data.labels=[correct]", "data.stride=6", "model.max_iter=40",
-                 "progress=false", "tracking.enabled=false", "threads=1", f"paths.output_dir={tmp_path}",
-                 f"paths.launch_dir={tmp_path}"]
     with initialize_config_module("rehabgp_conf", version_base="1.3"):
-        cfg = compose("demo", overrides=overrides)
+        cfg = compose("demo", overrides=[
+            "data=keraal", f"data.root={root}", "data.modality=vicon", "sensor=vicon", "data.alignment=resample",
+            "data.labels=[correct]", "data.stride=6", "progress=false", "tracking.enabled=false", "threads=1",
+            f"paths.output_dir={out}", f"paths.launch_dir={out}", *overrides])
     trained, _, source = train(cfg)
-    results, table = evaluate(cfg, trained, source)
+    return evaluate(cfg, trained, source)
+
+
+def test_the_keraal_sample(tmp_path, keraal_root):
+    """Vicon: trained on the correct recordings, the CTK error recordings (held out) are flagged."""
+    results, table = _evaluated_on(keraal_root, tmp_path, "model.max_iter=40")
     reports = results["assessment"]["recordings"]
     errors = {n: r for n, r in reports.items() if r["truth"] != "correct"}
     assert {n.split("-")[-2] for n in errors} == {"E1B1", "E2B1", "E3B1"}
@@ -129,3 +127,35 @@ def test_in_sample_recordings_are_matched_by_file_not_by_name(tmp_path, monkeypa
     assert _same_file(tmp_path / "group2A" / "G-CTK-rec.txt") not in read
     (tmp_path / "link.txt").symlink_to(tmp_path / "group1A" / "G-CTK-rec.txt")
     assert _same_file(tmp_path / "link.txt") in read
+
+
+def test_recordings_are_scored_against_the_doctors_annotations(tmp_path, keraal_root):
+    """A folder laid out as the full dataset (groups 1A and 2A with their annotators' files): the doctors' label
+    of a group 1A recording is its truth, and the recordings training did not read are scored against it."""
+    import shutil
+
+    root = tmp_path / "keraal"
+    vicon = keraal_root / "group3" / "vicon"
+    copies = {"group3/vicon": [p.name for p in vicon.glob("G3-Vicon-CTK-*.txt")],
+              "group1A/vicon": {"G1A-Vicon-CTK-R1-Brest-022.txt": "G3-Vicon-CTK-P1T1-Unknown-E1B1-0.txt"},
+              "group2A/vicon": {"G2A-Vicon-CTK-S1-Brest-029.txt": "G3-Vicon-CTK-P1T1-Unknown-C-0.txt"}}
+    for folder, names in copies.items():
+        (root / folder).mkdir(parents=True)
+        for name in names:
+            source_name = names[name] if isinstance(names, dict) else name
+            shutil.copy(vicon / source_name, root / folder / name)
+    for group in ("group1A", "group2A"):  # the full dataset's layout: one folder per annotator
+        (root / group / "annotatorA").mkdir()
+        for anvil in (keraal_root / group).glob("annotator*/*.anvil"):
+            shutil.copy(anvil, root / group / "annotatorA" / anvil.name)
+    shutil.copytree(keraal_root / "poppyMovements", root / "poppyMovements")
+    results, table = _evaluated_on(root, tmp_path, "data.exercises=[CTK]", "model.max_iter=30")
+    reports = results["assessment"]["recordings"]
+    patient = reports["group1A/vicon/G1A-Vicon-CTK-R1-Brest-022.txt"]
+    assert patient["truth"] == "Error1" and not patient["in_training"]  # the doctors' label, not the file name's
+    assert patient["doctors"]["G1A-CTK-R1-Brest-022.anvil"]["body_part"] == "BothArms"
+    assert reports["group2A/vicon/G2A-Vicon-CTK-S1-Brest-029.txt"]["in_training"]  # correct for the doctors
+    agreed = results["assessment"]["agreement"]["CTK"]
+    assert (agreed["n"], agreed["n_incorrect"], agreed["n_annotated"]) == (4.0, 4.0, 1.0)
+    assert 0.0 <= agreed["body_part_accuracy"] <= 1.0 and 0.0 <= agreed["temporal_iou"] <= 1.0
+    assert "Against what is known of the recordings training did not read" in table
