@@ -23,3 +23,5 @@ merge_gap_s: 0.3        # out-of-bound runs closer than this are one segment
 min_spread: 0.15        # least log-spread of the left-out scores
 calibration: parts     # parts: a threshold per part (scores in its units: 1 is the threshold) | pooled | overall
 min_match: 0.5          # least cosine between a repetition's deviation and an error kind's template
+span_fraction: 0.25     # a segment extends while the score stays above this fraction of its peak (half the deviation)
+span_floor: 0.5         # ... and above this multiple of the threshold (either at 1: only the frames above it)

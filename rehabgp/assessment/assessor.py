@@ -20,8 +20,13 @@ With three demonstrations the plug-in quantile is itself uncertain (a Student-t 
 tried: its factor of 3.4 standard deviations at n = 3 put the threshold above most errors).
 
 A repetition is incorrect exactly when its score exceeds the threshold; the part most
-responsible is the part of largest score; a part is out of bounds over the frames where its
-calibrated score exceeds the threshold (the segments, runs closer than ``merge_gap_s`` merged).
+responsible is the part of largest score, or, where an error is recognised, the part of largest
+score among those its labelled training example is out of bounds on (``error_parts``: an arm error
+that also lifts the spine's score is the arm's). A part is out of bounds where its calibrated score
+exceeds the threshold; the segments widen each such run while the score stays above
+``span_fraction`` of the run's peak (a quarter: the deviation at half its largest size) and
+``span_floor`` times the threshold, runs closer than ``merge_gap_s`` merged
+(:func:`~rehabgp.assessment.spans.error_spans`).
 
 Where the strategy offers variants of its reference (``ideal_pose``'s ``spread_window="auto"``: the
 demonstrations' spread pooled over the movement or per moment) and training holds labelled incorrect
@@ -31,7 +36,7 @@ the labelled errors, the thresholds still only the correct demonstrations.
 
 Error recognition, where training holds labelled incorrect demonstrations: the strategy fits
 one reference per error kind (its ideal, as for the correct one). With a strategy that gives pose
-residuals (``ideal_pose``), on the out-of-bound parts and frames (the segments) the repetition's
+residuals (``ideal_pose``), on the out-of-bound parts and frames (above the threshold) the repetition's
 deviation from the correct ideal is compared with each kind's template deviation (that kind's
 ideal minus the correct one) by their cosine, so that an error a third the size of the labelled
 example is still that error; the recognised error is the kind of largest cosine, provided it
@@ -47,33 +52,10 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 from rehabgp.assessment.strategies import ScoreStrategy
+from rehabgp.assessment.spans import error_spans, runs, smooth
 from rehabgp.errors import ConfigError, DataError
 
 __all__ = ["Assessor", "Assessment", "smooth"]
-
-
-def smooth(values: np.ndarray, width: int) -> np.ndarray:
-    """Centred moving average over ``width`` frames (shorter at the ends)."""
-    if width <= 1 or values.shape[0] < 2:
-        return np.asarray(values, dtype=np.float64)
-    kernel = np.ones(min(int(width), values.shape[0]))  # "same" would return max(T, width) values
-    total = np.convolve(values, kernel, mode="same")
-    count = np.convolve(np.ones_like(values), kernel, mode="same")
-    return total / count
-
-
-def _runs(mask: np.ndarray, gap: int) -> list[tuple[int, int]]:
-    """``[(first, last)]`` frame runs of a bool mask, runs at most ``gap`` frames apart merged."""
-    idx = np.flatnonzero(mask)
-    if idx.size == 0:
-        return []
-    runs = [[int(idx[0]), int(idx[0])]]
-    for i in idx[1:]:
-        if i - runs[-1][1] <= gap + 1:
-            runs[-1][1] = int(i)
-        else:
-            runs.append([int(i), int(i)])
-    return [(a, b) for a, b in runs]
 
 
 @dataclass
@@ -129,13 +111,20 @@ class Assessor:
         ``"overall"``: scores in units of each part's median left-out score, one threshold on their maximum.
     :param min_match: the least cosine between a repetition's deviation and an error kind's template
         for the kind to be recognised (strategies with residuals; see :meth:`recognise`).
+    :param span_fraction: a segment extends while its part's score stays above this fraction of its peak...
+    :param span_floor: ... and above this multiple of the threshold (either at 1: the frames above the
+        threshold only).
     """
 
     def __init__(self, strategy: ScoreStrategy, false_alarm: float = 0.05, smoothing_s: float = 0.5,
                  merge_gap_s: float = 0.3, min_spread: float = 0.15, calibration: str = "parts",
-                 min_match: float = 0.5):
+                 min_match: float = 0.5, span_fraction: float = 0.25, span_floor: float = 0.5):
         if not 0.0 < float(false_alarm) < 0.5:
             raise ConfigError(f"false_alarm must be in (0, 0.5), got {false_alarm!r}")
+        for name, value in (("span_fraction", span_fraction), ("span_floor", span_floor)):
+            if not 0.0 < float(value) <= 1.0:
+                raise ConfigError(f"{name} must be in (0, 1], got {value!r}")
+        self.span_fraction, self.span_floor = float(span_fraction), float(span_floor)
         if calibration not in ("parts", "pooled", "overall"):
             raise ConfigError(f"calibration must be 'parts', 'pooled' or 'overall', got {calibration!r}")
         self.calibration = calibration
@@ -186,6 +175,12 @@ class Assessor:
         else:
             self.variant = variants[0]
             self._calibrate(reference, held_out, kinds, self.variant)
+        #: the parts each error kind's labelled examples are out of bounds on
+        self.error_parts: dict[str, list[str]] = {}
+        found = {kind: [self.assess(np.asarray(d, dtype=np.float64)).body_parts for d in ds]
+                 for kind, ds in (errors or {}).items() if len(ds)}
+        self.error_parts = {kind: [p for p in self.scales if any(b[p] > self.threshold for b in bs)]
+                            for kind, bs in found.items()}
         return self
 
     def _calibrate(self, reference: Any, held_out: Sequence[tuple[Any, np.ndarray]], kinds: Mapping[str, Any],
@@ -248,17 +243,24 @@ class Assessor:
         flagged = score > self.threshold
         part = max(body_parts, key=body_parts.get) if flagged else None
         gap = int(round(self.merge_gap_s * self.fps))
-        segments = []
-        for p, v in scores.items():
-            for a, b in _runs(v > self.threshold, gap):
-                segments.append({"start_s": round(a / self.fps, 4), "end_s": round((b + 1) / self.fps, 4),
-                                 "body_part": p})
-        segments.sort(key=lambda s: (s["start_s"], s["body_part"]))
-        worst = int(np.argmax(scores[part] if part else np.max(np.stack(list(scores.values())), axis=0)))
-        result = Assessment(self.exercise, self.fps, score, self.threshold, body_parts, part, None, segments, scores,
-                            input=name, worst_frame=worst, part_thresholds=self.part_thresholds)
+
+        def segments(spans: Any) -> list[dict[str, Any]]:
+            out = [{"start_s": round(a / self.fps, 4), "end_s": round((b + 1) / self.fps, 4), "body_part": p}
+                   for p, v in scores.items() for a, b in spans(v)]
+            return sorted(out, key=lambda s: (s["start_s"], s["body_part"]))
+
+        result = Assessment(self.exercise, self.fps, score, self.threshold, body_parts, part, None,
+                            segments(lambda v: runs(v > self.threshold, gap)), scores, input=name,
+                            part_thresholds=self.part_thresholds)
         if flagged and self.error_references:
-            result.error = self.recognise(features, result, role)
+            result.error = self.recognise(features, result, role)  # on the frames above the threshold
+            among = getattr(self, "error_parts", {}).get(result.error or "")
+            if among and part not in among:
+                result.body_part = part = max(among, key=body_parts.get)
+        result.segments = segments(lambda v: error_spans(v, self.threshold, gap, self.span_fraction,
+                                                         self.span_floor))
+        result.worst_frame = int(np.argmax(scores[part] if part else
+                                           np.max(np.stack(list(scores.values())), axis=0)))
         return result
 
     def recognise(self, features: np.ndarray, result: Assessment, role: str | None = None) -> str | None:

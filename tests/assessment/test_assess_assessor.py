@@ -6,14 +6,12 @@ import pytest
 
 from rehabgp.assessment import (Assessor, DataGMMScore, DTWMeanScore, IdealPoseScore, LatentGMRScore, align_index,
                                 assess, build_assessor, smooth)
-from rehabgp.assessment.assessor import _runs
 from rehabgp.data.synthetic_assessment import error_repetitions, generate_assessment_set
 from rehabgp.errors import ConfigError, DataError
 
 
 def test_smoothing_runs_and_alignment():
     np.testing.assert_allclose(smooth(np.array([0.0, 3.0, 0.0, 0.0]), 3), [1.5, 1.0, 1.0, 0.0])
-    assert _runs(np.array([1, 1, 0, 0, 1, 0, 0, 0, 1], bool), gap=2) == [(0, 4), (8, 8)]
     ref = np.sin(np.linspace(0, 3, 60))[:, None]
     slow = np.sin(np.linspace(0, 3, 90))[:, None]
     index = align_index(ref, slow, "dtw", window=0.2)
@@ -23,6 +21,8 @@ def test_smoothing_runs_and_alignment():
         align_index(ref, slow, "euclid")
     with pytest.raises(ConfigError):
         Assessor(IdealPoseScore(), false_alarm=0.7)
+    with pytest.raises(ConfigError, match="span_floor"):
+        Assessor(IdealPoseScore(), span_floor=0.0)
 
 
 def test_calibrated_on_the_demonstrations_left_out(fitted, shrunk):
@@ -79,6 +79,14 @@ def test_verdicts_parts_spans_and_errors(shrunk, fitted):
         overlap = (r.mask(c.human.n_frames) & c.mask).sum() / c.mask.sum()
         assert overlap > 0.5, (c.name, overlap)
     assert any(r.error == "arms_not_raised" for _, r in whole)
+    # each kind's parts are those its training example is out of bounds on; a recognised error names one of them
+    assert set(fitted.error_parts) == {"arms_not_raised"} and fitted.error_parts["arms_not_raised"]
+    assert all(r.body_part in fitted.error_parts[r.error] for _, r in results.values() if r.error)
+    for c, r in results.values():  # the spans hold every frame above the threshold
+        above = np.zeros(c.human.n_frames, dtype=bool)
+        for v in r.frame_scores.values():
+            above |= v > r.threshold
+        assert not (above & ~r.mask(c.human.n_frames)).any()
     report = whole[0][1].to_dict()
     assert set(report) == {"input", "exercise", "fps", "label", "score", "threshold", "part_thresholds",
                            "body_parts", "body_part", "error", "segments", "frame_scores"}
