@@ -14,3 +14,4 @@ smoothing_s: 0.5
 merge_gap_s: 0.3
 min_spread: 0.15
 calibration: parts
+bound: normal

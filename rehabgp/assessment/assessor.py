@@ -6,18 +6,24 @@ reference refitted without it, which gives each part's left-out repetition score
 smoothed frame score), from the correct demonstrations alone, no incorrect example.
 
 - ``calibration="parts"`` (the default): each part's *scale* is its own threshold, the
-  ``1 - false_alarm / n_parts`` quantile of a log-normal law fitted to that part's left-out scores
-  (log standard deviation at least ``min_spread``: a single demonstration, scored against itself, has
-  that spread), so that the whole repetition's false-alarm rate is about ``false_alarm``. Scores are
-  divided by it, so the threshold is 1 in calibrated units (``scales`` holds each part's threshold in
-  the strategy's raw units).
+  ``1 - false_alarm / n_parts`` quantile of a log-normal law fitted to that part's left-out scores,
+  so that the whole repetition's false-alarm rate is about ``false_alarm``. Scores are divided by
+  it, so the threshold is 1 in calibrated units (``scales`` holds each part's threshold in the
+  strategy's raw units).
+- ``calibration="pooled"``: likewise, with one log standard deviation pooled over the parts
+  (``n_parts * (n - 1)`` degrees of freedom from ``n`` demonstrations instead of ``n - 1``).
 - ``calibration="overall"``: each part's scale is the median of its left-out scores, and one
   threshold, the ``1 - false_alarm`` quantile of the log-normal law of the repetitions' largest
   calibrated part scores.
 
+The quantile (``bound``): ``"normal"`` (the default), the plug-in normal quantile; ``"student"``, the
+Student-t prediction bound of one more repetition (the ``t`` quantile of the spread's degrees of freedom,
+times ``sqrt(1 + 1 / n)``: location and spread both estimated from a few demonstrations). At n = 3 on a
+part's own two degrees of freedom it is 3.4 standard deviations and puts the threshold above most errors;
+on the pooled spread it is usable (``docs/assessment.md``). The log standard deviation is at least
+``min_spread`` (a single demonstration, scored against itself, has that spread).
+
 A repetition's part score is its largest calibrated frame score; its score, the largest part score.
-With three demonstrations the plug-in quantile is itself uncertain (a Student-t prediction bound was
-tried: its factor of 3.4 standard deviations at n = 3 put the threshold above most errors).
 
 A repetition is incorrect exactly when its score exceeds the threshold; the part most
 responsible is the part of largest score, or, where an error is recognised, the part of largest
@@ -107,8 +113,11 @@ class Assessor:
     :param merge_gap_s: out-of-bound runs closer than this are one segment.
     :param min_spread: the least standard deviation of the log left-out scores (one demonstration: the one used).
     :param calibration: ``"parts"``: each part's own threshold from its left-out scores, at
-        ``false_alarm`` over the number of parts, scores in units of it (the threshold is 1);
-        ``"overall"``: scores in units of each part's median left-out score, one threshold on their maximum.
+        ``false_alarm`` over the number of parts, scores in units of it (the threshold is 1); ``"pooled"``:
+        the same with the log-spread pooled over the parts; ``"overall"``: scores in units of each part's
+        median left-out score, one threshold on their maximum.
+    :param bound: ``"normal"``: the plug-in normal quantile; ``"student"``: the Student-t prediction bound
+        of one more repetition.
     :param min_match: the least cosine between a repetition's deviation and an error kind's template
         for the kind to be recognised (strategies with residuals; see :meth:`recognise`).
     :param span_fraction: a segment extends while its part's score stays above this fraction of its peak...
@@ -118,7 +127,8 @@ class Assessor:
 
     def __init__(self, strategy: ScoreStrategy, false_alarm: float = 0.05, smoothing_s: float = 0.5,
                  merge_gap_s: float = 0.3, min_spread: float = 0.15, calibration: str = "parts",
-                 min_match: float = 0.5, span_fraction: float = 0.25, span_floor: float = 0.5):
+                 min_match: float = 0.5, span_fraction: float = 0.25, span_floor: float = 0.5,
+                 bound: str = "normal"):
         if not 0.0 < float(false_alarm) < 0.5:
             raise ConfigError(f"false_alarm must be in (0, 0.5), got {false_alarm!r}")
         for name, value in (("span_fraction", span_fraction), ("span_floor", span_floor)):
@@ -128,6 +138,9 @@ class Assessor:
         if calibration not in ("parts", "pooled", "overall"):
             raise ConfigError(f"calibration must be 'parts', 'pooled' or 'overall', got {calibration!r}")
         self.calibration = calibration
+        if bound not in ("student", "normal"):
+            raise ConfigError(f"bound must be 'student' or 'normal', got {bound!r}")
+        self.bound = bound
         self.strategy = strategy
         self.false_alarm = float(false_alarm)
         self.smoothing_s = float(smoothing_s)
@@ -205,7 +218,8 @@ class Assessor:
             if self.calibration == "pooled" and len(left_out) > 1:  # one log-spread from every part's deviations
                 pooled = float(np.sqrt(sum(((v - v.mean()) ** 2).sum() for v in logs.values())
                                        / (len(parts) * (len(left_out) - 1))))
-            self.scales = {p: self._bound(v, rate, pooled) for p, v in logs.items()}
+            dof = len(parts) * (len(left_out) - 1)
+            self.scales = {p: self._bound(v, rate, pooled, dof) for p, v in logs.items()}
             self.threshold = 1.0
         else:
             self.scales = {p: max(float(np.median([lo[p] for lo in left_out])), 1e-9) for p in parts}
@@ -213,12 +227,20 @@ class Assessor:
             self.threshold = self._bound(overall, self.false_alarm)
         self.left_out = [max(lo[p] / self.scales[p] for p in parts) for lo in left_out]
 
-    def _bound(self, logs: np.ndarray, rate: float, spread: float | None = None) -> float:
+    def _bound(self, logs: np.ndarray, rate: float, spread: float | None = None, dof: int | None = None) -> float:
+        """The ``1 - rate`` bound of one more left-out score from the log scores ``logs`` (of one part, or all).
+
+        :param spread: the log-spread to use (default: that of ``logs``, with ``logs.size - 1`` degrees of freedom).
+        :param dof: the degrees of freedom of ``spread`` (the Student-t bound's).
+        """
         from scipy import stats
 
         if spread is None:
-            spread = float(logs.std(ddof=1)) if logs.size > 1 else 0.0
+            spread, dof = (float(logs.std(ddof=1)), logs.size - 1) if logs.size > 1 else (0.0, 0)
         spread = max(spread, self.min_spread)
+        if self.bound == "student" and dof:
+            # a prediction bound: the location and the spread are both estimated from a few demonstrations
+            return float(np.exp(logs.mean() + stats.t.ppf(1.0 - rate, dof) * spread * np.sqrt(1 + 1 / logs.size)))
         return float(np.exp(logs.mean() + stats.norm.ppf(1.0 - rate) * spread))
 
     @property

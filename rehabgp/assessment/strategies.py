@@ -217,6 +217,13 @@ class IdealPoseScore(LatentGMRScore):
         seen is judged under the spread such repetitions show; ``"in_sample"``: about the ideal fitted with it,
         which shrinks with few demonstrations (two nearly alike, in a fold of three, put a third one's
         natural difference at tens of times the spread).
+    :param fold_spread: with ``spread_estimate="held_out"``, the spread each leave-one-out fold's reference is
+        scored under: ``"others"`` (the default), that of the other demonstrations' held-out residuals only, so
+        that the threshold rests on a repetition the reference has not seen in any way (with three, the
+        variance of two residuals: an unusual demonstration scores several times the others and sets the
+        part's threshold alone); ``"shared"``, that of every held-out residual, the full reference's (the folds
+        then differ in their ideal only; measured in ``docs/assessment.md``: a better ranking, but the
+        left-out scores come out below those of new correct repetitions and the false alarms above the rate).
 
     Read through another back constraint than the therapist's (a patient's, after adaptation),
     the pose judged is the model's reading of the observed one through that constraint, the human
@@ -235,8 +242,11 @@ class IdealPoseScore(LatentGMRScore):
     def __init__(self, alignment: str = "dtw", window: float | None = 0.15, n_components: int | str = "cv",
                  candidates: Sequence[int] = tuple(range(2, 11)), floor: float = 0.1, spread: float = 1.0,
                  tolerance: float = 0.0, align_parts: bool = False, spread_window: float | str | None = "auto",
-                 spread_estimate: str = "held_out", seed: int = 0):
+                 spread_estimate: str = "held_out", fold_spread: str = "others", seed: int = 0):
         super().__init__(alignment, window, n_components, candidates, floor, seed)
+        if fold_spread not in ("shared", "others"):
+            raise ConfigError(f"fold_spread must be 'shared' or 'others', got {fold_spread!r}")
+        self.fold_spread = fold_spread
         if spread_estimate not in ("held_out", "in_sample"):
             raise ConfigError(f"spread_estimate must be 'held_out' or 'in_sample', got {spread_estimate!r}")
         self.spread_estimate = spread_estimate
@@ -333,8 +343,9 @@ class IdealPoseScore(LatentGMRScore):
                        held_out: Sequence[tuple[dict[str, Any], np.ndarray]]) -> None:
         """With ``spread_estimate="held_out"``: every reference's spread from the held-out residuals.
 
-        Each left-out demonstration's residual about its fold's ideal; the full reference takes them all,
-        fold ``k``'s reference all but its own left-out demonstration's (which it is calibrated on).
+        Each left-out demonstration's residual about its fold's ideal; the full reference takes them all, fold
+        ``k``'s reference all but its own left-out demonstration's (``fold_spread="others"``, which it is
+        calibrated on) or all of them too (``"shared"``).
         """
         if self.spread_estimate != "held_out" or len(held_out) < 2 or not (self.spread or self.tolerance):
             return
@@ -344,7 +355,7 @@ class IdealPoseScore(LatentGMRScore):
             rs = [f[part][0] for f in found]
             fractions = [f[part][2] / max(ref[part]["pose"].shape[0] - 1, 1) for f, (ref, _) in zip(found, held_out)]
             for k, ref in enumerate([reference] + [r for r, _ in held_out]):
-                use = [i for i in range(len(rs)) if i != k - 1]
+                use = [i for i in range(len(rs)) if i != k - 1 or self.fold_spread == "shared"]
                 last = ref[part]["pose"].shape[0] - 1
                 self._set_spread(ref[part], [rs[i] for i in use], [fractions[i] * last for i in use])
 

@@ -48,6 +48,30 @@ def test_calibrated_on_the_demonstrations_left_out(fitted, shrunk):
         Assessor(IdealPoseScore(), calibration="median")
 
 
+def test_the_threshold_is_a_prediction_bound_on_the_pooled_spread(shrunk):
+    """bound=student: mean log left-out score + t(1 - rate, parts * (n - 1)) * pooled spread * sqrt(1 + 1/n), the
+    same left-out scores as the plug-in normal bound; the per-part (two degrees of freedom) bound lies far above."""
+    from scipy import stats
+
+    from rehabgp.assessment import Assessor, IdealPoseScore
+
+    fits = {(c, b): Assessor(IdealPoseScore(candidates=[2, 3, 4]), calibration=c, bound=b).fit(*_trained(shrunk))
+            for c, b in (("pooled", "student"), ("pooled", "normal"), ("parts", "student"))}
+    student = fits["pooled", "student"]
+    logs = {p: np.log([lo[p] for lo in student.left_out_raw]) for p in student.scales}
+    n, k = len(student.left_out_raw), len(logs)
+    spread = max(np.sqrt(sum(((v - v.mean()) ** 2).sum() for v in logs.values()) / (k * (n - 1))), student.min_spread)
+    rate = student.false_alarm / k
+    for p, v in logs.items():
+        assert np.log(student.scales[p]) == pytest.approx(
+            v.mean() + stats.t.ppf(1 - rate, k * (n - 1)) * spread * np.sqrt(1 + 1 / n))
+        assert np.log(fits["pooled", "normal"].scales[p]) == pytest.approx(v.mean() + stats.norm.ppf(1 - rate) * spread)
+    assert fits["pooled", "normal"].left_out_raw == student.left_out_raw
+    assert all(fits["parts", "student"].scales[p] > student.scales[p] for p in logs if logs[p].std() > spread)
+    with pytest.raises(ConfigError, match="bound"):
+        Assessor(IdealPoseScore(), bound="t")
+
+
 def _trained(shrunk):
     from rehabgp.assessment import training_examples
 
@@ -186,7 +210,8 @@ def test_the_spread_is_chosen_by_the_labelled_training_errors(shrunk):
 
 def test_the_spread_is_that_of_demonstrations_the_ideal_has_not_seen(shrunk):
     """spread_estimate=held_out: the full reference's spread is the variance of each demonstration's residual
-    about the ideal fitted without it; each fold's, that of the other left-out demonstrations (not its own)."""
+    about the ideal fitted without it; each fold's the same (fold_spread=shared) or that of the other left-out
+    demonstrations, not its own (fold_spread=others)."""
     from rehabgp.assessment import IdealPoseScore
 
     trained, demos, _, _ = _trained(shrunk)
@@ -200,6 +225,12 @@ def test_the_spread_is_that_of_demonstrations_the_ideal_has_not_seen(shrunk):
     assert reference["left_arm"]["var"] == pytest.approx(gp + np.vstack(left_out).var(axis=0)[None])
     fold = held_out[0][0]["left_arm"]
     assert fold["var"] == pytest.approx(fold["var_gp"] + np.vstack(left_out[1:]).var(axis=0)[None])
+    # fold_spread=shared: every fold takes all the held-out residuals, its own left-out demonstration's too
+    shared = IdealPoseScore(candidates=[2, 3, 4], spread_window=None, fold_spread="shared")
+    folds = [(shared.fit(trained, [d for j, d in enumerate(demos) if j != i]), demos[i]) for i in range(3)]
+    shared.share_held_out(trained, shared.fit(trained, demos), folds)
+    for ref, _ in folds:
+        assert ref["left_arm"]["var"] == pytest.approx(ref["left_arm"]["var_gp"] + np.vstack(left_out).var(axis=0)[None])
     # a demonstration the ideal has not seen lies further from it than one it has
     assert (reference["left_arm"]["var"] - gp).mean() > (in_sample - gp).mean()
     # in_sample: the references are left as fitted
@@ -210,3 +241,5 @@ def test_the_spread_is_that_of_demonstrations_the_ideal_has_not_seen(shrunk):
     assert np.array_equal(reference["left_arm"]["var"], before)
     with pytest.raises(ConfigError, match="spread_estimate"):
         IdealPoseScore(spread_estimate="both")
+    with pytest.raises(ConfigError, match="fold_spread"):
+        IdealPoseScore(fold_spread="own")
