@@ -1,10 +1,10 @@
-# The default: rehabgp.assessment.Assessor over rehabgp.assessment.strategies.IdealPoseScore.
+# The default: rehabgp.assessment.Assessor over rehabgp.assessment.ideal_pose.IdealPoseScore.
 # Each frame's pose against the human GP's prediction at the ideal latent point (the GMM/GMR of
 # the therapist's demonstrations in each part's latent space) of the matched time, on the part's
 # own joints, over the GP's predictive variance plus the demonstrations' spread about the ideal.
 _target_: rehabgp.assessment.Assessor
 strategy:
-  _target_: rehabgp.assessment.strategies.IdealPoseScore
+  _target_: rehabgp.assessment.ideal_pose.IdealPoseScore
   alignment: dtw        # dtw | resample (time normalisation)
   window: 0.15          # DTW band half-width, fraction of the length (wider bands absorb errors)
   n_components: cv      # GMR components: an int, cv or bic

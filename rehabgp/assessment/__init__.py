@@ -20,8 +20,8 @@ import numpy as np
 from rehabgp.assessment.annotated import UNKNOWN_LABELS
 from rehabgp.assessment.assessor import Assessment, Assessor, smooth
 from rehabgp.assessment.baselines import DataGMMScore, DTWMeanScore
-from rehabgp.assessment.strategies import (IdealPoseScore, LatentGMRScore, ScoreStrategy,
-                                           align_index)
+from rehabgp.assessment.ideal_pose import IdealPoseScore
+from rehabgp.assessment.strategies import LatentGMRScore, ScoreStrategy, align_index
 from rehabgp.errors import ConfigError, DataError
 
 __all__ = ["assess", "build_assessor", "training_examples", "NOT_ERROR_KINDS", "fitted_assessor", "Assessment",

@@ -243,3 +243,13 @@ def test_the_spread_is_that_of_demonstrations_the_ideal_has_not_seen(shrunk):
         IdealPoseScore(spread_estimate="both")
     with pytest.raises(ConfigError, match="fold_spread"):
         IdealPoseScore(fold_spread="own")
+
+
+def test_a_config_naming_the_former_module_still_builds():
+    """``IdealPoseScore`` moved to :mod:`rehabgp.assessment.ideal_pose`; configs written before name it in strategies."""
+    from rehabgp.assessment import IdealPoseScore, build_assessor
+
+    node = {"_target_": "rehabgp.assessment.Assessor",
+            "strategy": {"_target_": "rehabgp.assessment.strategies.IdealPoseScore", "window": 0.2}}
+    assessor = build_assessor(node)
+    assert type(assessor.strategy) is IdealPoseScore and assessor.strategy.window == 0.2
