@@ -14,6 +14,7 @@ tol: 1.0e-7
 init: pca
 seed: ${seed}
 inducing: null      # an int M: the sparse model with M inducing points per view; auto: M chosen from N (192 at 1,000 frames, 64 from 8,000)
+max_exact_frames: 2000  # inducing=null on more frames than this fits the sparse model (inducing=auto) instead; null: always exact
 back_centres: null  # back-constraint centres: null (every training point; sparse: max(M, 256)) or a k-means number
 warm_start: 0.5     # first fit on this fraction (or number) of the frames (sparse: the exact model, on at most 500); null: none
 warm_levels: 1      # warm-start stages, each on half the frames of the next (the last on warm_start's)

@@ -9,6 +9,7 @@ Data are standardised per column; everything runs in float64.
 """
 from __future__ import annotations
 
+import logging
 import math
 from typing import Any, Callable, Mapping
 
@@ -30,6 +31,8 @@ from rehabgp.models.training import FitResult, exact_warm_start, optimise, spars
 from rehabgp.models.views import GPView
 
 __all__ = ["GPView", "SparseGPView", "SharedGPLVM", "FitResult"]
+
+log = logging.getLogger(__name__)
 
 #: default number of back-constraint centres of the sparse model (k-means of the back-view data)
 SPARSE_BACK_CENTRES = 256
@@ -88,6 +91,11 @@ class SharedGPLVM(LatentInference, JointObjective, ModelFile, Parameterized):
         ``"auto"``: ``M`` chosen from the number of frames ``N`` at each fit
         (:func:`~rehabgp.models.sparse.inducing_points`: ``N M^2`` kept near a fixed budget, 192 at 1,000 frames,
         96 at 4,000, at least 64 and at most 256).
+    :param max_exact_frames: with ``inducing=None``, a fit on more frames than this is the sparse model with
+        ``inducing="auto"`` instead (a warning says so; the model file records it): the exact model's evaluation
+        costs ``O(N^3)`` and holds ``N x N`` matrices (tens of minutes a fit on two cores past 2,000 frames, 800 MB
+        a matrix at 10,000), where the sparse one at 4,000 frames was as accurate held out as the exact one at
+        1,000 (``benchmarks/README.md``). ``None``: exact whatever ``N``.
     :param back_centres: number of back-constraint centres: ``None`` for every training point (exact model)
         or ``max(inducing, 256)`` (sparse model: its cost is ``N x centres``, linear in ``N``); an int picks
         that many k-means centres of the back-view data.
@@ -128,7 +136,7 @@ class SharedGPLVM(LatentInference, JointObjective, ModelFile, Parameterized):
                  inducing: int | str | None = None, standardise: str = "view", back_centres: int | None = None,
                  warm_start: int | float | None = 0.5, view_weights: Mapping[str, float] | None = None,
                  restarts: int = 1, restart_scale: float = 0.5, warm_levels: int = 1, warm_iters: float = 0.5,
-                 device: str = "cpu"):
+                 device: str = "cpu", max_exact_frames: int | None = 2000):
         super().__init__()
         #: the ``torch.device`` every tensor of the model lives on (``auto`` resolved)
         self.device = resolve_device(device)
@@ -165,6 +173,9 @@ class SharedGPLVM(LatentInference, JointObjective, ModelFile, Parameterized):
             raise ConfigError(f"back_centres must be null or a positive int, got {back_centres!r}")
         self.inducing = None if inducing is None else inducing if inducing == "auto" else int(inducing)
         self.back_centres = None if back_centres is None else int(back_centres)
+        if max_exact_frames is not None and (isinstance(max_exact_frames, bool) or int(max_exact_frames) < 1):
+            raise ConfigError(f"max_exact_frames must be null or a positive int, got {max_exact_frames!r}")
+        self.max_exact_frames = None if max_exact_frames is None else int(max_exact_frames)
         if warm_start is not None:
             bad = isinstance(warm_start, bool) or not isinstance(warm_start, (int, float))
             if bad or (isinstance(warm_start, float) and not 0.0 < warm_start < 1.0) or (
@@ -206,7 +217,8 @@ class SharedGPLVM(LatentInference, JointObjective, ModelFile, Parameterized):
                 "standardise": self.standardise, "back_centres": self.back_centres,
                 "warm_start": self.warm_start, "warm_levels": self.warm_levels, "warm_iters": self.warm_iters,
                 "view_weights": dict(self.view_weights), "restarts": self.restarts,
-                "restart_scale": self.restart_scale, "device": str(self.device)}
+                "restart_scale": self.restart_scale, "device": str(self.device),
+                "max_exact_frames": self.max_exact_frames}
 
     @property
     def is_fitted(self) -> bool:
@@ -319,6 +331,13 @@ class SharedGPLVM(LatentInference, JointObjective, ModelFile, Parameterized):
         import time
 
         iters = self.max_iter if max_iter is None else int(max_iter)
+        n_frames = len(next(iter(views.values()), ()))
+        if self.inducing is None and self.max_exact_frames is not None and n_frames > self.max_exact_frames:
+            # the exact model's evaluations cost N^3 and its N x N matrices N^2 (800 MB each at 10,000 frames)
+            log.warning("%d training frames is more than max_exact_frames=%d: fitting the sparse model "
+                        "(inducing=auto, %d inducing points) instead of the exact one; max_exact_frames=null keeps "
+                        "the exact model", n_frames, self.max_exact_frames, inducing_points(n_frames, "auto"))
+            self.inducing = "auto"
         start = time.perf_counter()
         best: tuple | None = None
         for restart in range(self.restarts):

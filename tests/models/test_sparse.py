@@ -182,3 +182,27 @@ def test_a_sparse_fit_starts_from_the_exact_model_on_a_subsample():
     warm = SharedGPLVM(latent_dim=2, max_iter=30, inducing=10, warm_start=40).fit(views, back_view="human")
     cold = SharedGPLVM(latent_dim=2, max_iter=30, inducing=10, warm_start=None).fit(views, back_view="human")
     assert warm.fit_result.warm_evaluations > 0 and cold.fit_result.warm_evaluations == 0
+
+
+def test_more_frames_than_max_exact_frames_fit_the_sparse_model(caplog, tmp_path):
+    """inducing=None past max_exact_frames: the sparse model with inducing='auto', said in a warning and kept in
+    the model file; at or under it, or with max_exact_frames=None, the exact model."""
+    import logging
+
+    from rehabgp.models.sparse import inducing_points
+
+    views = paired_views(60)
+    with caplog.at_level(logging.WARNING, logger="rehabgp.models.gplvm"):
+        model = SharedGPLVM(latent_dim=2, max_iter=5, max_exact_frames=50).fit(views, back_view="human")
+    assert model.is_sparse and model.config()["inducing"] == "auto"
+    assert isinstance(model.views["human"], SparseGPView)
+    assert model.views["human"].Z.shape[0] == inducing_points(60, "auto")
+    assert "60 training frames is more than max_exact_frames=50" in caplog.text
+    path = tmp_path / "m.pt"
+    model.save(path)
+    assert SharedGPLVM.load(path).is_sparse
+    for kept in (SharedGPLVM(latent_dim=2, max_iter=5, max_exact_frames=60),
+                 SharedGPLVM(latent_dim=2, max_iter=5, max_exact_frames=None)):
+        assert not kept.fit(views, back_view="human").is_sparse and kept.config()["inducing"] is None
+    with pytest.raises(ConfigError, match="max_exact_frames"):
+        SharedGPLVM(max_exact_frames=0)
