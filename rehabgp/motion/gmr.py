@@ -13,7 +13,8 @@ import numpy as np
 
 from rehabgp.errors import ConfigError, DataError
 from rehabgp.motion.alignment import ALIGNMENT_METHODS, _as_trajectories, align_demonstrations
-from rehabgp.motion.gmm import GaussianMixture, _inverse_factor, logsumexp_rows
+from rehabgp.motion.gaussian import inverse_factors, logsumexp_rows
+from rehabgp.motion.gmm import GaussianMixture
 
 __all__ = ["GaussianMixtureRegression", "gmr", "IdealMotion", "fit_ideal_motion", "cross_validated_components",
            "COMPONENT_CHOICES"]
@@ -73,7 +74,7 @@ class GaussianMixtureRegression:
         chol = np.linalg.cholesky(s_ii_all)
         # inv_L S_ii inv_L^T = I, so with B = inv_L S_io: S_oi S_ii^{-1} = B^T inv_L and
         # S_oi S_ii^{-1} S_io = B^T B
-        self._inv_chol_in = _inverse_factor(chol)
+        self._inv_chol_in = inverse_factors(chol)
         self._half_logdet = np.log(np.diagonal(chol, axis1=1, axis2=2)).sum(axis=1)
         b = self._inv_chol_in @ np.swapaxes(s_oi_all, 1, 2)
         b_t = np.swapaxes(b, 1, 2)

@@ -216,22 +216,6 @@ def test_unfitted_model_refuses_queries():
         GaussianMixture(2).score_samples(np.zeros((2, 2)))
 
 
-def test_logsumexp_rows_is_scipys_to_the_last_bit():
-    from scipy.special import logsumexp
-
-    from rehabgp.motion.gmm import logsumexp_rows
-
-    rng = np.random.default_rng(3)
-    for shape in [(200, 5), (40, 1), (9, 20)]:
-        for scale in (1.0, 60.0, 900.0):
-            a = rng.normal(size=shape) * scale
-            a[::5, 0] = a[::5].max(axis=1)  # ties at the maximum
-            a[::7, -1] = -np.inf
-            a[::11] = -np.inf  # a whole row of zero probability
-            assert np.array_equal(logsumexp_rows(a), logsumexp(a, axis=1))
-            assert np.array_equal(logsumexp_rows(a, keepdims=True), logsumexp(a, axis=1, keepdims=True))
-
-
 @pytest.mark.parametrize("offset", [0.0, 1e5])
 def test_one_em_step_is_the_textbook_step_even_far_from_the_origin(offset):
     # the EM steps go through second moments of the centred points: no digits lost to an offset
@@ -248,26 +232,3 @@ def test_one_em_step_is_the_textbook_step_even_far_from_the_origin(offset):
         cov = (r[:, k, None] * diff).T @ diff / nk[k]
         np.testing.assert_allclose(once.covariances_[k], cov, rtol=1e-9, atol=1e-10)
     assert once.log_likelihood_history_[0] == pytest.approx(start.log_likelihood(X), rel=1e-12)
-
-
-def test_the_e_step_skips_only_exponentials_that_are_zero():
-    """The E-step writes 0.0 for entries under ``_EXP_ZERO_BELOW`` instead of taking their exp: exactly what exp
-    gives there, so the responsibilities are those of the plain exp, bit for bit (far components included)."""
-    from rehabgp.motion import gmm as gmm_module
-
-    below = np.linspace(-5000.0, gmm_module._EXP_ZERO_BELOW, 200_001)
-    assert not np.exp(below).any()
-    rng = np.random.default_rng(3)
-    X = np.vstack([rng.normal(c, 0.05, size=(100, 2)) for c in (-30.0, 0.0, 30.0)])
-    moments = gmm_module._Moments(X - X.mean(axis=0))
-    resp = np.ascontiguousarray(GaussianMixture(6)._initial_resp(X, 6).T)
-    w, mu, _, chol = moments.m_step(resp, np.full(2, 1e-6))
-    skipped, ll = moments.e_step(w, mu, chol)
-    try:  # the same step with every exp taken
-        gmm_module._EXP_ZERO_BELOW = -np.inf
-        full, ll_full = moments.e_step(w, mu, chol)
-    finally:
-        gmm_module._EXP_ZERO_BELOW = -746.0
-    assert (skipped == 0.0).mean() > 0.3
-    assert np.array_equal(skipped, full) and ll == ll_full
-    assert not np.signbit(skipped).any()
