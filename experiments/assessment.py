@@ -220,6 +220,8 @@ def _recorded(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any) 
     """A KERAAL folder: its recordings of every exercise assessed, its doctors' annotations parsed, and the
     assessments of the recordings training did not read scored against what is known of them (the doctors'
     annotations, else the label in the file name)."""
+    from tqdm import tqdm
+
     from rehabgp.assessment.report import from_anvil
     from rehabgp.data.keraal import index_keraal
     from rehabgp.data.loaders import load_recording
@@ -237,7 +239,7 @@ def _recorded(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any) 
         entries = index_keraal(root, source.modality, source.groups, [ex], None)
         demos, errors, fps = training_examples(trained, ex, source)
         assessor = build_assessor(cfg.get("assessment")).fit(trained, demos, exercise=ex, fps=fps, errors=errors)
-        for entry in entries:
+        for entry in tqdm(entries, desc=f"assess {ex}", unit="rec", disable=not bool(cfg.get("progress", False))):
             rec = load_recording(entry.path)
             assessor.fps = float(rec.fps)
             name = entry.path.relative_to(root).as_posix()  # two groups may hold recordings of the same name
