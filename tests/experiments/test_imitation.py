@@ -97,6 +97,37 @@ def test_parts_fitted_at_once_give_the_motion_of_one_after_the_other(trained):
         np.testing.assert_allclose(forked.latents[part], alone.latents[part], rtol=0, atol=1e-9)
 
 
+@pytest.mark.skipif(not can_fork(), reason="worker processes are forked on Linux only")
+def test_the_figures_drawn_at_once_are_the_files_drawn_one_after_the_other(trained, tmp_path):
+    """imitation_figures in forked workers writes the same PNG files, byte for byte, as in this process; and with
+    two threads or more every part's mixture is fitted at once (the default workers)."""
+    import torch
+
+    from rehabgp.data.datasets import select
+    from rehabgp.motion import ideal_robot_motion
+    from rehabgp.plots import imitation_figures
+
+    cfg, model, source, _ = trained
+    demos = [model.human_space.encode(s.human) for s in
+             select(source.sequences(), role="therapist", exercise="CTK", label="correct", split="train")]
+    ideal = ideal_robot_motion(model.model, demos, n_out=40, candidates=[2, 3], variance_samples=2, workers=1,
+                               exercise="CTK")
+    (tmp_path / "one").mkdir()
+    (tmp_path / "forked").mkdir()
+    one = imitation_figures(model.model, model.robot_space.motors, ideal, tmp_path / "one", workers=1)
+    forked = imitation_figures(model.model, model.robot_space.motors, ideal, tmp_path / "forked", workers=2)
+    assert [p.name for p in one] == [p.name for p in forked] == [
+        *(f"latent_{part}.png" for part in model.model.part_names), "robot_CTK.png"]
+    assert all(a.read_bytes() == b.read_bytes() for a, b in zip(one, forked))
+    before = torch.get_num_threads()
+    try:
+        torch.set_num_threads(2)
+        default = ideal_robot_motion(model.model, demos, n_out=40, candidates=[2, 3], variance_samples=2)
+    finally:
+        torch.set_num_threads(before)
+    np.testing.assert_allclose(default.robot_mean, ideal.robot_mean, rtol=0, atol=1e-9)
+
+
 def test_per_part_baseline_and_unknown_baselines(trained):
     from omegaconf import OmegaConf
 
