@@ -50,7 +50,7 @@ def section_api(args: Any, keep: dict[str, Any]) -> dict[str, Any]:
 
     import rehabgp.models.variance as variance
     from bench_data import test_data
-    from run import fit_parts, load, percentiles, table
+    from bench_common import fit_parts, load, percentiles, table
 
     n = 300 if args.quick else args.latency_n
     if "exact_latency_model" in keep and keep["exact_latency_model"][1] == n:

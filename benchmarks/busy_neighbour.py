@@ -51,7 +51,7 @@ def child(variant: str, iters: int) -> dict[str, Any]:
 
 
 def section_busy(args: Any) -> dict[str, Any]:
-    from run import table
+    from bench_common import table
 
     iters = 5 if args.quick else args.busy_iters
     neighbour = subprocess.Popen([sys.executable, "-c", "while True: pass"])

@@ -29,108 +29,21 @@ import json
 import os
 import platform
 import sys
-import threading
 import time
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from api_latency import section_api  # noqa: E402
+from bench_common import (PeakRSS, fit_parts, load, parse_model_args, percentiles, rmse_deg,  # noqa: E402
+                          settings_text, table, time_calls)
 from busy_neighbour import section_busy  # noqa: E402
-
-
-# ---------------------------------------------------------------------- measurement helpers
-class PeakRSS:
-    """Peak resident memory growth (MiB) of this process while the block runs (polled every 5 ms), above its
-    resident memory at the start (after a garbage collection and ``malloc_trim``)."""
-
-    def __init__(self, interval: float = 0.005):
-        self.interval = interval
-        self.page = os.sysconf("SC_PAGE_SIZE")
-
-    def _rss(self) -> int:
-        with open("/proc/self/statm") as fh:
-            return int(fh.read().split()[1]) * self.page
-
-    def __enter__(self) -> "PeakRSS":
-        import ctypes
-        import gc
-
-        gc.collect()
-        try:  # hand memory freed by earlier fits back to the system, so that it is not reused unseen
-            ctypes.CDLL("libc.so.6").malloc_trim(0)
-        except (OSError, AttributeError):  # not glibc
-            pass
-        self.base = self._rss()
-        self.peak = self.base
-        self._stop = threading.Event()
-
-        def poll() -> None:
-            while not self._stop.is_set():
-                self.peak = max(self.peak, self._rss())
-                time.sleep(self.interval)
-
-        self._thread = threading.Thread(target=poll, daemon=True)
-        self._thread.start()
-        return self
-
-    def __exit__(self, *exc: Any) -> None:
-        self._stop.set()
-        self._thread.join()
-        self.peak = max(self.peak, self._rss())
-        self.mib = (self.peak - self.base) / 2 ** 20
-        self.total_mib = self.peak / 2 ** 20
-
-
-def load() -> list[float]:
-    return [round(x, 2) for x in os.getloadavg()]
-
-
-def percentiles(seconds: list[float]) -> dict[str, float]:
-    import numpy as np
-
-    ms = np.asarray(seconds) * 1e3
-    return {"p50_ms": float(np.percentile(ms, 50)), "p90_ms": float(np.percentile(ms, 90)),
-            "p99_ms": float(np.percentile(ms, 99)), "max_ms": float(ms.max()), "mean_ms": float(ms.mean()),
-            "n": int(ms.size)}
-
-
-def table(title: str, rows: list[dict[str, Any]], columns: list[tuple[str, str, str]]) -> str:
-    """A plain-text table: ``columns`` are ``(key, header, format)``."""
-    cells = [[h for _, h, _ in columns]]
-    for row in rows:
-        cells.append([("-" if row.get(k) is None else format(row[k], f)) for k, _, f in columns])
-    widths = [max(len(r[i]) for r in cells) for i in range(len(columns))]
-    lines = [title, "  ".join(c.rjust(w) for c, w in zip(cells[0], widths)),
-             "  ".join("-" * w for w in widths)]
-    lines += ["  ".join(c.rjust(w) for c, w in zip(r, widths)) for r in cells[1:]]
-    return "\n".join(lines)
+from device_section import section_device  # noqa: E402
 
 
 # ---------------------------------------------------------------------- sections
-def parse_model_args(text: str) -> list[dict[str, Any]]:
-    """``"default;warm_levels=2,warm_iters=1.0"`` -> ``[{}, {"warm_levels": 2, "warm_iters": 1.0}]``: settings
-    separated by ``;``, each ``default`` or ``key=value`` pairs (values read as YAML)."""
-    import yaml
-
-    out: list[dict[str, Any]] = []
-    for setting in (t.strip() for t in text.split(";") if t.strip()):
-        args: dict[str, Any] = {}
-        for item in (t.strip() for t in setting.split(",") if t.strip() and t.strip() != "default"):
-            key, sep, value = item.partition("=")
-            if not sep:
-                raise SystemExit(f"--model: expected default or key=value pairs, got {item!r}")
-            args[key.strip()] = yaml.safe_load(value)
-        out.append(args)
-    return out or [{}]
-
-
-def settings_text(settings: dict[str, Any]) -> str:
-    return " ".join(f"{k}={v}" for k, v in settings.items()) or "defaults"
-
-
 def section_gpy(args: argparse.Namespace) -> dict[str, Any]:
     from bench_data import single_view, single_view_held_out, tanh_curves, tanh_curves_held_out
     from gpy_compare import fit_gpy, fit_rehabgp, gpy_available, held_out_error, rehabgp_init
@@ -210,30 +123,6 @@ def section_gpy(args: argparse.Namespace) -> dict[str, Any]:
     return out
 
 
-def fit_parts(n: int, inducing: int | None, max_iter: int) -> tuple[Any, dict[str, Any]]:
-    from bench_data import body_part_data, trained_model
-
-    H, R = body_part_data(n)
-    with PeakRSS() as mem:
-        start = time.perf_counter()
-        trained = trained_model(H, R, {"inducing": inducing, "max_iter": max_iter})
-        seconds = time.perf_counter() - start
-    fits = [p.fit_result for p in trained.model.parts.values()]
-    evals = sum(f.evaluations for f in fits)
-    return trained, {"n": n, "model": "exact" if inducing is None else f"sparse M={inducing}",
-                     "max_iter": max_iter, "seconds": seconds, "evaluations": evals,
-                     "ms_per_eval": 1e3 * seconds / max(evals, 1), "peak_mib": mem.mib, "load": load()}
-
-
-def rmse_deg(trained: Any) -> float:
-    import numpy as np
-    from bench_data import test_data
-
-    Ht, Rt = test_data()
-    mean, _ = trained.model.map_to_robot(Ht)
-    return float(np.sqrt(((mean - Rt) ** 2).mean()))
-
-
 def section_scaling(args: argparse.Namespace, keep: dict[str, Any]) -> dict[str, Any]:
     exact_sizes = [100, 200] if args.quick else [250, 500, 1000, 2000]
     sparse_sizes = [500, 1000] if args.quick else [1000, 2000, 5000, 10000, 20000]
@@ -283,17 +172,6 @@ def section_sparse(args: argparse.Namespace, keep: dict[str, Any]) -> dict[str, 
                ("rmse_vs_exact", "vs exact", ".3f"), ("peak_mib", "peak MiB", ".0f")])}
 
 
-def _time_calls(fn: Callable[[Any], Any], items: list[Any], repeat: int) -> list[float]:
-    out = []
-    clock = time.perf_counter
-    for _ in range(repeat):
-        for item in items:
-            start = clock()
-            fn(item)
-            out.append(clock() - start)
-    return out
-
-
 def section_latency(args: argparse.Namespace, keep: dict[str, Any]) -> dict[str, Any]:
     import numpy as np
     from threadpoolctl import threadpool_limits
@@ -323,21 +201,21 @@ def section_latency(args: argparse.Namespace, keep: dict[str, Any]) -> dict[str,
             sp = StreamingPredictor(trained, scale=0.5)
             for f in frames[:200]:  # warm-up
                 sp.predict_frame(f)
-            single = percentiles(_time_calls(sp.predict_frame, frames, repeat))
-            line_to_angles = percentiles(_time_calls(lambda ln: sp.predict_frame(parse_kinect_frame(ln)), lines,
+            single = percentiles(time_calls(sp.predict_frame, frames, repeat))
+            line_to_angles = percentiles(time_calls(lambda ln: sp.predict_frame(parse_kinect_frame(ln)), lines,
                                                      repeat))
             H = trained.human_space.encode(Recording(recs[0][:300], 30.0, list(KINECT_V2_JOINTS), kind="skeleton"),
                                            scale=0.5)
-            batch_np = percentiles(_time_calls(sp.predict_batch, [H] * 20, 1))
+            batch_np = percentiles(time_calls(sp.predict_batch, [H] * 20, 1))
             rec300 = Recording(recs[0][:300], 30.0, list(KINECT_V2_JOINTS), kind="skeleton")
-            batch_torch = percentiles(_time_calls(trained.map_recording, [rec300] * 5, 1))
+            batch_torch = percentiles(time_calls(trained.map_recording, [rec300] * 5, 1))
             # the documented API, one frame of features at a time: latent points, then mean and variance per part
             import rehabgp.models.inference as inference
 
-            api = percentiles(_time_calls(lambda h: trained.model.map_to_robot(h[None]), list(H) * repeat, 1))
+            api = percentiles(time_calls(lambda h: trained.model.map_to_robot(h[None]), list(H) * repeat, 1))
             small, inference.SMALL_BATCH = inference.SMALL_BATCH, 0
             try:
-                api_torch = percentiles(_time_calls(lambda h: trained.model.map_to_robot(h[None]), list(H[:100]), 1))
+                api_torch = percentiles(time_calls(lambda h: trained.model.map_to_robot(h[None]), list(H[:100]), 1))
             finally:
                 inference.SMALL_BATCH = small
             ref, _ = trained.model.map_to_robot(H)
@@ -404,67 +282,6 @@ def section_gmr(args: argparse.Namespace) -> dict[str, Any]:
         f"count cross-validated over {candidates.start}-{candidates.stop - 1}",
         rows, [("cv_frames", "CV folds on", "s"), ("parts", "parts", "d"), ("seconds", "seconds", ".1f"),
                ("seconds_per_part", "s per part", ".1f")])}
-
-
-def section_device(args: argparse.Namespace) -> dict[str, Any]:
-    """An exact and a sparse fit of one shared model (human and robot views of the benchmark frames, Q = 3) on the
-    CPU and on cuda where torch sees a GPU (else a row ``{"skipped": "no CUDA device"}``): the same iterations
-    (``tol = 0``), seconds (the default warm start included), evaluations (``ms_per_eval``: the seconds over the
-    full ones), the final NLL and the largest difference of cuda's predicted robot angles from the CPU's, in
-    degrees."""
-    import numpy as np
-    import torch
-    from bench_data import body_part_data
-
-    from rehabgp.models import SharedGPLVM
-
-    iters = 10 if args.quick else args.device_iters
-    cases = [("exact", 200 if args.quick else args.device_n, None),
-             ("sparse", 1000 if args.quick else args.device_sparse_n, args.inducing)]
-    devices = ["cpu"] + (["cuda"] if torch.cuda.is_available() else [])
-    cpu = platform.processor() or platform.machine()
-    try:
-        with open("/proc/cpuinfo") as fh:
-            cpu = next(line.split(":", 1)[1].strip() for line in fh if line.startswith("model name"))
-    except (OSError, StopIteration):
-        pass
-    gpu = torch.cuda.get_device_name(0) if torch.cuda.is_available() else None
-    if gpu is not None:  # the CUDA context and kernels' first loads are not the fit's
-        H, R = body_part_data(100)
-        SharedGPLVM(latent_dim=3, max_iter=2, device="cuda").fit({"human": H, "robot": R})
-    rows = []
-    for model, n, inducing in cases:
-        H, R = body_part_data(n)
-        Ht = H[::7] + 0.01
-        reference = None
-        for device in devices:
-            m = SharedGPLVM(latent_dim=3, max_iter=iters, tol=0.0, inducing=inducing, device=device)
-            start = time.perf_counter()
-            m.fit({"human": H, "robot": R})
-            seconds = time.perf_counter() - start
-            mean = m.predict("robot", m.latent({"human": Ht}))[0]
-            row = {"model": model if inducing is None else f"sparse M={inducing}", "n": n, "device": device,
-                   "card": gpu if device == "cuda" else cpu, "iterations": m.fit_result.iterations,
-                   "evaluations": m.fit_result.evaluations, "warm_evaluations": m.fit_result.warm_evaluations,
-                   "seconds": seconds, "ms_per_eval": 1e3 * seconds / max(m.fit_result.evaluations, 1),
-                   "nll": -m.fit_result.log_likelihood, "load": load()}
-            if reference is None:
-                reference = (mean, seconds)
-            else:
-                row["max_abs_diff_deg"] = float(np.abs(mean - reference[0]).max())
-                row["speedup_vs_cpu"] = reference[1] / seconds
-            rows.append(row)
-            print(f"  device {device} {row['model']} n={n}: {seconds:.1f} s, {row['evaluations']} evaluations",
-                  file=sys.stderr, flush=True)
-        if gpu is None:
-            rows.append({"model": rows[-1]["model"], "n": n, "device": "cuda", "skipped": "no CUDA device"})
-    return {"rows": rows, "gpu": gpu, "table": table(
-        f"(7) device: one shared model (human and robot views, Q = 3), {iters} L-BFGS iterations (tol 0), "
-        f"cpu{' and cuda (' + gpu + ')' if gpu else '; cuda skipped: no CUDA device'}",
-        rows, [("model", "model", "s"), ("n", "N", "d"), ("device", "device", "s"), ("seconds", "seconds", ".1f"),
-               ("evaluations", "evals", "d"), ("ms_per_eval", "ms/eval", ".1f"), ("nll", "NLL", ".1f"),
-               ("speedup_vs_cpu", "vs cpu", ".1f"), ("max_abs_diff_deg", "|cuda - cpu| deg", ".1e"),
-               ("skipped", "skipped", "s")])}
 
 
 # ---------------------------------------------------------------------- main

@@ -32,7 +32,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from bench_cli import emit_json  # noqa: E402  (scripts beside this one)
-from run import fit_parts, load, rmse_deg, table  # noqa: E402
+from bench_common import fit_parts, load, rmse_deg, table  # noqa: E402
 
 EXACT_N = [250, 500, 1000]
 SPARSE_N = [1000, 4000, 16000]
@@ -77,11 +77,11 @@ def inducing_arg(text: str) -> int | str:
 
 
 def fit_seeded(n: int, inducing: int | str | None, max_iter: int, data_seed: int) -> tuple[Any, dict[str, Any]]:
-    """``run.fit_parts`` on the frames of data seed ``data_seed`` (seed 0: ``fit_parts`` itself)."""
+    """``bench_common.fit_parts`` on the frames of data seed ``data_seed`` (seed 0: ``fit_parts`` itself)."""
     if data_seed == 0:
         return fit_parts(n, inducing, max_iter)
     from bench_data import body_part_data, trained_model
-    from run import PeakRSS
+    from bench_common import PeakRSS
 
     H, R = body_part_data(n, seed=data_seed)
     with PeakRSS() as mem:
