@@ -105,6 +105,8 @@ def test_every_tensor_a_model_makes_names_its_device(kind, tmp_path, monkeypatch
     """With torch's default device set to ``meta`` (tensors without data), any tensor the model made without naming
     its device would land there and the first operation beside a cpu tensor would fail: what runs here on a cpu
     model runs on a cuda one. Kernels and priors are made on the CPU by design (then moved), so they are here too."""
+    from rehabgp.models import gplvm_state
+
     def on_cpu(make):
         def made_on_cpu(*args, **kwargs):
             with torch.device("cpu"):
@@ -112,6 +114,7 @@ def test_every_tensor_a_model_makes_names_its_device(kind, tmp_path, monkeypatch
         return made_on_cpu
 
     monkeypatch.setattr(gplvm_module, "make_kernel", on_cpu(gplvm_module.make_kernel))
+    monkeypatch.setattr(gplvm_state, "make_kernel", on_cpu(gplvm_state.make_kernel))  # a loaded model's kernels
     for module in ("rehabgp.models.views", "rehabgp.models.sparse"):
         monkeypatch.setattr(f"{module}.make_prior", on_cpu(__import__(module, fromlist=["x"]).make_prior))
     settings = dict(SETTINGS[kind], noise_prior={"name": "Gamma", "args": [2.0, 10.0]}, restarts=2)
