@@ -55,7 +55,8 @@ from rehabgp.data.anvil import load_anvil
 from rehabgp.data.datasets import PairedSequence
 from rehabgp.data.filenames import EXERCISES, parse_keraal_name
 from rehabgp.data.keraal_annotations import annotated_label, annotation_key, index_annotations
-from rehabgp.data.pairing import PairAligner, load_robot_file, resolve_path
+from rehabgp.data.aligner import PairAligner
+from rehabgp.data.pairing import load_robot_file, resolve_path
 from rehabgp.data.recording import Recording
 from rehabgp.errors import ConfigError, DataError
 

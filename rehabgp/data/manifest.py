@@ -53,7 +53,8 @@ from typing import Any
 from rehabgp.data._common import read_text
 from rehabgp.data.datasets import PairedSequence
 from rehabgp.data.filenames import parse_keraal_name
-from rehabgp.data.pairing import PairAligner, load_robot_file, resolve_path
+from rehabgp.data.aligner import PairAligner
+from rehabgp.data.pairing import load_robot_file, resolve_path
 from rehabgp.data.recording import Recording
 from rehabgp.errors import ConfigError, DataError
 

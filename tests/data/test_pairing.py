@@ -9,7 +9,8 @@ import pytest
 
 from rehabgp.data import Recording, load_kinect
 from rehabgp_plugins.poppy_humanoid.program import load_exo
-from rehabgp.data.pairing import PairAligner, align_pair, load_robot_file, robot_mirror
+from rehabgp.data.aligner import PairAligner
+from rehabgp.data.pairing import align_pair, load_robot_file, robot_mirror
 from rehabgp.errors import ConfigError, DataError
 from rehabgp.robots import load_robot
 
