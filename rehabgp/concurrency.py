@@ -19,7 +19,7 @@ import time
 from concurrent.futures import ProcessPoolExecutor
 from typing import Any, Callable, Iterator, Mapping
 
-__all__ = ["can_fork", "run_experiments", "fork_map"]
+__all__ = ["can_fork", "run_experiments", "fork_map", "part_workers"]
 
 #: the experiments a worker runs, set in the parent before the fork (a fork inherits it; nothing is pickled)
 _JOBS: dict[str, Callable[..., Any]] = {}
@@ -29,6 +29,14 @@ _ARGS: tuple = ()
 def can_fork() -> bool:
     """Whether worker processes can be forked here (Linux)."""
     return sys.platform.startswith("linux") and "fork" in multiprocessing.get_all_start_methods()
+
+
+def part_workers(n_parts: int, threads: int) -> int:
+    """How many body parts to work on at once on ``threads`` threads: every part where they number at most twice
+    the threads (with fewer threads than parts, ``threads`` parts at a time leave cores idle in the last round:
+    three parts on two threads, one each, fitted in 65 s against 84 s, their mixtures in 11.2 s against 13.3 s),
+    else ``threads``; one thread, one part at a time."""
+    return n_parts if 1 < threads and n_parts <= 2 * threads else threads
 
 
 #: the function and items :func:`fork_map`'s workers read (set before the fork, like ``_JOBS``)

@@ -6,7 +6,7 @@ import os
 import numpy as np
 import pytest
 
-from rehabgp.concurrency import can_fork, fork_map, run_experiments
+from rehabgp.concurrency import can_fork, fork_map, part_workers, run_experiments
 from rehabgp.tracking.deferred import DeferredLogger
 
 pytestmark = pytest.mark.skipif(not can_fork(), reason="worker processes are forked on Linux only")
@@ -120,3 +120,8 @@ def test_fork_map_returns_the_loop_s_results_in_order():
     assert {pid for _, pid in out} != {os.getpid()}  # they ran elsewhere
     assert [v for v, _ in fork_map(work, items, workers=1)] == [v for v, _ in out]
     assert {pid for _, pid in fork_map(work, items, workers=1)} == {os.getpid()}  # one worker: in this process
+
+
+def test_every_part_at_once_where_the_parts_fit_in_twice_the_threads():
+    assert [part_workers(3, t) for t in (1, 2, 3, 4)] == [1, 3, 3, 3]
+    assert part_workers(5, 2) == 2 and part_workers(4, 2) == 4

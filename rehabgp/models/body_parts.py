@@ -16,6 +16,7 @@ import torch
 from threadpoolctl import threadpool_limits
 from torch import nn
 
+from rehabgp.concurrency import part_workers
 from rehabgp.errors import ConfigError, DataError
 from rehabgp.models.device import resolve_device
 from rehabgp.models.gplvm import SharedGPLVM
@@ -143,11 +144,7 @@ class BodyPartModel(ModelFile, nn.Module):
             raise DataError(f"{human.shape[0]} human frames but {robot.shape[0]} robot frames (rows must be paired)")
         threads = torch.get_num_threads()
         if workers is None:
-            # every part at once where they fit in twice the threads: with fewer threads than parts, fitting
-            # `threads` parts at a time leaves cores idle in the last round (3 parts on 2 threads, one each: the
-            # same fit in 65 s against 84 s)
-            n_parts = len(self.part_specs)
-            workers = n_parts if 1 < threads and n_parts <= 2 * threads else threads
+            workers = part_workers(len(self.part_specs), threads)
         workers = min(len(self.part_specs), max(1, int(workers)))
         names = list(self.part_specs)
         budget = [self.parts[n].max_iter if max_iter is None else int(max_iter) for n in names]

@@ -17,7 +17,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from rehabgp.concurrency import fork_map
+from rehabgp.concurrency import fork_map, part_workers
 from rehabgp.errors import ConfigError, DataError
 from rehabgp.motion.gmr import IdealMotion, fit_ideal_motion
 
@@ -77,9 +77,9 @@ def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: 
         the robot GP over the spread instead of reading it at one point between the demonstrations;
         from a single demonstration, as ``"none"``); ``"spread"``, the same with the full GMR covariance.
     :param space: the model's human space (``TrainedModel.human_space``), for recordings.
-    :param workers: body parts' mixtures fitted at once in forked processes (default: every part where torch's
-        thread count, the run's ``threads``, is at least two and the parts at most twice that, else that count);
-        each part's mixture is the same whatever the number.
+    :param workers: body parts' mixtures fitted at once in forked processes (default:
+        :func:`~rehabgp.concurrency.part_workers` of torch's thread count, the run's ``threads``); each part's
+        mixture is the same whatever the number.
     """
     if not demonstrations:
         raise DataError(f"exercise {exercise!r}: no demonstrations to learn an ideal motion from")
@@ -120,10 +120,7 @@ def ideal_robot_motion(model: Any, demonstrations: Sequence[np.ndarray], n_out: 
     if workers is None:
         import torch
 
-        threads = torch.get_num_threads()
-        # with two cores or more, every part at once (up to twice the cores): three parts on two cores in waves of
-        # two leave a core idle while the third runs alone (six 40 s demonstrations: 13.3 s against 11.2 s)
-        workers = len(projected) if 2 <= threads and len(projected) <= 2 * threads else threads
+        workers = part_workers(len(projected), torch.get_num_threads())
     fitted = dict(zip(projected, fork_map(one_part, list(enumerate(projected)), workers)))
     motions = {p: f[0] for p, f in fitted.items()}
     latents = {p: m.mean for p, m in motions.items()}
