@@ -121,6 +121,7 @@ def index_keraal(root: str | os.PathLike, modality: str = "kinect", groups: list
         raise ConfigError(f"unknown KERAAL groups {unknown}; the dataset has {sorted(GROUP_ROLES)}")
     entries: list[KeraalEntry] = []
     doctors = index_annotations(root)
+    keep = None if exercises is None else {str(e).upper() for e in exercises}
     for group in wanted:
         if group not in present:
             log.warning("%s: no folder group%s", root, group[1:])
@@ -139,6 +140,8 @@ def index_keraal(root: str | os.PathLike, modality: str = "kinect", groups: list
             if exercise is None:
                 log.warning("%s: no exercise code in the name or the folders; skipped", path)
                 continue
+            if keep is not None and exercise not in keep:  # before its annotations are read
+                continue
             annotations = doctors.get(annotation_key(path, exercise) or (), [])
             label = fields.get("label") or _doctors_label(annotations) or _UNLABELLED
             subject = "".join(x for x in (fields.get("participant"), fields.get("trial")) if x) or \
@@ -146,9 +149,6 @@ def index_keraal(root: str | os.PathLike, modality: str = "kinect", groups: list
             role = GROUP_ROLES[group]
             entries.append(KeraalEntry(path, group, exercise, label, subject, role,
                                        "test" if role == "patient" else "train", list(annotations)))
-    if exercises is not None:
-        keep = {str(e).upper() for e in exercises}
-        entries = [e for e in entries if e.exercise in keep]
     if labels is not None:
         keep_l = {"correct" if str(lab).lower() in ("c", "correct") else str(lab) for lab in labels}
         entries = [e for e in entries if e.label in keep_l]
