@@ -22,22 +22,18 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_cli import demo_config_parser, emit_json  # noqa: E402  (a script beside this one)
+from bench_data import end_to_end  # noqa: E402
 
 __all__ = ["measure", "main"]
 
 
 def _recording(exercise: str, seconds: float, seed: int) -> Any:
-    from rehabgp.data.recording import Recording
     from rehabgp.data.synthetic_assessment import error_repetitions
 
     reps = error_repetitions(exercise, "correct", 8, seed=seed)
     reps.insert(1, error_repetitions(exercise, "arms_not_raised" if exercise != "ELK" else "arm_not_tilted", 1,
                                      seed=seed)[0])
-    frames, fps = [], reps[0].human.fps
-    while sum(len(f) for f in frames) < seconds * fps:
-        frames.append(reps[len(frames) % len(reps)].human.frames)
-    data = np.concatenate(frames)[:int(round(seconds * fps))]
-    return Recording(data, fps, reps[0].human.names, kind="skeleton", metadata={"source": "benchmark"})
+    return end_to_end(reps, seconds)
 
 
 def measure(model_path: str | None, seconds: float, repeats: int, exercise: str, seed: int,

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["compose_config", "paired_arrays", "single_view", "tanh_curves", "evenly",
+__all__ = ["compose_config", "end_to_end", "paired_arrays", "single_view", "tanh_curves", "evenly",
            "single_view_held_out", "tanh_curves_held_out"]
 
 
@@ -154,3 +154,16 @@ def test_frames(seed: int = 0) -> tuple[list[np.ndarray], list[str]]:
             with open(path, encoding="utf-8") as fh:
                 lines.extend(ln for ln in fh.read().splitlines() if ln.strip())
     return frames, lines
+
+
+def end_to_end(repetitions: list[Any], seconds: float) -> Any:
+    """One skeleton :class:`~rehabgp.data.recording.Recording` of ``seconds``: the repetitions' human frames laid end
+    to end, in turn, as often as it takes (``repetitions``: synthetic sequences, e.g. ``error_repetitions``)."""
+    from rehabgp.data.recording import Recording
+
+    first = repetitions[0].human
+    frames, n = [], int(round(seconds * first.fps))
+    while sum(len(f) for f in frames) < n:
+        frames.append(repetitions[len(frames) % len(repetitions)].human.frames)
+    return Recording(np.concatenate(frames)[:n], first.fps, first.names, kind="skeleton",
+                     metadata={"source": "benchmark"})

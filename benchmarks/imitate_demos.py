@@ -25,6 +25,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_cli import demo_config_parser, emit_json  # noqa: E402  (a script beside this one)
+from bench_data import end_to_end  # noqa: E402
 
 __all__ = ["write_demonstrations", "measure", "main"]
 
@@ -35,7 +36,6 @@ TARGET_S = 30.0
 def write_demonstrations(folder: Path, exercise: str, n_demos: int, seconds: float, seed: int) -> list[Path]:
     """``n_demos`` Kinect text files of correct ``exercise`` repetitions laid end to end, ``seconds`` each."""
     from rehabgp.data.kinect import save_kinect
-    from rehabgp.data.recording import Recording
     from rehabgp.data.synthetic_assessment import error_repetitions
     from rehabgp.errors import ConfigError
 
@@ -43,13 +43,8 @@ def write_demonstrations(folder: Path, exercise: str, n_demos: int, seconds: flo
         raise ConfigError(f"need at least one demonstration of positive length, got {n_demos} of {seconds} s")
     paths = []
     for i in range(n_demos):
-        reps = error_repetitions(exercise, "correct", 4, seed=seed + i)
-        fps, frames, n = reps[0].human.fps, [], int(round(seconds * reps[0].human.fps))
-        while sum(len(f) for f in frames) < n:
-            frames.append(reps[len(frames) % len(reps)].human.frames)
         path = folder / f"therapist_{exercise}_{i}.txt"
-        save_kinect(Recording(np.concatenate(frames)[:n], fps, reps[0].human.names, kind="skeleton",
-                              metadata={"source": "benchmark"}), path)
+        save_kinect(end_to_end(error_repetitions(exercise, "correct", 4, seed=seed + i), seconds), path)
         paths.append(path)
     return paths
 
