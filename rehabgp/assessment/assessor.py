@@ -148,6 +148,8 @@ class Assessor:
         self.min_spread = float(min_spread)
         self.min_match = float(min_match)
         self.exercise = ""
+        #: the parts each error kind's labelled examples are out of bounds on (set by :meth:`fit`)
+        self.error_parts: dict[str, list[str]] = {}
         self.fps = 30.0
 
     # ------------------------------------------------------------------ calibration
@@ -165,6 +167,7 @@ class Assessor:
         if not demos:
             raise DataError(f"no correct demonstrations of {exercise or 'the exercise'} to assess against")
         self.trained, self.exercise, self.fps = trained, exercise, float(fps)
+        self.error_parts = {}  # none while calibrating (a refit does not read the previous fit's)
         reference = self.strategy.fit(trained, demos)
         # one demonstration: scored against itself, the spread floor makes up for it
         held_out = [(self.strategy.fit(trained, [d for j, d in enumerate(demos) if j != i]), demos[i])
@@ -188,8 +191,6 @@ class Assessor:
         else:
             self.variant = variants[0]
             self._calibrate(reference, held_out, kinds, self.variant)
-        #: the parts each error kind's labelled examples are out of bounds on
-        self.error_parts: dict[str, list[str]] = {}
         found = {kind: [self.assess(np.asarray(d, dtype=np.float64)).body_parts for d in ds]
                  for kind, ds in (errors or {}).items() if len(ds)}
         self.error_parts = {kind: [p for p in self.scales if any(b[p] > self.threshold for b in bs)]
@@ -276,7 +277,7 @@ class Assessor:
                             part_thresholds=self.part_thresholds)
         if flagged and self.error_references:
             result.error = self.recognise(features, result, role)  # on the frames above the threshold
-            among = getattr(self, "error_parts", {}).get(result.error or "")
+            among = self.error_parts.get(result.error or "")
             if among and part not in among:
                 result.body_part = part = max(among, key=body_parts.get)
         result.segments = segments(lambda v: error_spans(v, self.threshold, gap, self.span_fraction,
