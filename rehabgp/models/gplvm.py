@@ -173,6 +173,9 @@ class SharedGPLVM(GPLVMState, LatentInference, JointObjective, ModelFile, Parame
         if back_centres is not None and (isinstance(back_centres, bool) or int(back_centres) < 1):
             raise ConfigError(f"back_centres must be null or a positive int, got {back_centres!r}")
         self.inducing = None if inducing is None else inducing if inducing == "auto" else int(inducing)
+        #: the inducing setting of the current fit: ``inducing``, or ``"auto"`` where a fit switched past
+        #: ``max_exact_frames`` (the configured ``inducing`` stays as given, so a refit on fewer frames is exact)
+        self.fit_inducing = self.inducing
         self.back_centres = None if back_centres is None else int(back_centres)
         if max_exact_frames is not None and (isinstance(max_exact_frames, bool) or int(max_exact_frames) < 1):
             raise ConfigError(f"max_exact_frames must be null or a positive int, got {max_exact_frames!r}")
@@ -288,7 +291,7 @@ class SharedGPLVM(GPLVMState, LatentInference, JointObjective, ModelFile, Parame
         self.register_buffer("_Yback", Yb)
         bandwidth = self.bandwidth or self.bandwidth_scale * median_bandwidth(Yb)
         n_centres = self.back_centres
-        m = inducing_points(Yb.shape[0], self.inducing)
+        m = inducing_points(Yb.shape[0], self.fit_inducing)
         if n_centres is None and m is not None:
             n_centres = max(m, SPARSE_BACK_CENTRES)
         centres = Yb if n_centres is None or n_centres >= Yb.shape[0] else kmeans(Yb, n_centres, seed=self.seed)
@@ -310,13 +313,14 @@ class SharedGPLVM(GPLVMState, LatentInference, JointObjective, ModelFile, Parame
 
     def _make_view(self, name: str, Y: torch.Tensor, kernel: nn.Module, Z: torch.Tensor | None) -> nn.Module:
         kernel = kernel.to(self.device)
-        if self.inducing is None:
+        if self.fit_inducing is None:
             return GPView(name, Y, kernel, noise=self.noise_init, noise_prior=self.noise_prior_config)
         return SparseGPView(name, Y, kernel, Z, noise=self.noise_init, noise_prior=self.noise_prior_config)
 
     @property
     def is_sparse(self) -> bool:
-        return self.inducing is not None
+        """Whether the current fit (or the next one's build) is the sparse model."""
+        return self.fit_inducing is not None
 
     def fit(self, views: Mapping[str, Any], back_view: str = "human", max_iter: int | None = None,
             progress: bool | str | Callable[[int, float], None] = False) -> "SharedGPLVM":
@@ -333,12 +337,13 @@ class SharedGPLVM(GPLVMState, LatentInference, JointObjective, ModelFile, Parame
 
         iters = self.max_iter if max_iter is None else int(max_iter)
         n_frames = len(next(iter(views.values()), ()))
+        self.fit_inducing = self.inducing
         if self.inducing is None and self.max_exact_frames is not None and n_frames > self.max_exact_frames:
             # the exact model's evaluations cost N^3 and its N x N matrices N^2 (800 MB each at 10,000 frames)
             log.warning("%d training frames is more than max_exact_frames=%d: fitting the sparse model "
                         "(inducing=auto, %d inducing points) instead of the exact one; max_exact_frames=null keeps "
                         "the exact model", n_frames, self.max_exact_frames, inducing_points(n_frames, "auto"))
-            self.inducing = "auto"
+            self.fit_inducing = "auto"
         start = time.perf_counter()
         best: tuple | None = None
         for restart in range(self.restarts):

@@ -29,6 +29,7 @@ class GPLVMState:
             "back_constraints": {k: {"bandwidth": bc.bandwidth, "centres": int(bc.centres.shape[0]),
                                      "source": self.back_data_view(k)} for k, bc in self.back_constraints.items()},
             "n_train": int(self._Yback.shape[0]),
+            "inducing": self.fit_inducing,
         }
         return {"config": self.config(), "structure": structure, "tensors": tensors}
 
@@ -44,6 +45,7 @@ class GPLVMState:
         model._means = {k: tensors[f"mean.{k}"] for k in model.view_names}
         model._stds = {k: tensors[f"std.{k}"] for k in model.view_names}
         model.register_buffer("_Yback", tensors["param._Yback"])
+        model.fit_inducing = structure.get("inducing", model.inducing)  # sparse where the fit switched to it
         views = nn.ModuleDict()
         for name in model.view_names:
             kernel = make_kernel(input_dim=model.latent_dim, **model.kernel_config)

@@ -186,7 +186,8 @@ def exact_warm_start(model: Any, views: dict[str, Any], back_view: str, iters: i
     """
     n = len(next(iter(views.values())))
     idx = np.linspace(0, n - 1, sparse_warm_frames(model, n)).round().astype(int)
-    config = dict(model.config(), inducing=None, back_centres=None, restarts=1, warm_start=0.5)
+    config = dict(model.config(), inducing=None, back_centres=None, restarts=1, warm_start=0.5,
+                  max_exact_frames=None)
     exact = type(model)(**config)
     exact.fit({name: np.asarray(v, dtype=np.float64)[idx] for name, v in views.items()}, back_view,
               max_iter=max(1, int(iters * model.warm_iters)))

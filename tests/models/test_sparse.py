@@ -12,6 +12,7 @@ from gp_helpers import objective_differences, paired_views
 from rehabgp.errors import ConfigError
 from rehabgp.models import SharedGPLVM
 from rehabgp.models.sparse import SparseGPView, kmeans
+from rehabgp.models.views import GPView
 
 
 def rbf(A, B, variance, lengthscale):
@@ -186,7 +187,8 @@ def test_a_sparse_fit_starts_from_the_exact_model_on_a_subsample():
 
 def test_more_frames_than_max_exact_frames_fit_the_sparse_model(caplog, tmp_path):
     """inducing=None past max_exact_frames: the sparse model with inducing='auto', said in a warning and kept in
-    the model file; at or under it, or with max_exact_frames=None, the exact model."""
+    the model file; at or under it, or with max_exact_frames=None, the exact model. The switch belongs to the fit:
+    the configuration keeps inducing=None, and the same model refitted on fewer frames is exact again."""
     import logging
 
     from rehabgp.models.sparse import inducing_points
@@ -194,13 +196,18 @@ def test_more_frames_than_max_exact_frames_fit_the_sparse_model(caplog, tmp_path
     views = paired_views(60)
     with caplog.at_level(logging.WARNING, logger="rehabgp.models.gplvm"):
         model = SharedGPLVM(latent_dim=2, max_iter=5, max_exact_frames=50).fit(views, back_view="human")
-    assert model.is_sparse and model.config()["inducing"] == "auto"
+    assert model.is_sparse and model.fit_inducing == "auto" and model.config()["inducing"] is None
     assert isinstance(model.views["human"], SparseGPView)
     assert model.views["human"].Z.shape[0] == inducing_points(60, "auto")
     assert "60 training frames is more than max_exact_frames=50" in caplog.text
     path = tmp_path / "m.pt"
     model.save(path)
-    assert SharedGPLVM.load(path).is_sparse
+    loaded = SharedGPLVM.load(path)
+    assert loaded.is_sparse and isinstance(loaded.views["human"], SparseGPView)
+    np.testing.assert_allclose(loaded.predict("robot", loaded.X_train[:5])[0],
+                               model.predict("robot", model.X_train[:5])[0], rtol=1e-10, atol=1e-10)
+    refit = model.fit({k: v[:40] for k, v in views.items()}, back_view="human")
+    assert not refit.is_sparse and type(refit.views["human"]) is GPView
     for kept in (SharedGPLVM(latent_dim=2, max_iter=5, max_exact_frames=60),
                  SharedGPLVM(latent_dim=2, max_iter=5, max_exact_frames=None)):
         assert not kept.fit(views, back_view="human").is_sparse and kept.config()["inducing"] is None
