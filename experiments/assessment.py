@@ -224,6 +224,7 @@ def _recorded(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any) 
 
     from rehabgp.assessment.report import from_anvil
     from rehabgp.data.keraal import index_keraal
+    from rehabgp.data.keraal_annotations import read_annotations
     from rehabgp.data.loaders import load_recording
 
     if not hasattr(source, "modality"):  # a manifest: its own labels, no folder of recordings to index
@@ -235,6 +236,7 @@ def _recorded(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any) 
     reports: dict[str, Any] = {}
     rows = []
     scored: dict[str, tuple[list, list, list[str]]] = {}
+    read: dict[Path, Any] = {}  # the annotations indexing has read, by file
     for ex in source.exercises:
         entries = index_keraal(root, source.modality, source.groups, [ex], None)
         demos, errors, fps = training_examples(trained, ex, source)
@@ -246,7 +248,8 @@ def _recorded(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any) 
             result = assessor.assess(trained.human_space.encode(rec), name=name)
             r = result.to_dict()
             r.pop("frame_scores")
-            doctors = _annotations(entry.annotations)
+            doctors = list(zip(entry.annotations, entry.doctors))
+            read.update(doctors)
             r.update({"truth": entry.label, "in_training": _same_file(entry.path) in trained_on,
                       "doctors": {p.name: from_anvil(a) for p, a in doctors}})
             reports[name] = r
@@ -260,8 +263,9 @@ def _recorded(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any) 
             spans = ", ".join(f"{s['start_s']:.1f}-{s['end_s']:.1f}" for s in r["segments"][:3])
             rows.append([name, entry.label, "yes" if r["in_training"] else "no", f"{r['score']:.2f}",
                          f"{r['threshold']:.2f}", r["label"], r["body_part"] or "-", spans or "-"])
-    annotations = {f.relative_to(root).as_posix(): from_anvil(a)
-                   for f, a in _annotations(sorted(root.glob("group*/annotator*/**/*.anvil")))}
+    every = sorted(root.glob("group*/annotator*/**/*.anvil"))  # those of other exercises and sensors too
+    read.update(read_annotations([f for f in every if f not in read]))
+    annotations = {f.relative_to(root).as_posix(): from_anvil(read[f]) for f in every if f in read}
     table = format_table(["recording", "truth", "trained on", "score", "threshold", "verdict", "part", "spans (s)"],
                          rows, title="Assessment of the recorded data (thresholds from the correct recordings)")
     if annotations:
@@ -276,20 +280,6 @@ def _recorded(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any) 
         logger.metrics({f"assessment.agreement.{ex}.{k}": v for ex, ms in agreed.items() for k, v in ms.items()
                         if np.isfinite(v)})
     return {"assessment": {"recordings": reports, "annotations": annotations, "agreement": agreed}}, table
-
-
-def _annotations(paths: Any) -> list[tuple[Path, Any]]:
-    """``[(path, annotation)]`` of the files that read (one that does not is named in a warning and left out)."""
-    from rehabgp.data.anvil import load_anvil
-    from rehabgp.errors import DataError
-
-    out = []
-    for path in paths:
-        try:
-            out.append((Path(path), load_anvil(path)))
-        except DataError as exc:
-            log.warning("%s; left out", exc)
-    return out
 
 
 def _agreement(scored: dict[str, tuple[list, list, list[str]]]) -> dict[str, dict[str, float]]:

@@ -51,10 +51,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
-from rehabgp.data.anvil import load_anvil
+from rehabgp.data.anvil import AnvilAnnotation
 from rehabgp.data.datasets import PairedSequence
 from rehabgp.data.filenames import EXERCISES, parse_keraal_name
-from rehabgp.data.keraal_annotations import annotated_label, annotation_key, index_annotations
+from rehabgp.data.keraal_annotations import annotated_label, annotation_key, index_annotations, read_annotations
 from rehabgp.data.aligner import PairAligner
 from rehabgp.data.pairing import load_robot_file, resolve_path
 from rehabgp.data.recording import Recording
@@ -83,8 +83,10 @@ class KeraalEntry:
     subject: str
     role: str
     split: str
-    #: the doctors' annotation files of this recording (one per annotator; empty where there are none)
+    #: the doctors' annotation files of this recording that read (one per annotator; empty where there are none)
     annotations: list[Path] = field(default_factory=list)
+    #: what those files say, in the same order (read once, when the folder is indexed)
+    doctors: list[AnvilAnnotation] = field(default_factory=list)
 
 
 def _groups(root: Path) -> dict[str, Path]:
@@ -142,13 +144,14 @@ def index_keraal(root: str | os.PathLike, modality: str = "kinect", groups: list
                 continue
             if keep is not None and exercise not in keep:  # before its annotations are read
                 continue
-            annotations = doctors.get(annotation_key(path, exercise) or (), [])
-            label = fields.get("label") or _doctors_label(annotations) or _UNLABELLED
+            annotations = read_annotations(doctors.get(annotation_key(path, exercise) or (), []))
+            label = fields.get("label") or annotated_label([a for _, a in annotations]) or _UNLABELLED
             subject = "".join(x for x in (fields.get("participant"), fields.get("trial")) if x) or \
                 (fields.get("recording") or "")
             role = GROUP_ROLES[group]
             entries.append(KeraalEntry(path, group, exercise, label, subject, role,
-                                       "test" if role == "patient" else "train", list(annotations)))
+                                       "test" if role == "patient" else "train",
+                                       [p for p, _ in annotations], [a for _, a in annotations]))
     if labels is not None:
         keep_l = {"correct" if str(lab).lower() in ("c", "correct") else str(lab) for lab in labels}
         entries = [e for e in entries if e.label in keep_l]
@@ -158,18 +161,6 @@ def index_keraal(root: str | os.PathLike, modality: str = "kinect", groups: list
                         + ("" if exercises is None else f", exercises {list(exercises)}")
                         + ("" if labels is None else f", labels {list(labels)}"), root)
     return entries
-
-
-def _doctors_label(paths: list[Path]) -> str | None:
-    """The annotators' label of a recording (``None``: no annotation, or one that cannot be read, with a warning:
-    the recording stays unlabelled rather than the folder unreadable)."""
-    if not paths:
-        return None
-    try:
-        return annotated_label([load_anvil(p) for p in paths])
-    except DataError as exc:
-        log.warning("%s; the recording it annotates stays unlabelled", exc)
-        return None
 
 
 def _programs(root: Path, overrides: Mapping[str, Any] | None) -> dict[str, Path]:

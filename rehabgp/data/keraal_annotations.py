@@ -18,10 +18,12 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from rehabgp.data.anvil import AnvilAnnotation
+from rehabgp.data.anvil import AnvilAnnotation, load_anvil
 from rehabgp.data.filenames import parse_keraal_name
+from rehabgp.errors import DataError
 
-__all__ = ["annotation_key", "index_annotations", "annotated_label", "doctor_truth", "DOCTOR_PARTS", "DISPUTED"]
+__all__ = ["annotation_key", "index_annotations", "read_annotations", "annotated_label", "doctor_truth", "DOCTOR_PARTS",
+           "DISPUTED"]
 
 log = logging.getLogger(__name__)
 
@@ -59,6 +61,18 @@ def index_annotations(root: str | os.PathLike) -> dict[tuple[str, ...], list[Pat
             log.warning("%s: no group or exercise in the name; annotation not matched with a recording", path)
             continue
         out.setdefault(key, []).append(path)
+    return out
+
+
+def read_annotations(paths: Sequence[str | os.PathLike]) -> list[tuple[Path, AnvilAnnotation]]:
+    """``[(path, annotation)]`` of the Anvil files that read, in the given order; a file that does not is named in
+    a warning and left out (the recording keeps its other annotators' annotations)."""
+    out = []
+    for path in paths:
+        try:
+            out.append((Path(path), load_anvil(path)))
+        except DataError as exc:
+            log.warning("%s; annotation left out", exc)
     return out
 
 

@@ -104,6 +104,23 @@ def test_recordings_take_the_doctors_labels(tmp_path, caplog):
     assert sorted(e.path.name for e in correct) == ["G1A-Kinect-R2-Brest-031.txt"]
 
 
+def test_an_unreadable_annotators_file_leaves_the_others_label(tmp_path, caplog):
+    """Each Anvil file is read once, when the folder is indexed: the entry holds what the files that read say, and
+    a file that does not read is named in a warning and left out, the other annotators' label kept."""
+    (tmp_path / "group1A" / "kinect").mkdir(parents=True)
+    (tmp_path / "group1A" / "kinect" / "G1A-Kinect-CTK-R1-Brest-022.txt").write_text("indexing reads no recording\n")
+    error1 = doctor("Incorrect", [(0, 5, "Error1", "BothArms")])
+    save_anvil(error1, tmp_path / "group1A" / "annotatorA" / "G1A-CTK-R1-Brest-022.anvil")
+    (tmp_path / "group1A" / "annotatorB").mkdir()
+    (tmp_path / "group1A" / "annotatorB" / "G1A-CTK-R1-Brest-022.anvil").write_text("<annotation><head>")
+    with caplog.at_level(logging.WARNING):
+        (entry,) = index_keraal(tmp_path)
+    assert entry.label == "Error1"
+    assert [p.parent.name for p in entry.annotations] == ["annotatorA"]
+    assert [a.errors for a in entry.doctors] == [["Error1"]] and entry.doctors[0].body_parts == ["BothArms"]
+    assert "annotatorB" in caplog.text and "annotation left out" in caplog.text
+
+
 def test_the_shared_samples_annotations_read():
     if not KERAAL.is_dir():
         pytest.skip(f"KERAAL samples not found at {KERAAL.resolve()} (shared, read-only data)")
