@@ -61,76 +61,19 @@ from omegaconf import DictConfig
 
 from rehabgp.data.datasets import PairedSequence, select, training_arrays
 from rehabgp.errors import ConfigError, DataError
-from rehabgp.evaluation import format_table, normalised_rmse, resample_to, rmse
+from rehabgp.evaluation import resample_to
+from rehabgp_experiments.keraal_holdout import check_protocol, holdout, holdout_sequences, tracked_rule
+from rehabgp_experiments.keraal_rows import (FRAMEWISE, METHODS, entry, fit_gpr, format_results, option, plain,
+                                             retarget_angles, scores, with_mean)
 
 __all__ = ["METHODS", "run", "evaluate", "holdout", "format_results", "main"]
 
 log = logging.getLogger("rehabgp.keraal")
 
-#: table rows: result key -> label
-METHODS = {
-    "gplvm_gmr": "shared GP-LVM + GMR",
-    "retargeting": "retargeting baseline",
-    "gpr": "direct GP regression",
-    "gplvm_framewise": "shared GP-LVM (frame-wise)",
-    "gplvm_refined": "shared GP-LVM (latent refined on the human GP)",
-    "reference_model": "reference_model= (frame-wise)",
-}
-#: the frame-wise GP-LVM rows: result key -> the mapping's ``refine`` (the back constraint's latent points, or
-#: each frame's refined from there on the human GP: :func:`rehabgp.models.refine.refine_latent`'s defaults)
-FRAMEWISE = {"gplvm_framewise": None, "gplvm_refined": True}
-
-
-def _get(cfg: Any, key: str, default: Any = None) -> Any:
-    value = cfg.get(key, default) if cfg is not None else default
-    return default if value is None else value
-
-
-def _plain(node: Any) -> dict[str, Any]:
-    from rehabgp.workflow import container
-
-    return dict(container(node) or {})
-
 
 def _demos(source: Any, role: str, exercise: str) -> list[PairedSequence]:
     return [s for s in select(source.sequences(), role=role, exercise=exercise, label="correct", split="train")
             if s.robot is not None]
-
-
-def _retarget(trained: Any, sequence: PairedSequence) -> np.ndarray:
-    """The retargeting baseline's angles on the robot space's motors."""
-    spec = trained.robot_space.spec
-    if spec.retarget is None:
-        raise ConfigError(f"robot {spec.name!r} has no geometric retargeting (the baseline)")
-    from rehabgp.data.pairing import _takes_space
-
-    space = trained.human_space
-    angles = np.asarray(spec.retarget(sequence.human, space=space) if _takes_space(spec.retarget)
-                        else spec.retarget(sequence.human), dtype=np.float64)
-    names = list(spec.motor_names)
-    return angles[:, [names.index(m) for m in trained.robot_space.motors]]
-
-
-def _fit_gpr(cfg: Any, H: np.ndarray, R: np.ndarray) -> Any:
-    from rehabgp.models.gpr import GPRegressor
-
-    opts = _plain(_get(cfg, "gpr", {}))
-    return GPRegressor(seed=int(_get(cfg, "seed", 0)), **opts).fit(H, R)
-
-
-def _scores(pred: np.ndarray, truth: np.ndarray) -> tuple[float, float]:
-    return rmse(pred, truth), normalised_rmse(pred, truth)
-
-
-def _entry(values: list[tuple[float, float]]) -> dict[str, float]:
-    return {"rmse_deg": float(np.mean([v[0] for v in values])), "nrmse": float(np.mean([v[1] for v in values]))}
-
-
-def _with_mean(results: dict[str, dict[str, dict[str, float]]], exercises: list[str]) -> None:
-    for method, per_ex in results.items():
-        done = [per_ex[e] for e in exercises if e in per_ex]
-        if done:
-            per_ex["mean"] = {k: float(np.mean([d[k] for d in done])) for k in ("rmse_deg", "nrmse")}
 
 
 def _reference(reference: Any, trained: Any, recording: Any) -> np.ndarray:
@@ -156,11 +99,11 @@ def evaluate(cfg: DictConfig, trained: Any, source: Any, logger: Any = None, out
 
     role = trained.model.human_view
     hs, rs = trained.human_space, trained.robot_space
-    stride = int(_get(cfg.get("data") if cfg is not None else None, "stride", 1) or 1)
+    stride = int(option(cfg.get("data") if cfg is not None else None, "stride", 1) or 1)
     train_seqs = [s for s in select(source.sequences(), role=role, split="train") if s.robot is not None]
     H, R = training_arrays(train_seqs, hs, rs, stride=stride)
-    gpr = _fit_gpr(cfg, H, R)
-    gmr = _plain(_get(cfg, "gmr", {}))
+    gpr = fit_gpr(cfg, H, R)
+    gmr = plain(option(cfg, "gmr", {}))
     if "candidates" in gmr:
         gmr["candidates"] = [int(c) for c in gmr["candidates"]]
     methods = [m for m in METHODS if m != "reference_model" or reference is not None]
@@ -174,188 +117,29 @@ def evaluate(cfg: DictConfig, trained: Any, source: Any, logger: Any = None, out
         exercises.append(ex)
         feats = [hs.encode(s.human) for s in demos]
         truths = [rs.encode(s.robot) for s in demos]
-        ideal = ideal_robot_motion(trained.model, feats, exercise=ex, role=role, seed=int(_get(cfg, "seed", 0)),
+        ideal = ideal_robot_motion(trained.model, feats, exercise=ex, role=role, seed=int(option(cfg, "seed", 0)),
                                    **gmr)
         n_out = ideal.robot_mean.shape[0]
         per: dict[str, list[tuple[float, float]]] = {m: [] for m in methods}
         for s, f, truth in zip(demos, feats, truths):
             if reference is not None:
-                per["reference_model"].append(_scores(_reference(reference, trained, s.human), truth))
-            per["gplvm_gmr"].append(_scores(ideal.robot_mean, resample_to(truth, n_out)))
-            per["retargeting"].append(_scores(_retarget(trained, s), truth))
-            per["gpr"].append(_scores(gpr.predict(f)[0], truth))
+                per["reference_model"].append(scores(_reference(reference, trained, s.human), truth))
+            per["gplvm_gmr"].append(scores(ideal.robot_mean, resample_to(truth, n_out)))
+            per["retargeting"].append(scores(retarget_angles(trained, s), truth))
+            per["gpr"].append(scores(gpr.predict(f)[0], truth))
             for m, refine in FRAMEWISE.items():
-                per[m].append(_scores(trained.model.map_to_robot(f, role, refine=refine)[0], truth))
+                per[m].append(scores(trained.model.map_to_robot(f, role, refine=refine)[0], truth))
         for m in methods:
-            results[m][ex] = _entry(per[m])
+            results[m][ex] = entry(per[m])
         details[ex] = {"recordings": [s.name for s in demos], "frames": [int(f.shape[0]) for f in feats],
                        "gmr_components": {p: int(getattr(mo.gmm, "n_components_", 0)) for p, mo in ideal.motions.items()},
                        "alignment": [s.extra.get("alignment") for s in demos]}
     if not exercises:
         raise DataError(f"no correct {role} recordings paired with a robot program to evaluate")
-    _with_mean(results, exercises)
+    with_mean(results, exercises)
     table = format_results(results, exercises, "KERAAL: robot motion vs the Poppy program (in-sample: trained on "
                                                 "these recordings; retargeting needs no training)")
     return {"keraal": results, "keraal_details": details, "exercises": exercises}, table
-
-
-class _Blocks:
-    """A paired source holding the frames of every sequence outside its held-out range ``{name: (lo, hi)}``."""
-
-    def __init__(self, sequences: list[PairedSequence], held: dict[str, tuple[int, int]]):
-        self._seqs: list[PairedSequence] = []
-        for s in sequences:
-            lo, hi = held.get(s.name, (0, 0))
-            for a, b in ((0, lo), (hi, s.human.n_frames)):
-                if b - a >= 2:
-                    self._seqs.append(PairedSequence(s.exercise, s.role, s.label, s.subject, s.human.slice(a, b),
-                                                     s.robot.slice(a, b), split=s.split, name=f"{s.name}[{a}:{b}]"))
-        self.exercises = list(dict.fromkeys(s.exercise for s in sequences))
-
-    def sequences(self) -> list[PairedSequence]:
-        return list(self._seqs)
-
-    def ideal_robot(self, exercise: str) -> Any:  # pragma: no cover - not used by training
-        raise DataError("a hold-out fold has no ideal robot motion")
-
-
-def _block(n: int, fold: int, folds: int) -> tuple[int, int]:
-    edges = np.linspace(0, n, folds + 1).round().astype(int)
-    return int(edges[fold]), int(edges[fold + 1])
-
-
-def _held_out(seqs: list[PairedSequence], fold: int, folds: int, protocol: str) -> dict[str, tuple[int, int]]:
-    """Fold ``fold``'s held-out frames ``{name: (lo, hi)}``: a block of every recording (``blocks``), or whole
-    recordings, each exercise's dealt round the folds in name order (``recordings``)."""
-    if protocol == "blocks":
-        return {s.name: _block(s.human.n_frames, fold, folds) for s in seqs}
-    chosen = {name for ex in dict.fromkeys(s.exercise for s in seqs)
-              for i, name in enumerate(sorted(s.name for s in seqs if s.exercise == ex)) if i % folds == fold}
-    return {s.name: (0, s.human.n_frames) for s in seqs if s.name in chosen}
-
-
-def _tracked(space: Any, recording: Any) -> np.ndarray | None:
-    """``(T,)`` booleans: frames whose arms keep their bone lengths (``None``: no such check for this robot)."""
-    try:
-        from rehabgp_plugins.poppy_humanoid.retarget import BONE_TOLERANCE, bone_reliability
-    except ImportError:  # pragma: no cover - the Poppy plugin ships with the project
-        return None
-    arm = [f"{j}_{side}" for side in ("left", "right") for j in ("shoulder", "elbow", "wrist")]
-    roles = {k: v for k, v in (getattr(space, "joint_roles", None) or {}).items() if k in arm}
-    if len(roles) < len(arm):
-        return None
-    P = space.role_positions(recording, roles)
-    tolerance = getattr(space, "bone_tolerance", BONE_TOLERANCE)
-    return bone_reliability(P, "left", tolerance) & bone_reliability(P, "right", tolerance)
-
-
-def _tracked_rule(space: Any) -> str:
-    """What the tracked frames are, for the table's title (the sensor's declared bone tolerance)."""
-    from rehabgp_plugins.poppy_humanoid.retarget import BONE_TOLERANCE
-
-    tolerance = getattr(space, "bone_tolerance", BONE_TOLERANCE)
-    if tolerance is None:
-        return "every frame: the sensor declares no bone-length check"
-    return f"bone lengths within {tolerance:.0%} of the recording's"
-
-
-def _check_protocol(protocol: str) -> str:
-    """``protocol``, refused in one line unless it is a hold-out protocol this experiment knows."""
-    if protocol not in ("blocks", "recordings"):
-        raise ConfigError(f"holdout_protocol must be 'blocks' or 'recordings', got {protocol!r}")
-    return protocol
-
-
-def _holdout_sequences(source: Any, role: str, folds: int, protocol: str
-                       ) -> tuple[list[PairedSequence], list[PairedSequence]]:
-    """``(every paired recording, those scored)`` for a hold-out protocol; refuses what the data cannot do."""
-    _check_protocol(protocol)
-    everything = [s for s in select(source.sequences(), role=role, split="train", label="correct")
-                  if s.robot is not None]
-    if protocol == "blocks":
-        if any(s.human.n_frames < 2 * folds for s in everything):
-            raise DataError(f"recordings too short for {folds} hold-out blocks")
-        return everything, everything
-    counts = {ex: sum(s.exercise == ex for s in everything) for ex in dict.fromkeys(s.exercise for s in everything)}
-    scored = [s for s in everything if counts[s.exercise] >= 2]
-    if not scored:
-        raise DataError(f"holdout_protocol=recordings needs two correct {role} recordings of an exercise; the data "
-                        f"have {', '.join(f'{n} of {ex}' for ex, n in counts.items()) or 'none'}")
-    return everything, scored
-
-
-def holdout(cfg: DictConfig, source: Any, folds: int, trained_space: Any = None,
-            protocol: str = "blocks") -> dict[str, Any]:
-    """k-fold errors of the frame-wise mappings on held-out blocks or recordings (see the module docstring)."""
-    from rehabgp.workflow import train
-
-    if folds < 2:
-        raise ConfigError(f"holdout_folds must be 0 (off) or at least 2, got {folds}")
-    role = str(_get(cfg, "human_role", "therapist"))
-    everything, seqs = _holdout_sequences(source, role, folds, protocol)
-    methods = (*FRAMEWISE, "gpr", "retargeting")
-    preds = {m: {s.name: np.zeros((s.human.n_frames, 0)) for s in seqs} for m in (*FRAMEWISE, "gpr")}
-    stride = int(_get(cfg.get("data"), "stride", 1) or 1)
-    trained = None
-    for fold in range(folds):
-        held = _held_out(seqs, fold, folds, protocol)
-        if not held:
-            continue
-        part = _Blocks(everything, held)
-        trained, _, _ = train(cfg, source=part, progress=False)
-        H, R = training_arrays(part.sequences(), trained.human_space, trained.robot_space, stride=stride)
-        gpr = _fit_gpr(cfg, H, R)
-        for s in (s for s in seqs if s.name in held):
-            lo, hi = held[s.name]
-            f = trained.human_space.encode(s.human)[lo:hi]
-            mapped = {m: trained.model.map_to_robot(f, role, refine=refine)[0] for m, refine in FRAMEWISE.items()}
-            for m, pred in (*mapped.items(), ("gpr", gpr.predict(f)[0])):
-                if preds[m][s.name].shape[1] == 0:
-                    preds[m][s.name] = np.zeros((s.human.n_frames, pred.shape[1]))
-                preds[m][s.name][lo:hi] = pred
-    results: dict[str, dict[str, dict[str, float]]] = {m: {} for m in methods}
-    tracked: dict[str, dict[str, dict[str, float]]] = {m: {} for m in methods}
-    fractions: dict[str, float] = {}
-    exercises = [ex for ex in source.exercises if any(s.exercise == ex for s in seqs)]
-    for ex in exercises:
-        per: dict[str, list[tuple[float, float]]] = {m: [] for m in methods}
-        per_tracked: dict[str, list[tuple[float, float]]] = {m: [] for m in methods}
-        kept = total = 0
-        for s in (s for s in seqs if s.exercise == ex):
-            truth = trained.robot_space.encode(s.robot)
-            pred = {**{m: p[s.name] for m, p in preds.items()}, "retargeting": _retarget(trained, s)}
-            ok = _tracked(trained.human_space, s.human)
-            kept, total = kept + (len(truth) if ok is None else int(ok.sum())), total + len(truth)
-            for m in methods:
-                per[m].append(_scores(pred[m], truth))
-                if ok is None:
-                    per_tracked[m].append(per[m][-1])
-                elif ok.sum() >= 2:
-                    per_tracked[m].append(_scores(pred[m][ok], truth[ok]))
-        fractions[ex] = kept / total
-        for m in methods:
-            results[m][ex] = _entry(per[m])
-            if per_tracked[m]:
-                tracked[m][ex] = _entry(per_tracked[m])
-    _with_mean(results, exercises)
-    _with_mean(tracked, exercises)
-    return {"results": results, "exercises": exercises, "folds": folds, "protocol": protocol,
-            "tracked": {"results": tracked, "fraction": fractions}}
-
-
-def format_results(results: dict[str, dict[str, dict[str, float]]], exercises: list[str], title: str) -> str:
-    """Table 1 layout: one row per method; RMSE (degrees) then normalised RMSE per exercise and their mean."""
-    cols = list(exercises) + ["mean"]
-    header = ["method"] + [f"{c} RMSE" for c in cols] + [f"{c} nRMSE" for c in cols]
-    rows = []
-    for method, per_ex in results.items():
-        if not per_ex:
-            continue
-        label = METHODS.get(method, method)
-        rows.append([label] + [per_ex[c]["rmse_deg"] if c in per_ex else "-" for c in cols]
-                    + [per_ex[c]["nrmse"] if c in per_ex else "-" for c in cols])
-    return format_table(header, rows, title=f"{title}\nRMSE in degrees over Poppy's motors; nRMSE = RMSE / the "
-                                            f"program's spread")
 
 
 def run(cfg: DictConfig) -> dict[str, Any]:
@@ -377,10 +161,10 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     folds = int(cfg.holdout_folds or 0)
     reference_path = (input_file(cfg, "reference_model", "model file", "written by rehabgp-train")
                       if cfg.reference_model else None)
-    protocol = _check_protocol(str(cfg.holdout_protocol))  # also where the hold-out is off: a typo is said
+    protocol = check_protocol(str(cfg.holdout_protocol))  # also where the hold-out is off: a typo is said
     source = build_source(cfg.data)
     if folds:  # what the data cannot do is refused before any run is opened or any training
-        _holdout_sequences(source, str(cfg.human_role), folds, protocol)
+        holdout_sequences(source, str(cfg.human_role), folds, protocol)
     with tracked_run(cfg, run_name="keraal", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
         reference = None if reference_path is None else load_trained(reference_path)
         trained, train_metrics, source = train(cfg, source=source)
@@ -400,7 +184,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
             print()
             print(format_results(held["tracked"]["results"], held["exercises"],
                                  f"KERAAL: the same, over the frames whose arms are tracked ({share} of them: "
-                                 f"{_tracked_rule(trained.human_space)})"))
+                                 f"{tracked_rule(trained.human_space)})"))
         out["seconds"] = time.perf_counter() - start
         atomic_write_text(results_path, json.dumps(out, indent=2, default=_jsonable), overwrite=overwrite)
         logger.metrics({f"train.{k}": v for k, v in train_metrics.items()})
