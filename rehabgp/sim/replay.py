@@ -26,6 +26,7 @@ from rehabgp.io import atomic_write_text, check_output
 from rehabgp.robots.spec import RobotSpec
 from rehabgp.sim.camera import Camera
 from rehabgp.sim.report import motion_report
+from rehabgp.sim.trajectory import sample_rows, sim_converter, skeleton_placement, trajectory
 
 __all__ = ["ReplayResult", "replay", "replay_to_gif", "resolve_robot", "trajectory", "skeleton_placement",
            "DEFAULT_RENDER_FPS"]
@@ -58,79 +59,6 @@ def resolve_robot(robot: Any, **kwargs: Any) -> RobotSpec:
     if isinstance(robot, str) and kwargs:
         return load_robot(robot, **kwargs)
     return resolve(robot)
-
-
-def trajectory(source: Recording | np.ndarray, motor_names: Sequence[str] | None, fps: float | None
-               ) -> tuple[np.ndarray, list[str], float, dict]:
-    """``(angles (T, M), motor names, fps, metadata)`` from a robot recording or an array."""
-    if isinstance(source, Recording):
-        if source.kind != "robot":
-            raise DataError("replay needs a robot recording (motor angles); retarget a skeleton first",
-                            source.metadata.get("source"))
-        rec = source if motor_names is None else source.select(list(motor_names))
-        return rec.frames, list(rec.names), float(fps or rec.fps), dict(rec.metadata)
-    angles = np.asarray(source, dtype=np.float64)
-    if angles.ndim == 1:
-        angles = angles[None, :]
-    if motor_names is None:
-        raise DataError("replaying an array needs its motor_names")
-    if angles.ndim != 2 or angles.shape[1] != len(motor_names):
-        raise DataError(f"expected (T, {len(motor_names)}) angles for motors {list(motor_names)}, "
-                        f"got shape {angles.shape}")
-    if not np.all(np.isfinite(angles)):
-        raise DataError("the trajectory has NaN or infinite angles")
-    return angles, list(motor_names), float(fps or 30.0), {}
-
-
-def _sim_converter(spec: RobotSpec):
-    if spec.to_sim is not None:
-        return spec.to_sim
-
-    def identity(angles: np.ndarray, names: Sequence[str]) -> dict[str, np.ndarray]:
-        return {m: np.radians(np.asarray(angles)[:, i]) for i, m in enumerate(names)}
-
-    return identity
-
-
-def _sample(values: np.ndarray, fps: float, times: np.ndarray) -> np.ndarray:
-    """Linear interpolation of ``(T, K)`` samples at ``fps`` to ``times`` (seconds)."""
-    T = values.shape[0]
-    if T == 1:
-        return np.repeat(values, len(times), axis=0)
-    src = np.arange(T) / fps
-    return np.stack([np.interp(times, src, values[:, k]) for k in range(values.shape[1])], axis=1)
-
-
-def skeleton_placement(world, spec: RobotSpec) -> tuple[np.ndarray, float]:
-    """``(origin, trunk length)`` that put a skeleton's root and shoulders on the robot's (current pose).
-
-    The shoulders are the joints of the first motors of the ``left_arm`` and ``right_arm`` body
-    parts; the root is the robot's root link origin, or its lowest spine joint when that stands
-    above 40 % of the shoulders' height (a robot on a pedestal). Without arms: origin 0, 0.24 m.
-    """
-    frames = world.link_frames()
-    joint_pos = {}
-    for name, idx in world.joint_index.items():
-        info = world.pb.getJointInfo(world.body, idx, physicsClientId=world.client)
-        joint_pos[name] = frames[info[12].decode()][0]
-    sims = _sim_converter(spec)
-    shoulders = []
-    for part in ("left_arm", "right_arm"):
-        motors = spec.body_parts.get(part) or []
-        if motors:
-            joint = next(iter(sims(np.zeros((1, 1)), [motors[0]])))
-            if joint in joint_pos:
-                shoulders.append(joint_pos[joint])
-    if len(shoulders) != 2:
-        return np.zeros(3), 0.24
-    mid = (shoulders[0] + shoulders[1]) / 2
-    root = np.zeros(3)
-    spine = [next(iter(sims(np.zeros((1, 1)), [m]))) for m in spec.body_parts.get("spine", [])]
-    spine_z = [joint_pos[j][2] for j in spine if j in joint_pos]
-    if spine_z and min(spine_z) > 0.4 * mid[2]:
-        root = np.array([0.0, 0.0, min(spine_z)])
-    trunk = float(mid[2] - root[2])
-    return root, (trunk if trunk > 0.05 else 0.24)
 
 
 def _progress(total: int, enabled: bool | None, desc: str):
@@ -202,7 +130,7 @@ def replay(source: Recording | np.ndarray, motor_names: Sequence[str] | None = N
     for path in (gif_path, mp4_path, report_path):     # refuse before the work, not after it
         if path is not None:
             check_output(path, overwrite)
-    to_sim = _sim_converter(spec)
+    to_sim = sim_converter(spec)
     t0 = time.perf_counter()
 
     # the pose of the motors the trajectory leaves out: 0 degrees
@@ -254,7 +182,7 @@ def replay(source: Recording | np.ndarray, motor_names: Sequence[str] | None = N
         duration = (len(angles) - 1) / fps
         n_render = max(1, int(np.floor(duration * render_fps + 1e-9)) + 1)
         times = np.arange(n_render) / render_fps
-        render_rows = _sample(joint_matrix, fps, times)
+        render_rows = sample_rows(joint_matrix, fps, times)
         track = None
         if skeleton is not None:
             from rehabgp.sim.overlay import SkeletonTrack
