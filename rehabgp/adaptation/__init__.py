@@ -12,11 +12,12 @@ Strategies (Hydra group ``adaptation``, ``conf/adaptation/<name>.yaml``):
 >>> adapted = PaperAdaptation().adapt(model, patient_seqs, targets)           # doctest: +SKIP
 >>> adapted.map_to_robot(patient_seqs[0], role="patient")                      # doctest: +SKIP
 """
-from rehabgp.adaptation.base import (AdaptationStrategy, PartProblem, align_ideal, build_strategy, fit_ideal,
-                                     gp_mean, therapist_state, torch_threads)
+from rehabgp.adaptation.base import (AdaptationStrategy, PartProblem, build_strategy, gp_mean, therapist_state,
+                                     torch_threads)
 from rehabgp.adaptation.none import NoAdaptation
 from rehabgp.adaptation.paper import PaperAdaptation
 from rehabgp.adaptation.parts import AffectedPartsAdaptation
+from rehabgp.adaptation.targets import align_ideal, fit_ideal
 
 __all__ = ["AdaptationStrategy", "PartProblem", "PaperAdaptation", "NoAdaptation", "AffectedPartsAdaptation",
            "align_ideal", "build_strategy", "fit_ideal", "gp_mean", "therapist_state", "torch_threads"]
