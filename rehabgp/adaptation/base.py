@@ -13,8 +13,8 @@ A strategy (:class:`AdaptationStrategy`) fits ``W_P`` from the patient's sequenc
 exercise and their *ideal latent targets* ``X*``: the therapist's ideal trajectory of the
 exercise (GMM/GMR over the therapist's demonstrations in each latent space, section 3.2)
 evaluated at the patient sequence's own length (time normalisation, :func:`align_ideal`;
-DTW optional). :func:`~rehabgp.adaptation.targets.fit_ideal` and :func:`~rehabgp.adaptation.targets.align_ideal` build those
-targets.
+DTW optional). :func:`~rehabgp.adaptation.targets.fit_ideal` and
+:func:`~rehabgp.adaptation.targets.align_ideal` build those targets.
 
 Copy semantics: :meth:`AdaptationStrategy.adapt` returns an adapted **deep copy** of the
 model by default (``inplace=False``), so the model it was given is never modified; with
