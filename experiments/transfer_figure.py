@@ -63,8 +63,11 @@ def _draw_robot(ax: Any, poses: dict[str, np.ndarray], colours: dict[str, str], 
     return drawn
 
 
-def transfer_figure(trained: TrainedModel, adapted: Any, role: str, ex: str, error: str, features: np.ndarray, ideal: Any,
-            truth: np.ndarray, report: dict[str, Any], out_dir: Path, logger: Any, n_marks: int) -> Path:
+def transfer_figure(trained: TrainedModel, adapted: Any, role: str, ex: str, error: str, features: np.ndarray,
+                    ideal: Any, truth: np.ndarray, report: dict[str, Any], out_dir: Path, logger: Any, n_marks: int
+                    ) -> Path:
+    """``transfer_<ex>.png``: the error sequence in its most affected part's latent space before and after the
+    update, against the ideal, with the poses at ``n_marks`` marked frames; returns its path."""
     import matplotlib
 
     matplotlib.use("Agg")
