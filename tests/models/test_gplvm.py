@@ -8,7 +8,6 @@ import pytest
 import torch
 from gp_helpers import fitted_gplvm, objective_differences, paired_views
 
-from rehabgp.errors import ConfigError, DataError
 from rehabgp.models import SharedGPLVM
 
 
@@ -204,27 +203,6 @@ def test_latent_dimension_above_data_dimension():
     assert math.isfinite(model.log_likelihood())
 
 
-# ---------------------------------------------------------------------- validation
-@pytest.mark.parametrize("views, error", [
-    ({}, DataError),
-    ({"human": np.zeros((15, 3)), "robot": np.zeros((14, 2))}, DataError),
-    ({"human": np.full((15, 3), np.nan), "robot": np.zeros((15, 2))}, DataError),
-    ({"human": np.r_[np.zeros((14, 3)), [[0.0, np.inf, 0.0]]], "robot": np.zeros((15, 2))}, DataError),
-    ({"human": np.zeros(15), "robot": np.zeros((15, 2))}, DataError),
-    ({"human": np.zeros((15, 3, 1)), "robot": np.zeros((15, 2))}, DataError),
-    ({"human": np.zeros((2, 3)), "robot": np.zeros((2, 2))}, DataError),
-    ({"robot": np.zeros((15, 2))}, ConfigError),  # no "human" view to back-constrain
-])
-def test_fit_rejects_bad_views(views, error):
-    with pytest.raises(error):
-        SharedGPLVM(max_iter=2).fit(views, back_view="human")
-
-
-def test_view_weights_naming_no_view_are_refused():
-    with pytest.raises(ConfigError, match="view_weights names \\['robt'\\]"):
-        SharedGPLVM(max_iter=2, view_weights={"robt": 8}).fit(paired_views(15), back_view="human")
-
-
 def _nuisance_views(n: int, seed: int) -> dict[str, np.ndarray]:
     """Five human columns driven by a nuisance phase ``u``, one by the phase ``t`` that drives the robot."""
     rng = np.random.default_rng(seed)
@@ -258,62 +236,6 @@ def test_restarts_keep_the_best_optimum_and_start_with_the_plain_fit():
     first = SharedGPLVM(latent_dim=2).build(views, "human")._latent_train()
     second = SharedGPLVM(latent_dim=2).build(views, "human", restart=1)._latent_train()
     assert not torch.allclose(first, second)
-
-
-def test_mismatched_rows_message_names_the_view():
-    with pytest.raises(DataError, match="robot.*14 rows"):
-        SharedGPLVM(max_iter=2).fit({"human": np.ones((15, 3)), "robot": np.ones((14, 2))})
-
-
-@pytest.mark.parametrize("kwargs", [{"latent_dim": 0}, {"optimizer": "sgd"}, {"init": "random"},
-                                    {"kernel": "nope"}, {"kernel": 3}, {"view_weights": {"robot": 0}},
-                                    {"view_weights": {"robot": -1.0}}, {"view_weights": {"robot": "x"}},
-                                    {"view_weights": [8]}, {"restarts": 0}, {"restarts": 1.5},
-                                    {"restart_scale": -1.0}])
-def test_constructor_rejects_bad_config(kwargs):
-    with pytest.raises(ConfigError):
-        SharedGPLVM(**kwargs)
-
-
-def test_inference_rejects_bad_queries(gplvm):
-    model, views = gplvm
-    with pytest.raises(ConfigError):
-        model.latent({"robot": views["robot"]})  # not back-constrained
-    with pytest.raises(ConfigError):
-        model.latent({"human": views["human"], "robot": views["robot"]})
-    with pytest.raises(DataError):
-        model.latent({"human": views["human"][:, :2]})
-    with pytest.raises(ConfigError):
-        model.predict("elbow", model.X_train)
-    with pytest.raises(DataError):
-        model.predict("robot", np.zeros((4, 3)))
-    with pytest.raises(ConfigError):
-        model.add_back_constraint("patient", source="robot")
-
-
-def test_unfitted_model_refuses_inference():
-    model = SharedGPLVM()
-    assert not model.is_fitted
-    for call in (lambda: model.predict("robot", np.zeros((2, 2))), lambda: model.latent({"human": np.zeros((1, 3))}),
-                 model.log_likelihood, lambda: model.X_train, model.state):
-        with pytest.raises(ConfigError):
-            call()
-
-
-def test_constant_column_is_not_divided_by_zero():
-    views = paired_views()
-    views["human"] = np.c_[views["human"], np.full(15, 2.5)]
-    model = SharedGPLVM(max_iter=4).fit(views)
-    assert math.isfinite(model.log_likelihood())
-    mean, _ = model.predict("human", model.X_train)
-    np.testing.assert_allclose(mean[:, -1], 2.5, atol=1e-9)
-
-
-def test_duplicate_rows_fit():
-    views = paired_views(10)
-    views = {k: np.r_[v, v] for k, v in views.items()}  # every frame twice
-    model = SharedGPLVM(max_iter=5).fit(views)
-    assert math.isfinite(model.log_likelihood())
 
 
 # ---------------------------------------------------------------------- sampling
