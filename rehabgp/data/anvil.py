@@ -201,6 +201,16 @@ def load_anvil(path: str | os.PathLike) -> AnvilAnnotation:
     return parse_anvil(_decode(read_bytes(path), path), path)
 
 
+#: characters XML 1.0 cannot hold, even escaped (control characters but tab, line feed and carriage return)
+_NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]")
+
+
+def _xml(value: Any) -> str | None:
+    """``value`` as text an XML file can hold: a character XML 1.0 forbids becomes U+FFFD (a file name holding an
+    escape character would otherwise make a file no XML reader accepts)."""
+    return None if value is None else _NOT_XML.sub("\ufffd", str(value))
+
+
 def anvil_text(annotation: AnvilAnnotation) -> str:
     """The Anvil XML text of an annotation (UTF-8): its head (video, specification, info) and tracks.
 
@@ -211,20 +221,20 @@ def anvil_text(annotation: AnvilAnnotation) -> str:
     root = ET.Element("annotation")
     head = ET.SubElement(root, "head")
     if annotation.specification is not None:
-        ET.SubElement(head, "specification", src=annotation.specification)
+        ET.SubElement(head, "specification", src=_xml(annotation.specification))
     if annotation.video is not None:
-        ET.SubElement(head, "video", src=annotation.video)
+        ET.SubElement(head, "video", src=_xml(annotation.video))
     for key, value in annotation.info.items():
-        ET.SubElement(head, "info", key=key).text = value
+        ET.SubElement(head, "info", key=_xml(key)).text = _xml(value)
     body = ET.SubElement(root, "body")
     names = list(annotation.tracks) + [e.track for e in annotation.elements if e.track not in annotation.tracks]
     for name in dict.fromkeys(names):
-        track = ET.SubElement(body, "track", name=name, type=annotation.tracks.get(name, "primary"))
+        track = ET.SubElement(body, "track", name=_xml(name), type=_xml(annotation.tracks.get(name, "primary")))
         for k, e in enumerate(el for el in annotation.elements if el.track == name):
             node = ET.SubElement(track, "el", index=str(e.index if e.index is not None else k),
                                  start=repr(float(e.start)), end=repr(float(e.end)))
             for attr, value in e.attributes.items():
-                ET.SubElement(node, "attribute", name=attr).text = value
+                ET.SubElement(node, "attribute", name=_xml(attr)).text = _xml(value)
     ET.indent(root)
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
 

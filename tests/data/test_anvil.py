@@ -107,3 +107,17 @@ def test_random_bytes(scratch, data):
 @given(st.integers(0, len(TEXT)), st.sampled_from(["utf-8", "utf-16"]))
 def test_truncated_prefixes(scratch, cut, encoding):
     _loads_or_data_error(write_file(scratch, "p.anvil", TEXT[:cut].encode(encoding)))
+
+
+def test_characters_xml_cannot_hold_are_replaced_not_written():
+    """A recording name holding a control character (an escape in a file name) still gives a file the reader
+    reads back: the character becomes U+FFFD, everything else is kept."""
+    from rehabgp.data.anvil import AnvilAnnotation, AnvilElement, anvil_text, parse_anvil
+
+    ann = AnvilAnnotation("Incorrect", ["Error1"], ["LeftArm"], [],
+                          [AnvilElement("Global error", 0, 0.5, 1.5, {"type": "Error1", "note": "a\x07b"})],
+                          {"Global error": "primary"}, video="rec\x1b.txt", info={"k\x01": "v"})
+    back = parse_anvil(anvil_text(ann))
+    assert back.video == "rec\ufffd.txt" and back.info == {"k\ufffd": "v"}
+    assert back.elements[0].attributes == {"type": "Error1", "note": "a\ufffdb"}
+    assert (back.elements[0].start, back.elements[0].end) == (0.5, 1.5)
