@@ -245,7 +245,7 @@ def _recorded(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any) 
             rec = load_recording(entry.path)
             assessor.fps = float(rec.fps)
             name = entry.path.relative_to(root).as_posix()  # two groups may hold recordings of the same name
-            result = assessor.assess(trained.human_space.encode(rec), name=name)
+            result = assessor.assess(trained.human_space.encode(rec), name=name, frames=rec.source_frames())
             r = result.to_dict()
             r.pop("frame_scores")
             doctors = list(zip(entry.annotations, entry.doctors))
@@ -254,8 +254,8 @@ def _recorded(cfg: DictConfig, trained: TrainedModel, source: Any, logger: Any) 
                       "doctors": {p.name: from_anvil(a) for p, a in doctors}})
             reports[name] = r
             case = None if r["in_training"] else recorded_case(
-                name, entry.label, [a for _, a in doctors], rec.n_frames, rec.fps, assessor.strategy.parts(trained),
-                mapping)
+                name, entry.label, [a for _, a in doctors], rec.source_n_frames, rec.fps,
+                assessor.strategy.parts(trained), mapping)
             if case is not None:
                 cases, results, _ = scored.setdefault(ex, ([], [], list(errors)))
                 cases.append(case)

@@ -109,4 +109,4 @@ def assess(model: Any, exercise: str, recording: Any, role: str | None = None, a
     fitted = fitted_assessor(trained, exercise, assessor, **examples)
     fitted.fps = float(rec.fps)
     name = str(recording) if isinstance(recording, (str, os.PathLike)) else str(rec.metadata.get("source", ""))
-    return fitted.assess(trained.human_space.encode(rec), role=role, name=name)
+    return fitted.assess(trained.human_space.encode(rec), role=role, name=name, frames=rec.source_frames())

@@ -82,6 +82,9 @@ class Assessment:
     #: each part's threshold in the strategy's raw units (a part is out of bounds where its smoothed raw score
     #: exceeds it; the calibrated scores are the raw ones over it, times ``threshold``)
     part_thresholds: dict[str, float] = field(default_factory=dict)
+    #: each frame score's frame in the recording's file (``None``: frame ``t`` is the file's frame ``t``); where the
+    #: loader dropped frames the segments' times are on the file's clock all the same
+    frames: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def label(self) -> str:
@@ -89,7 +92,8 @@ class Assessment:
 
     def mask(self, n_frames: int | None = None) -> np.ndarray:
         """``(T,)`` bool: the frames inside a segment of any part."""
-        T = n_frames or len(next(iter(self.frame_scores.values())))
+        T = n_frames or (len(next(iter(self.frame_scores.values()))) if self.frames is None
+                         else int(self.frames[-1]) + 1)
         out = np.zeros(T, dtype=bool)
         for s in self.segments:
             out[int(round(s["start_s"] * self.fps)):int(round(s["end_s"] * self.fps))] = True
@@ -101,7 +105,14 @@ class Assessment:
                 "part_thresholds": {p: float(v) for p, v in self.part_thresholds.items()},
                 "body_parts": {p: float(v) for p, v in self.body_parts.items()}, "body_part": self.body_part,
                 "error": self.error, "segments": [dict(s) for s in self.segments],
-                "frame_scores": {p: [round(float(v), 6) for v in s] for p, s in self.frame_scores.items()}}
+                "frame_scores": {p: [round(float(v), 6) for v in s] for p, s in self.frame_scores.items()},
+                **({} if self.frames is None else {"frame_index": [int(i) for i in self.frames]})}
+
+    @property
+    def times(self) -> np.ndarray:
+        """Seconds of each frame score on the recording's own clock."""
+        T = len(next(iter(self.frame_scores.values())))
+        return (np.arange(T) if self.frames is None else np.asarray(self.frames)) / self.fps
 
 
 class Assessor:
@@ -255,11 +266,21 @@ class Assessor:
         raw = self._smoothed(self.strategy.frame_scores(reference, self.trained, features, role))
         return {p: v / self.scales[p] for p, v in raw.items()}
 
-    def assess(self, features: np.ndarray, role: str | None = None, name: str = "") -> Assessment:
-        """Assess one repetition (human features ``(T, D)``, read through back constraint ``role``)."""
+    def assess(self, features: np.ndarray, role: str | None = None, name: str = "",
+               frames: np.ndarray | None = None) -> Assessment:
+        """Assess one repetition (human features ``(T, D)``, read through back constraint ``role``).
+
+        :param frames: each row's frame in the recording's file (:meth:`Recording.source_frames
+            <rehabgp.data.recording.Recording.source_frames>`), increasing: the segments' times are then on the
+            file's clock where the loader dropped frames. ``None``: row ``t`` is frame ``t``.
+        """
         if not hasattr(self, "reference"):
             raise ConfigError("the assessor is not fitted: call fit() first")
         features = np.asarray(features, dtype=np.float64)
+        index = np.arange(features.shape[0]) if frames is None else np.asarray(frames, dtype=np.int64)
+        if index.shape != (features.shape[0],) or (index.size > 1 and np.any(np.diff(index) <= 0)):
+            raise DataError(f"frames must be {features.shape[0]} increasing frame indices, one per feature row")
+        identity = index.size == 0 or (index[0] == 0 and index[-1] == index.size - 1)
         scores = self.calibrated(self.reference, features, role)
         body_parts = {p: float(v.max()) for p, v in scores.items()}
         score = max(body_parts.values())
@@ -267,21 +288,25 @@ class Assessor:
         part = max(body_parts, key=body_parts.get) if flagged else None
         gap = int(round(self.merge_gap_s * self.fps))
 
-        def segments(spans: Any) -> list[dict[str, Any]]:
-            out = [{"start_s": round(a / self.fps, 4), "end_s": round((b + 1) / self.fps, 4), "body_part": p}
-                   for p, v in scores.items() for a, b in spans(v)]
+        def spans(rule: Any) -> list[tuple[str, int, int]]:
+            return [(p, a, b) for p, v in scores.items() for a, b in rule(v)]
+
+        def segments(found: list[tuple[str, int, int]]) -> list[dict[str, Any]]:
+            out = [{"start_s": round(index[a] / self.fps, 4), "end_s": round((index[b] + 1) / self.fps, 4),
+                    "body_part": p} for p, a, b in found]
             return sorted(out, key=lambda s: (s["start_s"], s["body_part"]))
 
+        out_of_bounds = spans(lambda v: runs(v > self.threshold, gap))
         result = Assessment(self.exercise, self.fps, score, self.threshold, body_parts, part, None,
-                            segments(lambda v: runs(v > self.threshold, gap)), scores, input=name,
-                            part_thresholds=self.part_thresholds)
-        if flagged and self.error_references:
-            result.error = self.recognise(features, result, role)  # on the frames above the threshold
+                            segments(out_of_bounds), scores, input=name, part_thresholds=self.part_thresholds,
+                            frames=None if identity else index)
+        if flagged and self.error_references:  # on the frames above the threshold
+            result.error = self._recognise(features, _masks(out_of_bounds, features.shape[0]), scores, role)
             among = self.error_parts.get(result.error or "")
             if among and part not in among:
                 result.body_part = part = max(among, key=body_parts.get)
-        result.segments = segments(lambda v: error_spans(v, self.threshold, gap, self.span_fraction,
-                                                         self.span_floor))
+        result.segments = segments(spans(lambda v: error_spans(v, self.threshold, gap, self.span_fraction,
+                                                               self.span_floor)))
         result.worst_frame = int(np.argmax(scores[part] if part else
                                            np.max(np.stack(list(scores.values())), axis=0)))
         return result
@@ -291,13 +316,20 @@ class Assessor:
 
         ``None`` where the correct reference is closer there (a kind training has no example of).
         """
+        index = np.arange(features.shape[0]) if result.frames is None else np.asarray(result.frames)
+        found = []
+        for s in result.segments:  # the segment's rows: those whose file frame lies inside it
+            a, b = np.searchsorted(index, [round(s["start_s"] * self.fps), round(s["end_s"] * self.fps)])
+            if b > a:
+                found.append((s["body_part"], int(a), int(b) - 1))
+        return self._recognise(features, _masks(found, features.shape[0]), result.frame_scores, role)
+
+    def _recognise(self, features: np.ndarray, masks: dict[str, np.ndarray], frame_scores: Mapping[str, np.ndarray],
+                   role: str | None) -> str | None:
+        """:meth:`recognise` on the rows ``masks`` marks per part (every row of every part where none is marked)."""
         T = features.shape[0]
-        masks: dict[str, np.ndarray] = {}
-        for s in result.segments:
-            m = masks.setdefault(s["body_part"], np.zeros(T, dtype=bool))
-            m[int(round(s["start_s"] * self.fps)):int(round(s["end_s"] * self.fps))] = True
         if not masks:
-            masks = {p: np.ones(T, dtype=bool) for p in result.frame_scores}
+            masks = {p: np.ones(T, dtype=bool) for p in frame_scores}
 
         if hasattr(self.strategy, "residuals"):
             return self._nearest_template(features, masks, role)
@@ -305,7 +337,7 @@ class Assessor:
         def distance(scores: Mapping[str, np.ndarray]) -> float:
             return float(np.mean(np.concatenate([scores[p][m] for p, m in masks.items()])))
 
-        correct = distance(result.frame_scores)
+        correct = distance(frame_scores)
         kinds = {k: distance(self.calibrated(ref, features, role)) for k, ref in self.error_references.items()}
         best = min(kinds, key=kinds.get)
         return best if kinds[best] < correct else None
@@ -330,3 +362,11 @@ class Assessor:
             cosines[kind] = zd / np.sqrt(zz * dd) if zz > 0 and dd > 0 else 0.0
         best = max(cosines, key=cosines.get)
         return best if cosines[best] >= self.min_match else None
+
+
+def _masks(spans: Sequence[tuple[str, int, int]], n_rows: int) -> dict[str, np.ndarray]:
+    """``{part: (n_rows,) bool}``: the rows inside the ``(part, first, last)`` spans."""
+    out: dict[str, np.ndarray] = {}
+    for part, a, b in spans:
+        out.setdefault(part, np.zeros(n_rows, dtype=bool))[a:b + 1] = True
+    return out

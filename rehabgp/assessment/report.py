@@ -97,7 +97,7 @@ def figure(result: Assessment, recording: Any = None, ideal: np.ndarray | None =
     ax = axes[0, 0]
     colours = dict(zip(result.frame_scores, plt.rcParams["axes.prop_cycle"].by_key()["color"]))
     for part, values in result.frame_scores.items():
-        t = np.arange(len(values)) / result.fps
+        t = result.times
         ax.plot(t, values, color=colours[part], label=part)
     for s in result.segments:
         ax.axvspan(s["start_s"], s["end_s"], color=colours.get(s["body_part"], "grey"), alpha=0.18)
@@ -119,7 +119,7 @@ def figure(result: Assessment, recording: Any = None, ideal: np.ndarray | None =
         if ideal is not None:
             ref = space.decode(np.asarray(ideal)[None])
             draw_skeleton(pax, ref.frames[0], ref.names, colour="tab:blue")
-        pax.set_title(f"t = {frame / result.fps:.2f} s: repetition (red), ideal (blue)", fontsize=8)
+        pax.set_title(f"t = {result.times[frame]:.2f} s: repetition (red), ideal (blue)", fontsize=8)
     fig.tight_layout()
     return fig
 

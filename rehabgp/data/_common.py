@@ -255,6 +255,7 @@ def finish_skeleton(frames: np.ndarray, names: Sequence[str], fps: float, path: 
         if rep.n_frames_dropped:
             dropped = np.setdiff1d(np.arange(n_frames), kept)
             report["dropped_frames"] = [int(i) for i in dropped]
+            metadata = dict(metadata, source_frames=[int(i) for i in kept], source_n_frames=int(n_frames))
     if report["n_missing"] or report["dropped_joints"]:
         never = report["dropped_joints"]
         logger.warning("%s: %d missing joint samples (untracked or NaN), %d interpolated, %d frames dropped%s",

@@ -20,7 +20,9 @@ class Recording:
     :param fps: frames per second.
     :param names: joint names (``J``) or motor names (``M``), in column order.
     :param kind: ``"skeleton"`` or ``"robot"``.
-    :param metadata: free-form facts: exercise, role, label, subject, source file, ...
+    :param metadata: free-form facts: exercise, role, label, subject, source file, ...; where the loader dropped
+        frames, ``source_frames`` (each frame's index in the file) and ``source_n_frames`` (see
+        :meth:`source_frames`).
     :param orientations: optional ``(T, J, 4)`` joint orientation quaternions (x, y, z, w).
     """
 
@@ -65,6 +67,22 @@ class Recording:
     def times(self) -> np.ndarray:
         return np.arange(self.n_frames) / self.fps
 
+    def source_frames(self) -> np.ndarray:
+        """Each frame's index in the file it was read from: where the loader dropped frames (an untracked gap too
+        long to fill), the indices jump, so that ``source_frames() / fps`` is each frame's time on the file's own
+        clock (its video's, its annotations'). ``arange(n_frames)`` where nothing was dropped."""
+        index = self.metadata.get("source_frames")
+        if index is None or len(index) != self.n_frames:  # none, or a recording rebuilt since from other frames
+            return np.arange(self.n_frames)
+        return np.asarray(index, dtype=np.int64)
+
+    @property
+    def source_n_frames(self) -> int:
+        """Frames of the file it was read from (more than :attr:`n_frames` where the loader dropped some)."""
+        if self.metadata.get("source_frames") is None or len(self.metadata["source_frames"]) != self.n_frames:
+            return self.n_frames
+        return int(self.metadata.get("source_n_frames", self.n_frames))
+
     def index(self, name: str) -> int:
         try:
             return self.names.index(name)
@@ -80,7 +98,10 @@ class Recording:
 
     def slice(self, start: int, stop: int) -> "Recording":
         ori = None if self.orientations is None else self.orientations[start:stop]
-        return replace(self, frames=self.frames[start:stop], orientations=ori, metadata=dict(self.metadata))
+        metadata = dict(self.metadata)
+        if "source_frames" in metadata:
+            metadata["source_frames"] = self.source_frames()[start:stop].tolist()
+        return replace(self, frames=self.frames[start:stop], orientations=ori, metadata=metadata)
 
     def resample(self, n_frames: int | None = None, fps: float | None = None) -> "Recording":
         """Linear resampling to ``n_frames`` frames (same duration) or to a new frame rate."""
@@ -94,8 +115,9 @@ class Recording:
         t_new = np.linspace(0.0, self.duration, n_frames)
         flat = self.frames.reshape(self.n_frames, -1)
         out = np.stack([np.interp(t_new, t_old, flat[:, j]) for j in range(flat.shape[1])], axis=1)
+        metadata = {k: v for k, v in self.metadata.items() if k not in ("source_frames", "source_n_frames")}
         return replace(self, frames=out.reshape((n_frames,) + self.frames.shape[1:]), fps=float(fps),
-                       orientations=None, metadata=dict(self.metadata))
+                       orientations=None, metadata=metadata)  # a new clock: the file's frames are gone
 
 
 @dataclass(frozen=True)

@@ -253,3 +253,40 @@ def test_a_config_naming_the_former_module_still_builds():
             "strategy": {"_target_": "rehabgp.assessment.strategies.IdealPoseScore", "window": 0.2}}
     assessor = build_assessor(node)
     assert type(assessor.strategy) is IdealPoseScore and assessor.strategy.window == 0.2
+
+
+def test_times_are_on_the_files_clock_where_the_loader_dropped_frames(shrunk, fitted, tmp_path):
+    """A repetition whose file has an untracked gap the loader drops: the verdict is that of the same rows, and
+    every segment and the figure's axis are on the file's own clock (the frames after the gap keep their times)."""
+    from dataclasses import replace
+
+    from rehabgp.data.kinect import save_kinect
+    from rehabgp.data.loaders import load_recording
+
+    cfg, trained, source, _ = shrunk
+    rep = error_repetitions("CTK", "arms_not_raised", 1, seed=7)[0].human
+    frames = rep.frames.copy()
+    frames[10:40] = 0.0  # 30 untracked frames near the start: dropped, not interpolated
+    path = tmp_path / "gap.txt"
+    save_kinect(replace(rep, frames=frames, metadata={}), path)
+    rec = load_recording(path)
+    index = rec.source_frames()
+    assert rec.n_frames == rep.n_frames - 30 and index[10] == 40
+    features = trained.human_space.encode(rec)
+    plain = fitted.assess(features)
+    timed = fitted.assess(features, frames=index)
+    assert timed.label == plain.label == "incorrect" and timed.error == plain.error
+    assert timed.score == pytest.approx(plain.score) and timed.body_part == plain.body_part
+    fps = fitted.fps
+    for s, t in zip(timed.segments, plain.segments, strict=True):
+        a, b = round(t["start_s"] * fps), round(t["end_s"] * fps) - 1  # the rows of the segment
+        assert s["start_s"] == pytest.approx(index[a] / fps, abs=1e-4)
+        assert s["end_s"] == pytest.approx((index[b] + 1) / fps, abs=1e-4)
+    assert timed.segments != plain.segments  # the rows after the gap are a second later on the file's clock
+    np.testing.assert_allclose(timed.times, index / fps)
+    assert timed.to_dict()["frame_index"] == index.tolist() and "frame_index" not in plain.to_dict()
+    assert len(timed.mask()) == index[-1] + 1
+    api = assess(trained, "CTK", str(path), assessor=cfg.assessment, source=source)  # the clock read from the file
+    assert api.segments == timed.segments
+    with pytest.raises(DataError, match="increasing frame indices"):
+        fitted.assess(features, frames=index[::-1])
