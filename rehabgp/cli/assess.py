@@ -38,13 +38,32 @@ log = logging.getLogger("rehabgp.assess")
 
 
 
+def _within(path: Path, folder: Path) -> bool:
+    """Whether ``path`` is ``folder`` or lies under it (links resolved)."""
+    return Path(path).resolve().is_relative_to(Path(folder).resolve())
+
+
+def _previous_report(path: Path) -> bool:
+    """Whether ``path`` is a report an earlier run wrote (``<stem>.json`` beside its ``<stem>.anvil``, in a folder
+    holding ``summary.csv`` and ``report.html``): not a recording to assess."""
+    folder = path.parent
+    return (path.suffix.lower() == ".json" and path.with_suffix(".anvil").is_file()
+            and (folder / "summary.csv").is_file() and (folder / "report.html").is_file())
+
+
 def input_paths(cfg: DictConfig, value: str) -> tuple[list[Path], bool]:
-    """The recordings ``input`` names and whether it names several (a directory or a glob)."""
+    """The recordings ``input`` names and whether it names several (a directory or a glob; a file whose name
+    holds ``[``, ``*`` or ``?`` is one input). In a folder or a glob, the reports of an earlier assessment (an
+    output folder inside the recordings' folder) are left out."""
     from rehabgp.data.loaders import recording_paths
 
     path = resolve_input(cfg, value)
     found = recording_paths(path)
-    several = path.is_dir() or glob.has_magic(str(value))
+    several = path.is_dir() or (glob.has_magic(str(value)) and not path.is_file())
+    if several:
+        found = [p for p in found if not _previous_report(p)]
+        if not found:
+            raise DataError(f"input={value}: no recordings besides the reports of an earlier assessment")
     if several:
         stems: dict[str, Path] = {}
         for p in found:  # each report is <stem>.json in one folder: two inputs must not share a stem
@@ -60,17 +79,40 @@ def _named(stem: Path, suffix: str) -> Path:
     return stem.parent / (stem.name + suffix)
 
 
-def _write(result: Any, figure: Any, stem: Path, duration_s: float, video: str) -> list[Path]:
+def _write(result: Any, figure: Any, stem: Path, duration_s: float, video: str, json_suffix: str = ".json"
+           ) -> list[Path]:
     from rehabgp.assessment.report import to_anvil
     from rehabgp.data.anvil import save_anvil
 
-    paths = [_named(stem, ".json"), _named(stem, ".anvil")]
+    paths = [_named(stem, json_suffix), _named(stem, ".anvil")]
     paths[0].write_text(json.dumps(result.to_dict(), indent=1), encoding="utf-8")
     save_anvil(to_anvil(result, duration_s, video=video), paths[1], overwrite=True)
     if figure is not None:
         paths.append(_named(stem, ".png"))
         figure.savefig(paths[-1], dpi=90)
     return paths
+
+
+def _check_output(out: Path, targets: list[Path], inputs: list[Path], several: bool, overwrite: bool) -> None:
+    """Refuse, before any work, an output that exists (without ``overwrite``) or whose replacement would lose a
+    recording or a folder this command did not write."""
+    sources = {p.resolve() for p in inputs}
+    for target in targets:
+        if target.resolve() in sources:
+            raise ConfigError(f"output={target} is one of the recordings to assess; write the report elsewhere")
+        if target.exists() and not overwrite:
+            raise OutputExistsError(f"{target} exists; pass overwrite=true to replace it")
+    if not several:
+        return
+    inside = [p for p in inputs if _within(p, out)]
+    if inside:
+        raise ConfigError(f"output={out} holds recordings to assess ({inside[0]}); the folder is replaced as a "
+                          "whole, so write the reports to a folder outside the recordings")
+    if out.exists() and not out.is_dir():
+        raise ConfigError(f"output={out} is a file; several inputs write a folder")
+    if out.is_dir() and any(out.iterdir()) and not (out / "summary.csv").is_file():
+        raise ConfigError(f"output={out} is a folder rehabgp-assess did not write (no summary.csv); overwrite=true "
+                          "replaces only an earlier assessment's folder, so choose another")
 
 
 def _required(cfg: DictConfig, key: str) -> Any:
@@ -89,15 +131,13 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     configure_threads(cfg)
     model_path = resolve_input(cfg, _required(cfg, "model_path"))
     exercise = _required(cfg, "exercise")
-    inputs, several = input_paths(cfg, _required(cfg, "input"))
     out = resolve_input(cfg, _required(cfg, "output"))
+    inputs, several = input_paths(cfg, _required(cfg, "input"))
     overwrite = bool(cfg.overwrite)
     if not several and out.suffix.lower() != ".json":
         raise ConfigError(f"output={out.name}: one input writes a JSON report (name it <something>.json)")
-    targets = [out] if several else [_named(out.parent / out.stem, s) for s in (".json", ".anvil", ".png")]
-    for target in targets:
-        if target.exists() and not overwrite:
-            raise OutputExistsError(f"{target} exists; pass overwrite=true to replace it")
+    targets = [out] if several else [out] + [_named(out.parent / out.stem, s) for s in (".anvil", ".png")]
+    _check_output(out, targets, inputs, several, overwrite)
     trained = load_trained(model_path)
     role = cfg.role or None
     if role is not None and role not in trained.model.roles:
@@ -120,16 +160,19 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         for path, rec in tqdm(list(zip(inputs, recordings)), desc="assess", disable=not show, unit="rep"):
             assessor.fps = float(rec.fps)
             features = trained.human_space.encode(rec)
-            result = assessor.assess(features, role=role, name=str(path))
+            result = assessor.assess(features, role=role, name=str(path), frames=rec.source_frames())
             ideal = assessor.strategy.ideal_features(assessor.reference, trained, features, result.worst_frame, role)
             results.append(result)
             figures.append(figure(result, rec, ideal, trained.human_space) if draw else None)
         out.parent.mkdir(parents=True, exist_ok=True)
         staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(staging, 0o777 & ~umask)  # the folder moved into place is readable as any folder the user makes
         try:
             for path, rec, result, fig in zip(inputs, recordings, results, figures):
                 stem = staging / (path.stem if several else out.stem)
-                _write(result, fig, stem, rec.n_frames / rec.fps, str(path))
+                _write(result, fig, stem, rec.source_n_frames / rec.fps, str(path), ".json" if several else out.suffix)
             if several:
                 write_summary(results, staging / "summary.csv")
                 (staging / "report.html").write_text(html_page(results, figures, f"Assessment of {exercise}"),

@@ -94,3 +94,29 @@ def test_bad_input_writes_nothing(setup, launch_dir):
                    cwd=launch_dir)
     assert_one_line_error(proc, "rehabgp-assess", "XYZ")
     assert not out.exists()
+
+
+def test_rerun_into_a_folder_beside_the_recordings(setup, launch_dir):
+    """Reports written inside the input folder are not read back as inputs on the next run (overwrite=true), the
+    folder has the permissions of any folder the user makes, and an output holding the recordings is refused
+    before anything is removed."""
+    import os
+    import shutil
+    import stat
+
+    model, recs = setup
+    folder = launch_dir / "assess_beside"
+    shutil.copytree(recs, folder)
+    out = folder / "assessed"
+    args = [f"model_path={model}", "exercise=CTK", f"input={folder}", "threads=1",
+            "assessment.strategy.candidates=[2,3,4]", "figures=false", "tracking.enabled=false"]
+    for extra in ([], ["overwrite=true"]):
+        proc = run_cli("rehabgp-assess", *args, f"output={out}", *extra, cwd=launch_dir)
+        assert proc.returncode == 0, proc.stderr
+        assert sorted(p.name for p in out.glob("*.json")) == ["bad.json", "good.json"]
+    umask = os.umask(0)
+    os.umask(umask)
+    assert stat.S_IMODE(out.stat().st_mode) == 0o777 & ~umask
+    proc = run_cli("rehabgp-assess", *args, f"output={folder}", "overwrite=true", cwd=launch_dir)
+    assert_one_line_error(proc, "rehabgp-assess", "holds recordings to assess")
+    assert (folder / "good.txt").is_file() and (folder / "bad.txt").is_file()

@@ -39,3 +39,48 @@ def test_a_folder_lists_only_recording_files(tmp_path):
     assert [p.name for p in files] == ["rec.txt"]
     with pytest.raises(DataError):
         input_paths(_cfg(tmp_path), "missing.txt")
+
+
+def test_a_file_whose_name_looks_like_a_glob_is_one_input(tmp_path):
+    (tmp_path / "rec[1].txt").write_text("x")
+    files, several = input_paths(_cfg(tmp_path), "rec[1].txt")
+    assert not several and files == [tmp_path / "rec[1].txt"]
+
+
+def test_an_earlier_assessments_reports_are_not_inputs(tmp_path):
+    (tmp_path / "rec.txt").write_text("x")
+    out = tmp_path / "assessed"
+    out.mkdir()
+    for name in ("old.json", "old.anvil", "summary.csv", "report.html"):
+        (out / name).write_text("x")
+    files, several = input_paths(_cfg(tmp_path), ".")
+    assert several and files == [tmp_path / "rec.txt"]
+    (out / "summary.csv").unlink()  # without it the folder is no earlier assessment: its JSON is an input
+    files, _ = input_paths(_cfg(tmp_path), ".")
+    assert [p.name for p in files] == ["old.json", "rec.txt"]
+
+
+def test_an_output_whose_replacement_would_lose_files_is_refused(tmp_path):
+    from rehabgp.cli.assess import _check_output
+    from rehabgp.errors import ConfigError, OutputExistsError
+
+    recs = tmp_path / "recs"
+    recs.mkdir()
+    rec = recs / "rec.json"
+    rec.write_text("x")
+    with pytest.raises(ConfigError, match="holds recordings to assess"):  # the folder of the inputs itself
+        _check_output(recs, [recs], [rec], True, True)
+    with pytest.raises(ConfigError, match="holds recordings to assess"):  # a folder above them
+        _check_output(tmp_path, [tmp_path], [rec], True, True)
+    with pytest.raises(ConfigError, match="is one of the recordings"):  # a report over its own recording
+        _check_output(rec, [rec], [rec], False, True)
+    other = tmp_path / "results"
+    other.mkdir()
+    (other / "notes.txt").write_text("mine")
+    with pytest.raises(OutputExistsError):
+        _check_output(other, [other], [rec], True, False)
+    with pytest.raises(ConfigError, match="did not write"):
+        _check_output(other, [other], [rec], True, True)
+    (other / "summary.csv").write_text("input\n")  # an earlier assessment's folder may be replaced
+    _check_output(other, [other], [rec], True, True)
+    _check_output(tmp_path / "new", [tmp_path / "new"], [rec], True, False)
