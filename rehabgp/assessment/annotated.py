@@ -14,7 +14,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from rehabgp.assessment.assessor import Assessment
+from rehabgp.assessment.result import Assessment
 from rehabgp.assessment.metrics import task_metrics
 
 __all__ = ["RecordedCase", "error_code", "recorded_case", "agreement", "UNKNOWN_LABELS"]

@@ -11,7 +11,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from rehabgp.assessment.assessor import Assessment
+from rehabgp.assessment.result import Assessment
 from rehabgp.data.anvil import AnvilAnnotation, AnvilElement
 
 __all__ = ["to_anvil", "from_anvil", "figure", "summary_columns", "summary_rows", "write_summary", "html_page",
