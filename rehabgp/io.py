@@ -7,16 +7,29 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Iterator
 
-from rehabgp.errors import OutputExistsError
+from rehabgp.errors import ConfigError, OutputExistsError
 
-__all__ = ["check_output", "atomic_path", "atomic_write_text", "atomic_write_bytes"]
+__all__ = ["check_output", "check_parent", "atomic_path", "atomic_write_text", "atomic_write_bytes"]
 
 
 def check_output(path: str | os.PathLike, overwrite: bool = False) -> Path:
-    """The output path, refused with :class:`OutputExistsError` if it exists and ``overwrite`` is false."""
-    path = Path(path)
+    """The output file's path, refused before any work: with :class:`OutputExistsError` if it exists and
+    ``overwrite`` is false, with :class:`ConfigError` if it is a folder or a folder above it is a file."""
+    path = check_parent(path)
+    if path.is_dir():
+        raise ConfigError(f"{path}: output is a folder; expected a file path")
     if path.exists() and not overwrite:
         raise OutputExistsError(f"{path}: output exists; pass overwrite=true to replace it")
+    return path
+
+
+def check_parent(path: str | os.PathLike) -> Path:
+    """``path``, refused with :class:`ConfigError` where the nearest existing folder above it is a file (the
+    output could never be created there)."""
+    path = Path(path)
+    above = next((p for p in path.parents if p.exists()), None)
+    if above is not None and not above.is_dir():
+        raise ConfigError(f"{path}: output cannot be written, {above} is a file, not a folder")
     return path
 
 

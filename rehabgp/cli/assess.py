@@ -31,6 +31,7 @@ from omegaconf import DictConfig
 
 from rehabgp.cli.app import hydra_command, launch_dir, output_dir, required, resolve_input
 from rehabgp.errors import ConfigError, DataError, OutputExistsError
+from rehabgp.io import check_parent
 
 __all__ = ["run", "main", "input_paths"]
 
@@ -96,6 +97,7 @@ def _write(result: Any, figure: Any, stem: Path, duration_s: float, video: str, 
 def _check_output(out: Path, targets: list[Path], inputs: list[Path], several: bool, overwrite: bool) -> None:
     """Refuse, before any work, an output that exists (without ``overwrite``) or whose replacement would lose a
     recording or a folder this command did not write."""
+    check_parent(out)
     sources = {p.resolve() for p in inputs}
     for target in targets:
         if target.resolve() in sources:

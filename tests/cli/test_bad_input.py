@@ -196,6 +196,25 @@ def test_existing_output_is_kept_unless_overwrite(model, work, good_kinect, run_
     _no_leftovers(folder)
 
 
+@pytest.mark.parametrize("where", ["under_a_file", "a_folder"])
+def test_an_output_that_cannot_be_a_file_is_refused_first(where, model, work, good_kinect, run_main):
+    """An output under a file, or an existing folder, is refused in one line before the model loads (it was a
+    traceback once the frames were mapped), even with overwrite=true."""
+    from rehabgp.cli.predict import main
+
+    folder = work / f"unwritable-{where}"
+    folder.mkdir()
+    (folder / "notes.txt").write_text("keep me", encoding="utf-8")
+    out = folder / "notes.txt" / "move.json" if where == "under_a_file" else folder / "victim"
+    if where == "a_folder":
+        out.mkdir()
+    args = [f"model_path={model}", f"input={good_kinect}", f"output={out}", f"hydra.run.dir={folder / 'run'}",
+            "overwrite=true", *QUIET]
+    line = _error_line(run_main(main, "rehabgp-predict", *args))
+    assert str(out) in line and ("is a file, not a folder" in line if where == "under_a_file" else "is a folder" in line)
+    assert (folder / "notes.txt").read_text(encoding="utf-8") == "keep me"
+
+
 def test_train_on_a_real_manifest_then_predict(tmp_path, monkeypatch, run_main):
     from rehabgp.cli.predict import main as predict
     from rehabgp.cli.train import main as train

@@ -1,0 +1,30 @@
+"""Safe output: refused before any work where it cannot or must not be written, atomic where it is."""
+from __future__ import annotations
+
+import pytest
+
+from rehabgp.errors import ConfigError, OutputExistsError
+from rehabgp.io import atomic_write_text, check_output
+
+
+def test_outputs_that_cannot_be_written_are_refused_first(tmp_path):
+    (tmp_path / "rec.txt").write_text("a recording")
+    with pytest.raises(ConfigError, match="rec.txt is a file, not a folder"):
+        check_output(tmp_path / "rec.txt" / "out.json", overwrite=True)
+    with pytest.raises(ConfigError, match="rec.txt is a file, not a folder"):
+        check_output(tmp_path / "rec.txt" / "deeper" / "out.json")
+    (tmp_path / "folder").mkdir()
+    with pytest.raises(ConfigError, match="output is a folder"):
+        check_output(tmp_path / "folder", overwrite=True)
+    with pytest.raises(OutputExistsError):
+        check_output(tmp_path / "rec.txt")
+    assert check_output(tmp_path / "new" / "out.json") == tmp_path / "new" / "out.json"
+
+
+def test_atomic_writes_replace_only_when_asked(tmp_path):
+    out = tmp_path / "sub" / "out.txt"
+    atomic_write_text(out, "one")
+    with pytest.raises(OutputExistsError):
+        atomic_write_text(out, "two")
+    atomic_write_text(out, "two", overwrite=True)
+    assert out.read_text() == "two" and sorted(p.name for p in out.parent.iterdir()) == ["out.txt"]
