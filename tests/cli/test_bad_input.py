@@ -211,7 +211,8 @@ def test_an_output_that_cannot_be_a_file_is_refused_first(where, model, work, go
     args = [f"model_path={model}", f"input={good_kinect}", f"output={out}", f"hydra.run.dir={folder / 'run'}",
             "overwrite=true", *QUIET]
     line = _error_line(run_main(main, "rehabgp-predict", *args))
-    assert str(out) in line and ("is a file, not a folder" in line if where == "under_a_file" else "is a folder" in line)
+    assert str(out) in line
+    assert ("is a file, not a folder" if where == "under_a_file" else "output is a folder") in line
     assert (folder / "notes.txt").read_text(encoding="utf-8") == "keep me"
 
 
