@@ -51,7 +51,6 @@ and to MLflow.
 """
 from __future__ import annotations
 
-import json
 import logging
 import time
 from typing import Any
@@ -145,7 +144,7 @@ def evaluate(cfg: DictConfig, trained: Any, source: Any, logger: Any = None, out
 def run(cfg: DictConfig) -> dict[str, Any]:
     """Train on ``cfg.data``, evaluate, print the tables, write ``cfg.results``; returns the results."""
     from rehabgp.cli.app import launch_dir, output_dir
-    from rehabgp.io import atomic_write_text, check_output
+    from rehabgp.io import atomic_write_text, check_output, json_text
     from rehabgp.tracking import tracked_run
     from rehabgp.tracking.mlflow_run import flatten_metrics
     from rehabgp.paths import input_file
@@ -186,7 +185,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
                                  f"KERAAL: the same, over the frames whose arms are tracked ({share} of them: "
                                  f"{tracked_rule(trained.human_space)})"))
         out["seconds"] = time.perf_counter() - start
-        atomic_write_text(results_path, json.dumps(out, indent=2, default=_jsonable), overwrite=overwrite)
+        atomic_write_text(results_path, json_text(out, default=_jsonable), overwrite=overwrite)
         logger.metrics({f"train.{k}": v for k, v in train_metrics.items()})
         held_metrics = {"keraal_holdout": out["keraal_holdout"]["results"],
                         "keraal_holdout_tracked": out["keraal_holdout"]["tracked"]["results"]} if folds else {}

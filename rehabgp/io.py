@@ -1,15 +1,18 @@
 """Safe output: atomic writes that never leave a half-written file and never overwrite by accident."""
 from __future__ import annotations
 
+import json
+import math
 import os
 import tempfile
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Iterator
+from typing import Any, Iterator
 
 from rehabgp.errors import ConfigError, OutputExistsError
 
-__all__ = ["check_output", "check_parent", "atomic_path", "atomic_write_text", "atomic_write_bytes"]
+__all__ = ["check_output", "check_parent", "atomic_path", "atomic_write_text", "atomic_write_bytes", "json_safe",
+           "json_text"]
 
 
 def check_output(path: str | os.PathLike, overwrite: bool = False) -> Path:
@@ -64,3 +67,22 @@ def atomic_write_bytes(path: str | os.PathLike, data: bytes, overwrite: bool = F
     with atomic_path(path, overwrite) as tmp:
         tmp.write_bytes(data)
     return Path(path)
+
+
+def json_safe(value: Any) -> Any:
+    """``value`` with what JSON cannot hold made plain: NaN and infinities become ``null`` (a metric undefined on
+    the data, e.g. an AUC without incorrect cases), numpy scalars and arrays numbers and lists, tuples lists."""
+    if isinstance(value, dict):
+        return {str(k): json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    if hasattr(value, "tolist") and not isinstance(value, (str, bytes)):  # numpy arrays and scalars
+        return json_safe(value.tolist())
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def json_text(value: Any, indent: int | None = 2, default: Any = None) -> str:
+    """Strict JSON text of ``value`` (:func:`json_safe`; no bare ``NaN``, which strict parsers refuse)."""
+    return json.dumps(json_safe(value), indent=indent, allow_nan=False, default=default)

@@ -28,3 +28,18 @@ def test_atomic_writes_replace_only_when_asked(tmp_path):
         atomic_write_text(out, "two")
     atomic_write_text(out, "two", overwrite=True)
     assert out.read_text() == "two" and sorted(p.name for p in out.parent.iterdir()) == ["out.txt"]
+
+
+def test_json_text_is_strict_json():
+    import json
+
+    import numpy as np
+
+    from rehabgp.io import json_text
+
+    value = {"auc": float("nan"), "n": np.int64(3), "scores": np.array([1.5, np.inf]), "pair": (1, 2.0),
+             "ok": True, 7: "seven"}
+    text = json_text(value)
+    assert "NaN" not in text and "Infinity" not in text
+    assert json.loads(text, parse_constant=lambda c: pytest.fail(f"bare {c}")) == \
+        {"auc": None, "n": 3, "scores": [1.5, None], "pair": [1, 2.0], "ok": True, "7": "seven"}

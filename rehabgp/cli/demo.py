@@ -8,7 +8,6 @@ each stage's seconds (``stage_seconds``).
 """
 from __future__ import annotations
 
-import json
 import time
 from typing import Any
 
@@ -26,7 +25,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     import torch
 
     from rehabgp.concurrency import run_experiments
-    from rehabgp.io import atomic_write_text
+    from rehabgp.io import atomic_write_text, json_text
     from rehabgp.tracking import tracked_run
     from rehabgp.tracking.mlflow_run import flatten_metrics
     from rehabgp.workflow import resolve_output, train
@@ -50,7 +49,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
             print()
         results["seconds"] = time.perf_counter() - start
         results["stage_seconds"] = stages
-        atomic_write_text(results_path, json.dumps(results, indent=2), overwrite=True)
+        atomic_write_text(results_path, json_text(results), overwrite=True)
         logger.metrics(flatten_metrics({k: v for k, v in results.items() if k != "train"}))
         logger.metrics({"seconds": results["seconds"]})
         logger.artifact(results_path)
