@@ -150,14 +150,22 @@ def write_summary(results: Sequence[Assessment], path: str | os.PathLike) -> Non
         writer.writerows(summary_rows(results))
 
 
-def _png(fig: Any) -> str:
+def png_bytes(fig: Any, dpi: int = 90) -> bytes:
+    """A figure as PNG bytes (so that it can be closed at once and a long batch holds no open figure)."""
     buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=80)
-    return base64.b64encode(buffer.getvalue()).decode("ascii")
+    fig.savefig(buffer, format="png", dpi=dpi)
+    return buffer.getvalue()
+
+
+def _png(fig: Any) -> str:
+    return base64.b64encode(fig if isinstance(fig, bytes) else png_bytes(fig, dpi=80)).decode("ascii")
 
 
 def html_page(results: Sequence[Assessment], figures: Sequence[Any], title: str = "Movement assessment") -> str:
-    """One self-contained page: the summary table, then each repetition's verdict and figure (inline PNG)."""
+    """One self-contained page: the summary table, then each repetition's verdict and figure (inline PNG).
+
+    :param figures: per result, a matplotlib figure, its PNG bytes (:func:`png_bytes`) or ``None``.
+    """
     esc = html.escape
     rows, columns = summary_rows(results), summary_columns(results)
     head = "".join(f"<th>{esc(c)}</th>" for c in columns)

@@ -18,7 +18,6 @@ labelled incorrect sequences give the error kinds it can recognise.
 from __future__ import annotations
 
 import glob
-import json
 import logging
 import os
 import shutil
@@ -31,7 +30,7 @@ from omegaconf import DictConfig
 
 from rehabgp.cli.app import hydra_command, launch_dir, output_dir, required, resolve_input
 from rehabgp.errors import ConfigError, DataError, OutputExistsError
-from rehabgp.io import check_parent
+from rehabgp.io import check_parent, json_text
 
 __all__ = ["run", "main", "input_paths"]
 
@@ -80,17 +79,17 @@ def _named(stem: Path, suffix: str) -> Path:
     return stem.parent / (stem.name + suffix)
 
 
-def _write(result: Any, figure: Any, stem: Path, duration_s: float, video: str, json_suffix: str = ".json"
+def _write(result: Any, figure: bytes | None, stem: Path, duration_s: float, video: str, json_suffix: str = ".json"
            ) -> list[Path]:
     from rehabgp.assessment.report import to_anvil
     from rehabgp.data.anvil import save_anvil
 
     paths = [_named(stem, json_suffix), _named(stem, ".anvil")]
-    paths[0].write_text(json.dumps(result.to_dict(), indent=1), encoding="utf-8")
+    paths[0].write_text(json_text(result.to_dict(), indent=1), encoding="utf-8")
     save_anvil(to_anvil(result, duration_s, video=video), paths[1], overwrite=True)
-    if figure is not None:
+    if figure is not None:  # PNG bytes
         paths.append(_named(stem, ".png"))
-        figure.savefig(paths[-1], dpi=90)
+        paths[-1].write_bytes(figure)
     return paths
 
 
@@ -124,7 +123,7 @@ def _required(cfg: DictConfig, key: str) -> Any:
 def run(cfg: DictConfig) -> dict[str, Any]:
     """Assess ``cfg.input`` with the model at ``cfg.model_path`` for ``cfg.exercise``; write ``cfg.output``."""
     from rehabgp.assessment import fitted_assessor, training_examples
-    from rehabgp.assessment.report import figure, html_page, write_summary
+    from rehabgp.assessment.report import figure, html_page, png_bytes, write_summary
     from rehabgp.cli.adapt import recording_paths
     from rehabgp.data.loaders import load_recording
     from rehabgp.tracking import tracked_run
@@ -165,7 +164,14 @@ def run(cfg: DictConfig) -> dict[str, Any]:
             result = assessor.assess(features, role=role, name=str(path), frames=rec.source_frames())
             ideal = assessor.strategy.ideal_features(assessor.reference, trained, features, result.worst_frame, role)
             results.append(result)
-            figures.append(figure(result, rec, ideal, trained.human_space) if draw else None)
+            if draw:  # drawn, kept as PNG bytes and closed: a long batch holds no open figure
+                import matplotlib.pyplot as plt
+
+                drawn = figure(result, rec, ideal, trained.human_space)
+                figures.append(png_bytes(drawn))
+                plt.close(drawn)
+            else:
+                figures.append(None)
         out.parent.mkdir(parents=True, exist_ok=True)
         staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=out.parent))
         umask = os.umask(0)
@@ -179,11 +185,6 @@ def run(cfg: DictConfig) -> dict[str, Any]:
                 write_summary(results, staging / "summary.csv")
                 (staging / "report.html").write_text(html_page(results, figures, f"Assessment of {exercise}"),
                                                      encoding="utf-8")
-            for fig in figures:
-                if fig is not None:
-                    import matplotlib.pyplot as plt
-
-                    plt.close(fig)
             if several:
                 if out.exists():
                     shutil.rmtree(out) if out.is_dir() else out.unlink()
