@@ -304,6 +304,9 @@ def generate_dataset(seed: int = 0, n_train_reps: int = 3, n_test_reps: int = 1,
                part_variability=float(part_variability))
     rng = np.random.default_rng(seed)
     chosen = list(exercises or EXERCISES)
+    unknown = [ex for ex in chosen if ex not in EXERCISES]
+    if unknown:
+        raise ConfigError(f"data.exercises: unknown exercises {unknown}; the synthetic data has {list(EXERCISES)}")
     demos: dict[tuple[str, str], Recording] = {}
     for ex in chosen:
         for label in ["correct", *ERRORS[ex]]:

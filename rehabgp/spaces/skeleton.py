@@ -78,13 +78,17 @@ def body_frame(positions: np.ndarray, root: int, left_hip: int, right_hip: int,
     return _frames(lateral, up, _cross(lateral, up))
 
 
-def trunk_length(positions: np.ndarray, chain: Sequence[int]) -> float:
-    """Median over frames of the summed bone lengths along ``chain``."""
+def trunk_length(positions: np.ndarray, chain: Sequence[int], source: object | None = None) -> float:
+    """Median over frames of the summed bone lengths along ``chain`` (``source``: the file, for the error)."""
     segs = np.diff(positions[:, list(chain)], axis=1)
-    lengths = np.linalg.norm(segs, axis=-1).sum(axis=1)
+    with np.errstate(over="ignore", invalid="ignore"):
+        lengths = np.linalg.norm(segs, axis=-1).sum(axis=1)
     value = float(np.median(lengths))
-    if not np.isfinite(value) or value <= 1e-6:
-        raise DataError("trunk length is zero: the spine joints are not tracked")
+    if not np.isfinite(value):
+        raise DataError("the trunk's joints are too far apart to measure (expected joint positions in the "
+                        "sensor's units, e.g. metres)", source)
+    if value <= 1e-6:
+        raise DataError("trunk length is zero: the spine joints are not tracked", source)
     return value
 
 
@@ -243,7 +247,7 @@ class SkeletonSpace(ObservationSpace):
         if scale is None:
             scale = recording.metadata.get("body_scale")
         if scale is None:
-            scale = trunk_length(frames, [idx[j] for j in self.trunk_chain])
+            scale = trunk_length(frames, [idx[j] for j in self.trunk_chain], recording.metadata.get("source"))
         return frames, float(scale)
 
     def body_positions(self, recording: Recording, scale: float | None = None) -> np.ndarray:

@@ -279,3 +279,11 @@ def test_synthetic_source_gives_paired_training_arrays():
     assert R.shape[1] == 13 and np.all(np.isfinite(H))
     assert source.ideal_robot("RTK").metadata["label"] == "correct"
     assert source.robot_demo("RTK", "arms_not_outstretched").metadata["label"] == "arms_not_outstretched"
+
+
+def test_an_unknown_exercise_is_named_with_the_known_ones():
+    from rehabgp.errors import ConfigError
+
+    known = r"unknown exercises \['XYZ'\]; the synthetic data has \['CTK', 'ELK', 'RTK'\]"
+    with pytest.raises(ConfigError, match=known):
+        SyntheticSource(exercises=["CTK", "XYZ"])

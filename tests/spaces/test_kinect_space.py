@@ -243,3 +243,22 @@ def test_space_without_arm_features_encodes_a_recording_without_arms():
     space = KinectV2Space(feature_joints=joints)
     recording = skeleton(n=20).select(["SpineBase", *joints])
     assert space.encode(recording).shape == (20, space.dim)
+
+
+def test_a_trunk_that_cannot_be_measured_names_the_file():
+    import numpy as np
+    import pytest
+
+    from rehabgp.data.recording import Recording
+    from rehabgp.errors import DataError
+    from rehabgp.spaces.kinect import KINECT_V2_JOINTS, KinectV2Space
+
+    rng = np.random.default_rng(0)
+    frames = rng.normal(scale=1e307, size=(12, len(KINECT_V2_JOINTS), 3))  # overflows when bone lengths are summed
+    rec = Recording(frames, 30.0, list(KINECT_V2_JOINTS), metadata={"source": "huge.txt"})
+    with pytest.raises(DataError, match="huge.txt: the trunk's joints are too far apart"):
+        KinectV2Space().encode(rec)
+    still = Recording(np.zeros((12, len(KINECT_V2_JOINTS), 3)) + 1.0, 30.0, list(KINECT_V2_JOINTS),
+                      metadata={"source": "still.txt"})
+    with pytest.raises(DataError, match="still.txt: trunk length is zero"):
+        KinectV2Space().encode(still)
