@@ -25,6 +25,21 @@ __all__ = ["run", "main", "compare_runs", "pick_metrics"]
 
 #: columns picked at most when ``metrics`` is not given
 MAX_AUTO_METRICS = 6
+#: the commands that log runs (the first word of a run's name)
+COMMANDS = ("adapt", "assess", "demo", "imitate", "keraal", "predict", "train")
+#: MLflow's run statuses
+STATUSES = ("FINISHED", "FAILED", "RUNNING", "SCHEDULED", "KILLED")
+
+
+def _check_filters(command: str | None, status: str | None, seen: Sequence[str] = ()) -> None:
+    """Refuse a ``command`` or ``status`` no run can have (a typo would list no runs and look like an answer);
+    ``seen``: the commands of the runs in the store (a plugin's own command among them)."""
+    known = list(dict.fromkeys([*COMMANDS, *seen]))
+    if command and command not in known:
+        raise ConfigError(f"command={command}: no command logs runs of that name; the commands are "
+                          f"{', '.join(known)}")
+    if status and str(status).upper() not in STATUSES:
+        raise ConfigError(f"status={status}: expected one of {', '.join(STATUSES)}")
 
 
 def _command(run_name: str | None) -> str:
@@ -35,8 +50,13 @@ def compare_runs(tracking_uri: str, experiment: str, metrics: list[str] | None =
                  descending: bool = False, limit: int = 100, command: str | None = None,
                  status: str | None = None, headline: Mapping[str, Sequence[str]] | None = None
                  ) -> tuple[list[dict[str, Any]], list[str]]:
-    """One dict per run (newest first, filtered by ``command`` and ``status``) and the metric columns."""
+    """One dict per run (newest first, filtered by ``command`` and ``status``) and the metric columns.
+
+    :raises ConfigError: an unknown ``command`` or ``status``, or a ``sort`` metric none of the runs has.
+    """
     from mlflow.tracking import MlflowClient
+
+    _check_filters(None, status)
 
     client = MlflowClient(tracking_uri)
     exp = client.get_experiment_by_name(experiment)
@@ -44,9 +64,14 @@ def compare_runs(tracking_uri: str, experiment: str, metrics: list[str] | None =
         raise ConfigError(f"no experiment {experiment!r} in {tracking_uri}")
     runs = client.search_runs([exp.experiment_id], max_results=int(limit) if not (command or status) else 50000,
                               order_by=["attributes.start_time DESC"])
+    _check_filters(command, status, [_command(r.info.run_name) for r in runs] if command else ())
     runs = [r for r in runs if (not command or _command(r.info.run_name) == command)
             and (not status or r.info.status == str(status).upper())][:int(limit)]
     columns = list(metrics) if metrics else pick_metrics(runs, headline or {})
+    if sort and runs and not any(sort in r.data.metrics for r in runs):
+        have = sorted({k for r in runs for k in r.data.metrics})
+        raise ConfigError(f"sort={sort}: none of the runs listed has that metric; they have "
+                          f"{', '.join(have[:12]) or 'none'}" + (" ..." if len(have) > 12 else ""))
     if sort and sort not in columns:
         columns.append(sort)
     rows = []
@@ -83,11 +108,12 @@ def run(cfg: DictConfig) -> list[dict[str, Any]]:
     from rehabgp.tracking.mlflow_run import resolve_tracking_uri
     from rehabgp.workflow import container
 
+    command = cfg.command or cfg.run_name
+    _check_filters(None, cfg.status)  # a typo is said, also where the store is still empty
     uri = resolve_tracking_uri(cfg.tracking.uri, launch_dir(cfg))
     if uri.startswith("sqlite:///") and not Path(uri[len("sqlite:///"):]).is_file():  # opening it would create it
         print(f"Runs of experiment {cfg.tracking.experiment!r} in {uri}: no runs (no command has logged one here)")
         return []
-    command = cfg.command or cfg.run_name
     rows, metrics = compare_runs(uri, str(cfg.tracking.experiment), container(cfg.metrics), cfg.sort,
                                  bool(cfg.descending), int(cfg.limit), command, cfg.status,
                                  container(cfg.headline) or {})

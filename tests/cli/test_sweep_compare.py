@@ -40,3 +40,26 @@ def test_compare_unknown_experiment_is_one_line(tmp_path):
     assert done.returncode == 2
     assert "no experiment 'nothing_here'" in done.stderr
     assert "Traceback" not in done.stderr
+
+
+def test_compare_refuses_filters_no_run_can_match(tmp_path):
+    """An unknown command, status or sort metric is refused in one line (it listed no runs, or a column of '-',
+    with exit 0); a known filter that matches nothing still answers 'no runs'."""
+    from rehabgp.tracking import prepare_experiment
+
+    uri = f"sqlite:///{tmp_path / 'mlflow.db'}"
+    prepare_experiment(uri, "rehabgp")
+    client = MlflowClient(uri)
+    run = client.create_run(client.get_experiment_by_name("rehabgp").experiment_id, run_name="train 2026-12-22")
+    client.log_metric(run.info.run_id, "log_likelihood", -12.5)
+    client.set_terminated(run.info.run_id)
+    for args, words in [(["command=bogus"], "no command logs runs of that name"),
+                        (["status=WHATEVER"], "expected one of FINISHED"),
+                        (["sort=nonexistent.metric"], "none of the runs listed has that metric; they have "
+                                                      "log_likelihood")]:
+        done = run_cli("rehabgp-compare", *args, cwd=tmp_path)
+        assert done.returncode == 2 and words in done.stderr and "Traceback" not in done.stderr, done.stderr
+    done = run_cli("rehabgp-compare", "command=assess", "status=failed", cwd=tmp_path)
+    assert done.returncode == 0 and "no runs" in done.stdout
+    done = run_cli("rehabgp-compare", "sort=log_likelihood", cwd=tmp_path)
+    assert done.returncode == 0 and "-12.5" in done.stdout

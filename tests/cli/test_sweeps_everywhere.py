@@ -76,7 +76,7 @@ def test_compare_lists_a_commands_runs_with_status_and_its_metrics(store):
 
 
 def test_compare_on_an_empty_result_is_one_line(store):
-    done = run_cli("rehabgp-compare", "command=nothing", cwd=store)
+    done = run_cli("rehabgp-compare", "command=assess", cwd=store)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip().endswith("no runs") and len(done.stdout.strip().splitlines()) == 1
     assert "Traceback" not in done.stderr
