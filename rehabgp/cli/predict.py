@@ -91,6 +91,7 @@ def _lines(handle: Any, follow: bool, idle_timeout: float, poll: float = 0.01) -
 def run_stream(cfg: DictConfig) -> dict[str, Any]:
     """Frame-by-frame prediction of a line stream in the model's sensor's format; one JSON line per frame."""
     import json
+    import os
     import sys
     import time
 
@@ -142,6 +143,11 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
             sink.write(json.dumps({"t": round(frames / fps, 6), "angles": predictor.angles_dict(angles)}) + "\n")
             sink.flush()
             frames += 1
+    except BrokenPipeError:  # the reader stopped (`| head`): the stream ends there, as a Unix filter's does
+        if sink is sys.stdout:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit's flush
+        else:
+            raise
     finally:
         if handle is not sys.stdin:
             handle.close()

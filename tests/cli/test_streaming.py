@@ -76,6 +76,20 @@ def test_standard_input_to_standard_output(setup):
     assert "40 frames streamed" in proc.stderr and "p99" in proc.stderr
 
 
+def test_a_reader_that_stops_early_ends_the_stream_quietly(setup):
+    """``rehabgp-predict input=- | head -3``: the stream stops when the reader does, no BrokenPipeError traceback."""
+    exe = shutil.which("rehabgp-predict")
+    assert exe, "rehabgp-predict is not installed"
+    long = setup["root"] / "long.txt"  # more than a pipe's buffer of output, so that the writes do meet the close
+    long.write_text("\n".join(setup["lines"] * 25) + "\n")
+    command = " ".join([exe, *common(setup, "input=-")]) + f" < {long} | head -3"
+    proc = subprocess.run(["bash", "-o", "pipefail", "-c", command], capture_output=True, text=True,
+                          cwd=setup["root"], timeout=120)
+    assert len(parse(proc.stdout)) == 3
+    assert "Traceback" not in proc.stderr and "BrokenPipe" not in proc.stderr, proc.stderr
+    assert proc.returncode == 0, proc.stderr
+
+
 def test_follow_a_growing_file_frame_by_frame(setup):
     live = setup["root"] / "live.txt"
     live.write_text("")
