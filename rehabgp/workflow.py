@@ -15,7 +15,7 @@ import torch
 from omegaconf import DictConfig, OmegaConf
 
 from rehabgp.data.datasets import PairedSource, select, training_arrays
-from rehabgp.errors import ConfigError, ModelFileError
+from rehabgp.errors import ConfigError, DataError, ModelFileError
 from rehabgp.models.body_parts import BodyPartModel, resolve_parts
 from rehabgp.paths import output_path as resolve_output
 from rehabgp.robots.registry import resolve_robot
@@ -23,8 +23,9 @@ from rehabgp.spaces.base import ObservationSpace
 from rehabgp.spaces.robot import RobotJointSpace
 from rehabgp.threadpolicy import auto_threads
 
-__all__ = ["imitation_settings", "resolve_output", "build_checked", "configure_threads", "build_human_space", "build_robot_space", "build_source", "build_model",
-           "train", "TrainedModel", "load_trained", "container"]
+__all__ = ["imitation_settings", "resolve_output", "build_checked", "configure_threads", "build_human_space",
+           "build_robot_space", "build_source", "build_model",
+           "training_source", "train", "TrainedModel", "load_trained", "container"]
 
 log = logging.getLogger("rehabgp")
 
@@ -173,6 +174,19 @@ class TrainedModel:
 
     def save(self, path: str | os.PathLike, overwrite: bool = False) -> None:
         self.model.save(path, overwrite=overwrite, metadata=self.metadata)
+
+
+def training_source(cfg: DictConfig) -> PairedSource:
+    """``cfg.data``'s source with every recording read and at least one training sequence of ``cfg.human_role``:
+    what a command calls before it opens its run, so that bad data is said in one line and no failed run is
+    left behind. Give it to :func:`train` (``source=``)."""
+    human_space = build_human_space(cfg.sensor)
+    robot_space = build_robot_space(cfg.robot)
+    source = build_source(cfg.data, sensor=human_space, robot=robot_space.spec)
+    role = str(cfg.human_role)
+    if not select(source.sequences(), role=role, split="train"):
+        raise DataError(f"the data have no {role} training sequence (human_role={role})")
+    return source
 
 
 def train(cfg: DictConfig, source: PairedSource | None = None, progress: bool | None = None

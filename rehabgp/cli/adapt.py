@@ -107,13 +107,14 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     trained = load_trained(model_path)
     if role == trained.model.human_view:
         raise ConfigError(f"role={role!r} is the therapist's back constraint; name the patient's (e.g. role=patient)")
+    # every input is read before the run opens: bad input is said in one line, no failed run left behind
+    patient = [trained.human_space.encode(load_recording(p)) for p in patient_paths]
+    if cfg.demonstrations:
+        demo_paths = recording_paths(cfg, cfg.demonstrations, "demonstrations")
+        demos = [trained.human_space.encode(load_recording(p)) for p in demo_paths]
+    else:
+        demos = therapist_demonstrations(trained, exercise)
     with tracked_run(cfg, run_name="adapt", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
-        patient = [trained.human_space.encode(load_recording(p)) for p in patient_paths]
-        if cfg.demonstrations:
-            demo_paths = recording_paths(cfg, cfg.demonstrations, "demonstrations")
-            demos = [trained.human_space.encode(load_recording(p)) for p in demo_paths]
-        else:
-            demos = therapist_demonstrations(trained, exercise)
         ideal = fit_ideal(trained.model, demos, exercise=exercise,
                           n_components=ideal_cfg["n_components"], candidates=ideal_cfg["candidates"],
                           seed=int(ideal_cfg["seed"]))

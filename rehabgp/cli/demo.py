@@ -25,18 +25,19 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     import torch
 
     from rehabgp.concurrency import run_experiments
-    from rehabgp.io import atomic_write_text, json_text
+    from rehabgp.io import atomic_write_text, check_output, json_text
     from rehabgp.tracking import tracked_run
     from rehabgp.tracking.mlflow_run import flatten_metrics
-    from rehabgp.workflow import resolve_output, train
+    from rehabgp.workflow import resolve_output, train, training_source
 
     experiments = {name: load_experiment(name) for name in cfg.experiments}  # unknown names fail before training
     out_dir = output_dir(cfg)
     results_path = out_dir / "results.json"
+    model_path = check_output(resolve_output(cfg, cfg.output), bool(cfg.overwrite))
     start = time.perf_counter()
+    source = training_source(cfg)  # bad data is said before the run opens
     with tracked_run(cfg, run_name="demo", base_dir=launch_dir(cfg), output_dir=out_dir) as logger:
-        trained, train_metrics, source = train(cfg)
-        model_path = resolve_output(cfg, cfg.output)
+        trained, train_metrics, source = train(cfg, source=source)
         trained.save(model_path, overwrite=bool(cfg.overwrite))
         logger.metrics({f"train.{k}": v for k, v in train_metrics.items()})
         results: dict[str, Any] = {"train": train_metrics}

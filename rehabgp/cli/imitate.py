@@ -32,7 +32,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     from rehabgp.motion import ideal_robot_motion
     from rehabgp.robots.safety import check_mode, make_safe
     from rehabgp.tracking import tracked_run
-    from rehabgp.workflow import build_source, configure_threads, container, load_trained, train
+    from rehabgp.workflow import build_source, configure_threads, container, load_trained, train, training_source
 
     exercise = cfg.exercise
     if not exercise:
@@ -49,26 +49,30 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         print("no model_path=: training a model on the configured data first (minutes; rehabgp-train writes one "
               "to reuse)", file=sys.stderr)
     configure_threads(cfg)
+    # the inputs are read and checked before the run opens: bad input is said in one line, no failed run left
+    trained = source = None
+    if model_path is None:
+        source = training_source(cfg)
+    else:
+        trained = load_trained(model_path)
+        known = (trained.metadata.get("trained_on") or {}).get("exercises") or []
+        if recordings is not None and known and exercise not in known:
+            print(f"warning: {cfg.model_path} was not trained on {exercise} (it knows {', '.join(known)}): its "
+                  "latent spaces may not hold this movement", file=sys.stderr)
+        if recordings is None:  # the demonstrations are the training data's
+            data_cfg = trained.metadata.get("config", {}).get("data")
+            if not data_cfg:
+                raise ConfigError(f"{cfg.model_path}: the model file does not say which data it was trained on")
+            source = build_source(data_cfg)
+    if recordings is None and exercise not in source.exercises:
+        raise ConfigError(f"exercise {exercise!r} is not in the data (it has {source.exercises})")
     with tracked_run(cfg, run_name="imitate", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
-        if model_path is None:
-            trained, _, source = train(cfg)
-        else:
-            trained = load_trained(model_path)
-            known = (trained.metadata.get("trained_on") or {}).get("exercises") or []
-            if recordings is not None and known and exercise not in known:
-                print(f"warning: {cfg.model_path} was not trained on {exercise} (it knows {', '.join(known)}): its "
-                      "latent spaces may not hold this movement", file=sys.stderr)
-            if recordings is None:  # the demonstrations are the training data's
-                data_cfg = trained.metadata.get("config", {}).get("data")
-                if not data_cfg:
-                    raise ConfigError(f"{cfg.model_path}: the model file does not say which data it was trained on")
-                source = build_source(data_cfg)
+        if trained is None:
+            trained, _, source = train(cfg, source=source)
         if recordings is not None:
             demos = [trained.human_space.encode(r) for r in recordings]
             seconds = float(np.median([(r.n_frames - 1) / r.fps for r in recordings]))
         else:
-            if exercise not in source.exercises:
-                raise ConfigError(f"exercise {exercise!r} is not in the data (it has {source.exercises})")
             demos = [trained.human_space.encode(s.human) for s in
                      select(source.sequences(), role=trained.model.human_view, exercise=exercise, label="correct",
                             split="train")]

@@ -19,13 +19,14 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     """Train on ``cfg.data`` and save the model; returns the training metrics and the model path."""
     from rehabgp.io import check_output
     from rehabgp.tracking import tracked_run
-    from rehabgp.workflow import resolve_output, train
+    from rehabgp.workflow import resolve_output, train, training_source
 
     out = resolve_output(cfg, cfg.output)
     overwrite = bool(cfg.overwrite)
     check_output(out, overwrite)
+    source = training_source(cfg)  # bad data is said before the run opens
     with tracked_run(cfg, run_name="train", base_dir=launch_dir(cfg), output_dir=output_dir(cfg)) as logger:
-        trained, metrics, _ = train(cfg)
+        trained, metrics, _ = train(cfg, source=source)
         trained.save(out, overwrite=overwrite)
         logger.metrics(metrics)
         logger.artifact(out)

@@ -175,6 +175,11 @@ def test_manifest_naming_a_missing_file(work, good_kinect):
     assert f"{manifest}:line 3" in line and "kinect/missing.txt" in line, line
     assert not (run_dir / "model.pt").exists()
     _no_leftovers(folder)
+    # with tracking on, the data are read before the run opens: no FAILED run, no store created for it
+    proc = run("rehabgp-train", "data=manifest", f"data.manifest={manifest}", f"hydra.run.dir={run_dir}",
+               "progress=false", "threads=1", cwd=folder)
+    assert "kinect/missing.txt" in _error_line(proc)
+    assert not (folder / "mlflow.db").exists() and not (folder / "mlartifacts").exists()
 
 
 def test_existing_output_is_kept_unless_overwrite(model, work, good_kinect, run_main):
