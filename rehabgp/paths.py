@@ -67,8 +67,9 @@ def input_file(cfg: DictConfig, key: str, what: str = "file", expected: str | No
     return path
 
 
-#: the folders the current run's directory brought into being: ``(run dir, the highest one created)``
-_created: dict[str, Path] = {}
+#: the folders the current run's directory brought into being: ``(run dir, the highest one created)``, and
+#: ``record``: an earlier run's Hydra record in that directory (its folder and files), put back if this run fails
+_created: dict[str, Any] = {}
 
 
 class RecordRunDir(Callback):
@@ -87,6 +88,9 @@ class RecordRunDir(Callback):
             run_dir = Path(os.path.abspath(str(OmegaConf.select(config, "hydra.run.dir"))))
         except Exception:  # an unresolvable run dir: Hydra says what is wrong; nothing is recorded
             return
+        record = run_dir / str(OmegaConf.select(config, "hydra.output_subdir") or ".hydra")
+        if record.is_dir():  # Hydra rewrites it before the command can refuse; a refused run puts it back
+            _created["record"] = (record, {p.name: p.read_bytes() for p in record.iterdir() if p.is_file()})
         top = None
         for folder in [run_dir, *run_dir.parents]:
             if folder.exists():
@@ -98,9 +102,21 @@ class RecordRunDir(Callback):
 
 def discard_run_dir() -> bool:
     """Remove a single run's directory if this run created it and Hydra's own files are all it holds
-    (the run failed before writing), with the empty parents the run created; whether it was removed."""
+    (the run failed before writing), with the empty parents the run created; whether it was removed. In a
+    directory an earlier run made, that run's Hydra record (``.hydra/``) is put back as it was."""
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
+
+    record = _created.pop("record", None)
+    if record is not None:
+        folder, files = record
+        if folder.is_dir():
+            for p in folder.iterdir():
+                if p.is_file() and p.name not in files:
+                    p.unlink()
+        folder.mkdir(parents=True, exist_ok=True)
+        for name, data in files.items():
+            (folder / name).write_bytes(data)
 
     try:
         hc = HydraConfig.get()

@@ -91,6 +91,24 @@ def test_a_successful_run_leaves_one_run_directory_named_after_its_command(tmp_p
     assert (runs[0] / ".hydra" / "config.yaml").is_file()
 
 
+def test_a_refused_run_leaves_an_earlier_runs_record_as_it_was(tmp_path):
+    """Reusing an earlier run's directory: Hydra rewrites its .hydra record before the command can refuse (here:
+    model.pt exists); the refused run puts the earlier record back, so the model beside it keeps its config."""
+    run_dir = tmp_path / "earlier"
+    record = run_dir / ".hydra"
+    record.mkdir(parents=True)
+    (record / "config.yaml").write_text("kernel: rbf  # the earlier run's\n")
+    (record / "overrides.yaml").write_text("[]\n")
+    (run_dir / "model.pt").write_bytes(b"the earlier run's model")
+    proc = run_cli("rehabgp-train", f"hydra.run.dir={run_dir}", "kernel=matern52", "tracking.enabled=false",
+                   cwd=tmp_path, timeout=120)
+    assert_one_line_error(proc, "rehabgp-train", "model.pt", "exists")
+    assert sorted(p.name for p in record.iterdir()) == ["config.yaml", "overrides.yaml"]
+    assert (record / "config.yaml").read_text() == "kernel: rbf  # the earlier run's\n"
+    assert (record / "overrides.yaml").read_text() == "[]\n"
+    assert (run_dir / "model.pt").read_bytes() == b"the earlier run's model"
+
+
 def test_arguments_are_read_from_the_source_without_importing_it():
     code = ("import sys; from rehabgp.cli.signature import source_arguments as a; "
             "print(a('rehabgp.models.SharedGPLVM')[:2], a('rehabgp.spaces.SensorSpace')[:2], "
