@@ -26,7 +26,7 @@ __all__ = ["run", "main", "compare_runs", "pick_metrics"]
 #: columns picked at most when ``metrics`` is not given
 MAX_AUTO_METRICS = 6
 #: the commands that log runs (the first word of a run's name)
-COMMANDS = ("adapt", "assess", "demo", "imitate", "keraal", "predict", "train")
+COMMANDS = ("adapt", "assess", "demo", "imitate", "keraal", "predict", "replay", "train")
 #: MLflow's run statuses
 STATUSES = ("FINISHED", "FAILED", "RUNNING", "SCHEDULED", "KILLED")
 

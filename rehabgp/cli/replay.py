@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import Any
 
 from omegaconf import DictConfig, OmegaConf
 
@@ -37,16 +38,16 @@ def robot_from_config(cfg: DictConfig, launch_relative=None):
 
 def run(cfg: DictConfig) -> dict:
     from rehabgp.sim.inputs import load_input, to_robot_recording
-    from rehabgp.sim.replay import replay
+    from rehabgp.sim.replay import SKELETON_MODES, replay
     from rehabgp.io import check_output
-    from rehabgp.sim.report import summary_line, summary_metrics
-    from rehabgp.tracking.mlflow_run import tracked_run
 
     src = input_file(cfg, "input", "file",
                      "a Move JSON, a Poppy mov/exo, a .npz/.csv trajectory or a skeleton recording")
     out = Path(str(cfg.output_dir))
     if out.exists() and not out.is_dir():
         raise DataError("output_dir= names a file; expected a directory", out)
+    if str(cfg.skeleton_mode) not in SKELETON_MODES:
+        raise ConfigError(f"skeleton_mode={cfg.skeleton_mode}: expected one of {', '.join(SKELETON_MODES)}")
     name = str(cfg.name or src.stem)
     overwrite = bool(cfg.overwrite)
     outputs = [out / f"{name}_report.json"] + [out / f"{name}.{ext}" for ext in ("gif", "mp4") if cfg[ext]]
@@ -62,7 +63,22 @@ def run(cfg: DictConfig) -> dict:
             raise DataError("skeleton= must be a skeleton recording", skel_path)
     if cfg.motors:
         robot_rec = robot_rec.select(list(cfg.motors))
+    created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
+    try:
+        return _replay(cfg, out, name, src, spec, robot_rec, skeleton, overwrite, replay)
+    except BaseException:
+        if created and out.is_dir() and not any(out.iterdir()):  # a failed replay leaves no empty folder
+            out.rmdir()
+        raise
+
+
+def _replay(cfg: DictConfig, out: Path, name: str, src: Path, spec: Any, robot_rec: Any, skeleton: Any,
+            overwrite: bool, replay: Any) -> dict:
+    """The replay into ``out`` (made), tracked as an MLflow run; its summary metrics."""
+    from rehabgp.sim.report import summary_line, summary_metrics
+    from rehabgp.tracking.mlflow_run import tracked_run
+
     camera = dict(OmegaConf.to_container(cfg.camera, resolve=True))
     camera["width"], camera["height"] = int(cfg.width), int(cfg.height)
     with tracked_run(cfg, run_name=f"replay {name}", base_dir=launch_dir(cfg), output_dir=out) as log:

@@ -34,6 +34,8 @@ __all__ = ["ReplayResult", "replay", "replay_to_gif", "resolve_robot", "trajecto
 logger = logging.getLogger(__name__)
 
 DEFAULT_RENDER_FPS = 10.0
+#: where a human skeleton is drawn: a panel beside the robot, or over it
+SKELETON_MODES = ("side", "overlay")
 #: replays with more rendered frames than this show a progress bar by default
 PROGRESS_THRESHOLD = 150
 
@@ -118,7 +120,7 @@ def replay(source: Recording | np.ndarray, motor_names: Sequence[str] | None = N
     angles, names, fps, meta = trajectory(source, motor_names, fps)
     if angles.shape[0] == 0:
         raise DataError("the trajectory has no frames")
-    if skeleton_mode not in ("side", "overlay"):
+    if skeleton_mode not in SKELETON_MODES:
         raise DataError(f"skeleton_mode must be 'side' or 'overlay', got {skeleton_mode!r}")
     known = [m for m in names if m in spec.limits]
     ignored = [m for m in names if m not in spec.limits]

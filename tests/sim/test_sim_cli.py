@@ -87,6 +87,18 @@ def test_errors(tmp_path):
     (tmp_path / "x.json").write_text("{}")  # an input that exists: the robot is the error
     with pytest.raises(PluginError, match="not a file"):
         run(_cfg(tmp_path, "input=x.json", "robot.urdf=nowhere.urdf"))
+    with pytest.raises(ConfigError, match="skeleton_mode=top: expected one of side, overlay"):
+        run(_cfg(tmp_path, "input=x.json", "skeleton_mode=top"))
+    assert not (tmp_path / "out").exists()  # refused before the output folder is made
+
+
+def test_a_failed_replay_leaves_no_empty_output_folder(tmp_path):
+    from rehabgp.cli.replay import run
+
+    np.savez(tmp_path / "angles.npz", angles=np.zeros((5, 1)), motors=np.array(["no_such_motor"]))
+    with pytest.raises(DataError):
+        run(_cfg(tmp_path, "input=angles.npz"))
+    assert not (tmp_path / "out").exists()
 
 
 @pytest.mark.skipif(shutil.which("rehabgp-replay") is None, reason="console script not installed")
