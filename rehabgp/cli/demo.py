@@ -39,6 +39,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     with tracked_run(cfg, run_name="demo", base_dir=launch_dir(cfg), output_dir=out_dir) as logger:
         trained, train_metrics, source = train(cfg, source=source)
         trained.save(model_path, overwrite=bool(cfg.overwrite))
+        logger.artifact(model_path)  # as rehabgp-train logs it: the run holds the model its tables came from
         logger.metrics({f"train.{k}": v for k, v in train_metrics.items()})
         results: dict[str, Any] = {"train": train_metrics}
         stages = {"train": time.perf_counter() - start}  # data, fit and model file

@@ -55,7 +55,7 @@ def test_demo_run_is_tracked(demo, launch_dir):
     metrics = run.data.metrics
     assert metrics["mapping.CTK.patient.rmse_deg"] == pytest.approx(results["mapping"]["CTK"]["patient"]["rmse_deg"])
     assert "train.log_likelihood" in metrics and "seconds" in metrics
-    assert {"config.yaml", "results.json"} <= artifact_paths(mlflow_client(launch_dir), run.info.run_id)
+    assert {"config.yaml", "results.json", "model.pt"} <= artifact_paths(mlflow_client(launch_dir), run.info.run_id)
 
 
 @pytest.mark.slow
