@@ -21,6 +21,8 @@ from torch import nn
 from rehabgp.errors import ConfigError, DataError, NumericalError
 from rehabgp.models.backconstraint import RBFBackConstraint, median_bandwidth
 from rehabgp.models.device import resolve_device
+from rehabgp.models.gplvm_settings import (check_choices, check_counts, check_restarts, check_view_weights,
+                                             check_warm_start)
 from rehabgp.models.gplvm_state import GPLVMState
 from rehabgp.models.kernels import kernel_spec, make_kernel, prior_spec
 from rehabgp.models.inference import LatentInference
@@ -42,21 +44,6 @@ SPARSE_BACK_CENTRES = 256
 #: on the benchmark's 1,000 frames and cost the sparse fit most of its held-out accuracy; at ``1e-9`` it
 #: follows it to about 0.1 %
 SPARSE_WARM_RIDGE = 1e-9
-
-
-def _check_view_weights(view_weights: Mapping[str, float] | None) -> dict[str, float]:
-    """``{view: weight}`` with positive finite weights (``ConfigError`` otherwise)."""
-    if view_weights is None:
-        return {}
-    if not isinstance(view_weights, Mapping):
-        raise ConfigError(f"view_weights must be a mapping {{view name: weight}}, got {view_weights!r}")
-    out: dict[str, float] = {}
-    for name, weight in view_weights.items():
-        bad = isinstance(weight, bool) or not isinstance(weight, (int, float))
-        if bad or not math.isfinite(float(weight)) or float(weight) <= 0.0:
-            raise ConfigError(f"view_weights[{name!r}] must be a positive number, got {weight!r}")
-        out[str(name)] = float(weight)
-    return out
 
 
 class SharedGPLVM(GPLVMState, LatentInference, JointObjective, ModelFile, Parameterized):
@@ -141,14 +128,7 @@ class SharedGPLVM(GPLVMState, LatentInference, JointObjective, ModelFile, Parame
         super().__init__()
         #: the ``torch.device`` every tensor of the model lives on (``auto`` resolved)
         self.device = resolve_device(device)
-        if int(latent_dim) < 1:
-            raise ConfigError(f"latent_dim must be >= 1, got {latent_dim}")
-        if optimizer not in ("lbfgs", "torch_lbfgs", "adam"):
-            raise ConfigError(f"optimizer must be 'lbfgs', 'torch_lbfgs' or 'adam', got {optimizer!r}")
-        if standardise not in ("view", "column"):
-            raise ConfigError(f"standardise must be 'view' or 'column', got {standardise!r}")
-        if init not in ("pca", "pca_back"):
-            raise ConfigError(f"init must be 'pca' or 'pca_back', got {init!r}")
+        check_choices(latent_dim=latent_dim, optimizer=optimizer, standardise=standardise, init=init)
         self.latent_dim = int(latent_dim)
         self.kernel_config = kernel_spec(kernel)
         make_kernel(input_dim=self.latent_dim, **self.kernel_config)  # fail early on a bad kernel
@@ -162,41 +142,18 @@ class SharedGPLVM(GPLVMState, LatentInference, JointObjective, ModelFile, Parame
         self.tol = float(tol)
         self.init = init
         self.seed = int(seed)
-        if inducing is not None and inducing != "auto":
-            try:
-                bad = isinstance(inducing, bool) or int(inducing) < 1
-            except (TypeError, ValueError):
-                bad = True
-            if bad:
-                raise ConfigError(f"inducing must be null (exact model), a positive number of inducing points or "
-                                  f"'auto', got {inducing!r}")
-        if back_centres is not None and (isinstance(back_centres, bool) or int(back_centres) < 1):
-            raise ConfigError(f"back_centres must be null or a positive int, got {back_centres!r}")
+        check_counts(inducing=inducing, back_centres=back_centres, max_exact_frames=max_exact_frames)
         self.inducing = None if inducing is None else inducing if inducing == "auto" else int(inducing)
         #: the inducing setting of the current fit: ``inducing``, or ``"auto"`` where a fit switched past
         #: ``max_exact_frames`` (the configured ``inducing`` stays as given, so a refit on fewer frames is exact)
         self.fit_inducing = self.inducing
         self.back_centres = None if back_centres is None else int(back_centres)
-        if max_exact_frames is not None and (isinstance(max_exact_frames, bool) or int(max_exact_frames) < 1):
-            raise ConfigError(f"max_exact_frames must be null or a positive int, got {max_exact_frames!r}")
         self.max_exact_frames = None if max_exact_frames is None else int(max_exact_frames)
-        if warm_start is not None:
-            bad = isinstance(warm_start, bool) or not isinstance(warm_start, (int, float))
-            if bad or (isinstance(warm_start, float) and not 0.0 < warm_start < 1.0) or (
-                    isinstance(warm_start, int) and warm_start < 2):
-                raise ConfigError(f"warm_start must be null, a fraction in (0, 1) or a number of frames >= 2, "
-                                  f"got {warm_start!r}")
+        check_warm_start(warm_start, warm_levels, warm_iters)
         self.warm_start = warm_start
-        if isinstance(warm_levels, bool) or not isinstance(warm_levels, int) or warm_levels < 1:
-            raise ConfigError(f"warm_levels must be a positive int, got {warm_levels!r}")
-        if not 0.0 < float(warm_iters) <= 1.0:
-            raise ConfigError(f"warm_iters must be a fraction in (0, 1], got {warm_iters!r}")
         self.warm_levels, self.warm_iters = int(warm_levels), float(warm_iters)
-        self.view_weights = _check_view_weights(view_weights)
-        if isinstance(restarts, bool) or not isinstance(restarts, int) or restarts < 1:
-            raise ConfigError(f"restarts must be a positive int, got {restarts!r}")
-        if not float(restart_scale) >= 0.0:
-            raise ConfigError(f"restart_scale must be >= 0, got {restart_scale!r}")
+        self.view_weights = check_view_weights(view_weights)
+        check_restarts(restarts, restart_scale)
         self.restarts, self.restart_scale = int(restarts), float(restart_scale)
         #: the restart whose optimum was kept (0 without restarts)
         self.restart_chosen = 0
