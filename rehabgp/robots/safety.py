@@ -28,7 +28,7 @@ from rehabgp.errors import RehabgpError
 from rehabgp.robots.spec import RobotSpec
 
 __all__ = ["SafetyError", "SafetyReport", "check_mode", "speed_limits", "check_motion", "limit_speed",
-           "make_safe", "StreamGuard", "MODES"]
+           "make_safe", "hold_nonfinite", "StreamGuard", "MODES"]
 
 MODES = ("limit", "strict")
 _MARGIN = 1.0 - 1e-9  # the limiter stays a hair under the limit so that a check with '>' passes
@@ -51,10 +51,11 @@ class SafetyReport:
     speed_limit: dict[str, float] = field(default_factory=dict)   # motor -> the limit applied
     max_speed_out: dict[str, float] = field(default_factory=dict)  # motor -> max |speed| of the output
     unrated: list[str] = field(default_factory=list)
+    nonfinite: dict[str, int] = field(default_factory=dict)       # motor -> NaN or infinite angles (held)
 
     @property
     def violations(self) -> bool:
-        return bool(self.limit_angles or self.speed_frames)
+        return bool(self.limit_angles or self.speed_frames or self.nonfinite)
 
     def _worst(self) -> str:
         ratio = {m: self.max_speed[m] / self.speed_limit[m] for m in self.speed_frames}
@@ -67,6 +68,9 @@ class SafetyReport:
             text = f"safety: within joint limits and speed limits ({self.frames} frames at {self.fps:g} Hz)"
         else:
             found = []
+            if self.nonfinite:
+                found.append(f"{sum(self.nonfinite.values())} non-finite angle(s) on {len(self.nonfinite)} motor(s) "
+                             f"({', '.join(sorted(self.nonfinite))}), held at the last finite angle")
             if self.limit_angles:
                 found.append(f"{sum(self.limit_angles.values())} angle(s) beyond the joint limits on "
                              f"{len(self.limit_angles)} motor(s) ({', '.join(sorted(self.limit_angles))})")
@@ -84,7 +88,8 @@ class SafetyReport:
         """Scalar metrics for the run's tracking."""
         worst_in = max((self.max_speed[m] / v for m, v in self.speed_limit.items() if v), default=0.0)
         worst_out = max((self.max_speed_out.get(m, 0.0) / v for m, v in self.speed_limit.items() if v), default=0.0)
-        return {f"{prefix}clipped_angles": float(sum(self.limit_angles.values())),
+        return {f"{prefix}nonfinite_angles": float(sum(self.nonfinite.values())),
+                f"{prefix}clipped_angles": float(sum(self.limit_angles.values())),
                 f"{prefix}speed_limited_steps": float(sum(self.speed_frames.values())),
                 f"{prefix}speed_limited_motors": float(len(self.speed_frames)),
                 f"{prefix}max_speed_ratio_in": float(worst_in),
@@ -94,7 +99,7 @@ class SafetyReport:
         return {"frames": self.frames, "fps": self.fps, "mode": self.mode, "limit_angles": self.limit_angles,
                 "speed_frames": self.speed_frames, "max_speed_deg_s": self.max_speed,
                 "speed_limit_deg_s": self.speed_limit, "max_speed_out_deg_s": self.max_speed_out,
-                "unrated": self.unrated}
+                "unrated": self.unrated, "nonfinite": self.nonfinite}
 
 
 def check_mode(mode: str) -> str:
@@ -159,13 +164,33 @@ def limit_speed(angles: np.ndarray, limits: np.ndarray, fps: float) -> np.ndarra
     return 0.5 * (forward + backward)
 
 
+def hold_nonfinite(angles: np.ndarray) -> np.ndarray:
+    """``(T, M)`` angles with each NaN or infinite one replaced by its motor's last finite angle (the first finite
+    one before any; 0 for a motor with none): a robot must never be sent a NaN command."""
+    A = np.array(angles, dtype=np.float64)
+    bad = ~np.isfinite(A)
+    if not bad.any():
+        return A
+    for j in np.flatnonzero(bad.any(axis=0)):
+        good = np.flatnonzero(~bad[:, j])
+        if good.size == 0:
+            A[:, j] = 0.0
+            continue
+        last = np.maximum.accumulate(np.where(bad[:, j], -1, np.arange(len(A))))  # the last finite frame so far
+        A[:, j] = A[np.where(last < 0, good[0], last), j]
+    return A
+
+
 def check_motion(angles: np.ndarray, motors: Sequence[str], spec: RobotSpec, fps: float,
                  max_speed: float | Mapping[str, float] | None = None, mode: str = "limit") -> SafetyReport:
-    """What in ``angles`` is beyond the joint limits or the speed limits (nothing changed)."""
-    A = np.asarray(angles, dtype=np.float64)
+    """What in ``angles`` is non-finite, beyond the joint limits or the speed limits (nothing changed)."""
+    raw = np.asarray(angles, dtype=np.float64)
+    A = hold_nonfinite(raw)
     low, high = spec.limit_arrays(list(motors))
     limits, unrated = speed_limits(spec, motors, max_speed)
     report = SafetyReport(frames=int(len(A)), fps=float(fps), mode=mode, unrated=unrated)
+    bad = (~np.isfinite(raw)).sum(axis=0) if raw.size else np.zeros(len(motors), dtype=int)
+    report.nonfinite = {m: int(bad[j]) for j, m in enumerate(motors) if bad[j]}
     beyond = ((A < low) | (A > high)).sum(axis=0)
     speed = np.abs(np.diff(np.clip(A, low, high), axis=0)) * float(fps) if len(A) > 1 else np.zeros((0, len(motors)))
     over = (speed > limits).sum(axis=0)
@@ -197,7 +222,7 @@ def make_safe(angles: np.ndarray, motors: Sequence[str], spec: RobotSpec, fps: f
         raise SafetyError(report.line())
     low, high = spec.limit_arrays(list(motors))
     limits, _ = speed_limits(spec, motors, max_speed)
-    safe = limit_speed(np.clip(angles, low, high), limits, fps)
+    safe = limit_speed(np.clip(hold_nonfinite(angles), low, high), limits, fps)
     speed = np.abs(np.diff(safe, axis=0)) * float(fps) if len(safe) > 1 else np.zeros((0, len(motors)))
     report.max_speed_out = {m: float(speed[:, j].max()) if len(speed) else 0.0 for j, m in enumerate(motors)}
     return safe, report
@@ -230,8 +255,17 @@ class StreamGuard:
 
     def __call__(self, angles: np.ndarray) -> np.ndarray:
         """The frame to send: within the limits and at most one speed-limit step from the last one."""
-        a = np.asarray(angles, dtype=np.float64)
+        a = np.array(angles, dtype=np.float64)
         r = self.report
+        bad = ~np.isfinite(a)
+        if bad.any():  # never sent: held at the last frame sent (the rest pose, 0 within the limits, at first)
+            for j in np.flatnonzero(bad):
+                r.nonfinite[self.motors[j]] = r.nonfinite.get(self.motors[j], 0) + 1
+            if self.mode == "strict":
+                index = r.frames
+                self._count(np.zeros(len(a), dtype=bool), np.zeros(len(a), dtype=bool))
+                raise SafetyError(f"frame {index}: " + r.line())
+            a[bad] = (np.clip(0.0, self.low, self.high) if self.previous is None else self.previous)[bad]
         beyond = (a < self.low) | (a > self.high)
         clipped = np.clip(a, self.low, self.high)
         out = clipped

@@ -158,3 +158,32 @@ def test_check_motion_reports_without_changing(spec):
     report = check_motion(A, spec.motor_names, spec, FPS)
     assert report.speed_frames == {spec.motor_names[0]: 2}
     assert A[3, 0] == 40.0
+
+
+def test_a_nan_command_is_never_sent(spec):
+    """A NaN or infinite angle (a model fed a corrupt frame) is held at the motor's last finite angle, said in the
+    report, and refused with safety=strict: in a file and in a stream."""
+    from rehabgp.robots.safety import hold_nonfinite
+
+    motors = spec.motor_names
+    A = smooth_motion(spec)
+    A[50:53, 2] = np.nan
+    A[0, 4] = np.inf
+    out, report = make_safe(A, motors, spec, FPS)
+    assert np.isfinite(out).all()
+    assert report.nonfinite == {motors[2]: 3, motors[4]: 1} and report.violations
+    assert "4 non-finite angle(s) on 2 motor(s)" in report.line()
+    assert report.metrics()["safety.nonfinite_angles"] == 4.0
+    held = hold_nonfinite(A)
+    np.testing.assert_array_equal(held[50:53, 2], A[49, 2])  # the last finite angle before
+    assert held[0, 4] == A[1, 4]  # none before: the first finite one
+    assert (hold_nonfinite(np.full((3, 1), np.nan)) == 0.0).all()
+    with pytest.raises(SafetyError, match="non-finite"):
+        make_safe(A, motors, spec, FPS, mode="strict")
+    guard = StreamGuard(spec, motors, FPS)
+    sent = np.array([guard(a) for a in A])
+    assert np.isfinite(sent).all() and guard.report.nonfinite == {motors[2]: 3, motors[4]: 1}
+    np.testing.assert_array_equal(sent[50:53, 2], sent[49, 2])
+    strict = StreamGuard(spec, motors, FPS, mode="strict")
+    with pytest.raises(SafetyError, match="frame 0: .*non-finite"):
+        strict(A[0])
