@@ -20,6 +20,7 @@ from rehabgp.concurrency import part_workers
 from rehabgp.errors import ConfigError, DataError
 from rehabgp.models.device import resolve_device
 from rehabgp.models.gplvm import SharedGPLVM
+from rehabgp.models.inference import finite as _finite
 from rehabgp.models.persistence import ModelFile
 from rehabgp.models.progress import FitProgress
 from rehabgp.models.refine import refine_latent
@@ -123,6 +124,7 @@ class BodyPartModel(ModelFile, nn.Module):
             arr = arr[None, :]
         if arr.ndim != 2 or arr.shape[1] != dim:
             raise DataError(f"{what}: expected (T, {dim}) features, got shape {arr.shape}")
+        _finite(arr, what)
         return arr
 
     def fit(self, human: Any, robot: Any, max_iter: int | None = None, progress: bool = False,

@@ -18,10 +18,19 @@ from rehabgp.models.linalg import cholesky_with_jitter
 from rehabgp.models.uncertain import expected_rbf_mean, is_squared_exponential
 from rehabgp.models.views import GPView
 
-__all__ = ["SMALL_BATCH", "LatentInference"]
+__all__ = ["SMALL_BATCH", "LatentInference", "finite"]
 
 #: ``latent`` and ``predict`` take a numpy path (no torch call, cached factors) for at most this many points
 SMALL_BATCH = 32
+
+
+def finite(array: np.ndarray, what: str) -> np.ndarray:
+    """``array``, refused with a :class:`DataError` naming its first non-finite row (a NaN or infinite value
+    would come out as NaN robot angles, which nothing downstream can act on)."""
+    if array.size and not np.isfinite(array).all():
+        row = int(np.flatnonzero(~np.isfinite(array).reshape(len(array), -1).all(axis=1))[0])
+        raise DataError(f"{what}: NaN or infinite values (first at row {row}); repair or drop those frames")
+    return array
 
 
 class LatentInference:
@@ -46,6 +55,7 @@ class LatentInference:
         arr = np.asarray(Y, dtype=np.float64)
         if arr.ndim == 1:
             arr = arr[None, :]
+        finite(arr, f"view {name!r}")
         if arr.ndim == 2 and arr.shape[0] <= SMALL_BATCH:
             small = self._small_back_constraint(name)
             if small is not None and arr.shape[1] == small[0].shape[1]:
@@ -116,6 +126,7 @@ class LatentInference:
         Xn = np.asarray(X, dtype=np.float64)
         if Xn.ndim != 2 or Xn.shape[1] != self.latent_dim:
             raise DataError(f"latent points must be (M, {self.latent_dim}), got {tuple(Xn.shape)}")
+        finite(Xn, "latent points")
         gp = views[view]
         if not full_cov and Xn.shape[0] <= SMALL_BATCH and type(gp) is GPView:
             small = gp.predict_small(Xn, include_noise=include_noise)

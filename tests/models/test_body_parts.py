@@ -45,6 +45,10 @@ def test_learned_mapping_beats_the_mean_pose_on_the_patient(spaces):
         learned = rmse(mean, truth)
         baseline = rmse(np.broadcast_to(mean_pose, truth.shape), truth)
         assert learned < 0.4 * baseline, (seq.exercise, learned, baseline)
+    corrupt = human_space.encode(patient[0].human)[:3].copy()
+    corrupt[1, 5] = np.nan
+    with pytest.raises(DataError, match="NaN or infinite values \\(first at row 1\\)"):
+        model.map_to_robot(corrupt)  # a refusal, not NaN robot angles
 
 
 # ---------------------------------------------------------------------- partition

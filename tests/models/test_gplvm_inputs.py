@@ -85,3 +85,16 @@ def test_duplicate_rows_fit():
     views = {k: np.r_[v, v] for k, v in views.items()}  # every frame twice
     model = SharedGPLVM(max_iter=5).fit(views)
     assert math.isfinite(model.log_likelihood())
+
+
+def test_non_finite_queries_are_refused_not_answered_with_nan(gplvm):
+    """A NaN or infinite feature or latent coordinate is a DataError naming its row, on the small-batch numpy path
+    and on the torch path alike (it came out as NaN latent points and robot angles)."""
+    model, views = gplvm
+    Y = views["human"][:40].copy()
+    Y[3, 1] = np.nan
+    for rows in (Y[:5], Y):  # a few frames (numpy path), more than SMALL_BATCH (torch path)
+        with pytest.raises(DataError, match="NaN or infinite values \\(first at row 3\\)"):
+            model.latent({"human": rows})
+    with pytest.raises(DataError, match="latent points: NaN or infinite"):
+        model.predict("robot", np.array([[np.inf, 0.0]]))
