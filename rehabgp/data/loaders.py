@@ -121,7 +121,10 @@ def _detect(path: str | os.PathLike, formats: dict[str, RecordingFormat]) -> tup
 
     The content decides between a JSON document and a text table whatever the extension (a
     BlazePose file saved as ``.txt`` is still BlazePose); within a kind, the KERAAL name's
-    modality (``-Kinect-``, ``-Vicon-``, ``-BP-``, ``-OP-``) is trusted, else the content's shape.
+    modality (``-Kinect-``, ``-Vicon-``, ``-BP-``, ``-OP-``) is taken where the content fits it, else the
+    format the content fits (``ideal_openpose.json`` written by ``rehabgp-imitate`` is a Move file, a BlazePose
+    recording named ``post_op.json`` is BlazePose); where the content fits none, the named format's loader says
+    what is wrong with it.
     """
     p = Path(path)
     if p.suffix.lower() == ".anvil":
@@ -135,18 +138,25 @@ def _detect(path: str | os.PathLike, formats: dict[str, RecordingFormat]) -> tup
     if head in "{[":
         doc = read_json(path)
         if named is not None and named.is_json:
-            return named.name, doc
+            if isinstance(doc, dict) and named.json_detect(doc):
+                return named.name, doc
+            try:
+                return _json_modality(doc, path, formats), doc
+            except DataError:
+                return named.name, doc  # its loader names what the file lacks
         return _json_modality(doc, path, formats), doc
     if head == "<":
         raise DataError(f"an XML document (an Anvil annotation?) is no recording: expected "
                         f"{expected_formats(formats)}", path)
-    if named is not None and named.text_widths:
-        return named.name, None
     first = next(line for line in text.splitlines() if line.strip())
     width = len(first.split())
+    if named is not None and named.text_widths and width in named.text_widths:
+        return named.name, None
     for fmt in formats.values():
         if width in fmt.text_widths:
             return fmt.name, None
+    if named is not None and named.text_widths:
+        return named.name, None  # its loader names the line that does not fit
     raise DataError(f"a text line of {width} values is no recording format rehabgp knows: expected "
                     f"{expected_formats(formats)}", path, "line 1")
 

@@ -42,6 +42,28 @@ def test_content_decides_when_the_name_is_silent(keraal, tmp_path, sample, modal
     assert load_recording(neutral).n_frames == load_recording(src).n_frames
 
 
+@pytest.mark.parametrize("sample, misleading, modality", [
+    ("group3/kinect/G3-Kinect-CTK-P1T1-Unknown-C-0.txt", "G3-Vicon-CTK-P1T1-Unknown-C-0.txt", "kinect"),
+    ("group3/blazepose/G3-BP-ELK-P1T1-Unknown-C-0.json", "patient12_post_op_ELK.json", "blazepose"),
+    ("group3/openpose/G3-OP-CTK-P1T1-Unknown-C-0.json", "G3-BP-CTK-P1T1-Unknown-C-0.json", "openpose"),
+])
+def test_content_beats_a_name_that_says_another_sensor(keraal, tmp_path, sample, misleading, modality):
+    """A sensor word in the name is taken only where the content fits that sensor ('op' in 'post_op' is no
+    OpenPose file; a Kinect table named -Vicon- is Kinect)."""
+    src = need(KERAAL / sample)
+    renamed = write_file(tmp_path, misleading, src.read_bytes())
+    assert detect_modality(renamed) == modality
+    assert load_recording(renamed).n_frames == load_recording(src).n_frames
+
+
+def test_a_move_file_named_after_a_sensor_is_a_move_file(tmp_path):
+    """rehabgp-imitate's output for an OpenPose model (``ideal_openpose.json``) replays as the Move file it is."""
+    path = tmp_path / "ideal_openpose.json"
+    save_move(np.zeros((5, 2)), ["l_elbow_y", "r_elbow_y"], path)
+    assert detect_modality(path) == "move"
+    assert load_recording(path).n_frames == 5
+
+
 def test_exo_and_move_by_schema(keraal, tmp_path):
     exo = need(KERAAL / "poppyMovements" / "exo" / "cacheTeteKine.json")
     assert detect_modality(exo) == "exo"
