@@ -8,6 +8,7 @@ import functools
 import logging
 import os
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -180,6 +181,7 @@ def training_source(cfg: DictConfig) -> PairedSource:
     """``cfg.data``'s source with every recording read and at least one training sequence of ``cfg.human_role``:
     what a command calls before it opens its run, so that bad data is said in one line and no failed run is
     left behind. Give it to :func:`train` (``source=``)."""
+    configure_threads(cfg)  # reading and pairing the recordings keep to threads= as the fit does
     human_space = build_human_space(cfg.sensor)
     robot_space = build_robot_space(cfg.robot)
     source = build_source(cfg.data, sensor=human_space, robot=robot_space.spec)
@@ -227,9 +229,25 @@ def train(cfg: DictConfig, source: PairedSource | None = None, progress: bool | 
                 "trained_on": training_summary(train_seqs, container(cfg.data), str(human_space.name),
                                                stride, H.shape[0]),
                 "human_density": FeatureDensity.fit(H).to_dict(),
-                "config": container(cfg) if "paths" not in cfg else
-                {k: container(v) for k, v in cfg.items() if k not in ("paths",)}}
+                "config": _recorded_config(cfg)}
     return TrainedModel(model, human_space, robot_space, metadata), metrics, source
+
+
+#: the data config's keys that name a file or folder (read relative to the working directory)
+DATA_PATH_KEYS = ("root", "manifest")
+
+
+def _recorded_config(cfg: DictConfig) -> dict[str, Any]:
+    """The config a model file records, its data paths made absolute: the commands that read the training data
+    again (assess, adapt, imitate without ``demos=``) run from other folders than ``rehabgp-train`` did."""
+    config = container(cfg) if "paths" not in cfg else {k: container(v) for k, v in cfg.items() if k != "paths"}
+    data = config.get("data") if isinstance(config, dict) else None
+    if isinstance(data, dict):
+        for key in DATA_PATH_KEYS:
+            value = data.get(key)
+            if isinstance(value, str) and value not in ("", "???") and not os.path.isabs(os.path.expanduser(value)):
+                data[key] = str(Path(os.path.expanduser(value)).resolve())
+    return config
 
 
 def load_trained(path: str | os.PathLike) -> TrainedModel:

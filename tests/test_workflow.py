@@ -17,3 +17,20 @@ def test_configure_threads_sets_torch_and_follows_the_thread_policy_when_unset()
         assert 1 <= auto <= available_cores() and torch.get_num_threads() == auto
     finally:
         torch.set_num_threads(before)
+
+
+def test_a_model_file_records_its_data_paths_absolute(tmp_path, monkeypatch):
+    """A relative data.root (or data.manifest) is recorded as the folder it named from where training ran: the
+    commands that read the training data again run from other folders."""
+    from omegaconf import OmegaConf
+
+    from rehabgp.workflow import _recorded_config
+
+    monkeypatch.chdir(tmp_path)
+    cfg = OmegaConf.create({"data": {"root": "data/keraal", "manifest": None, "stride": 3},
+                            "paths": {"launch_dir": str(tmp_path)}, "seed": 0})
+    recorded = _recorded_config(cfg)
+    assert recorded["data"]["root"] == str(tmp_path.resolve() / "data" / "keraal")
+    assert recorded["data"]["manifest"] is None and recorded["data"]["stride"] == 3 and "paths" not in recorded
+    absolute = OmegaConf.create({"data": {"manifest": str(tmp_path / "m.csv")}})
+    assert _recorded_config(absolute)["data"]["manifest"] == str(tmp_path / "m.csv")
