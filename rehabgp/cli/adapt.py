@@ -30,7 +30,7 @@ from typing import Any
 
 from omegaconf import DictConfig, ListConfig
 
-from rehabgp.cli.app import hydra_command, required
+from rehabgp.cli.app import hydra_command, required, to_stderr
 from rehabgp.paths import input_file, launch_dir, output_dir, output_path, resolve_input
 from rehabgp.errors import ConfigError, DataError
 
@@ -89,7 +89,10 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     _required(cfg, "model_path")
     model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
     exercise = str(_required(cfg, "exercise"))
-    patient_paths = recording_paths(cfg, _required(cfg, "patient"), "patient")
+    from rehabgp.data.filenames import of_exercise
+
+    patient_paths = of_exercise(recording_paths(cfg, _required(cfg, "patient"), "patient"), exercise,
+                                f"patient={cfg.patient}", to_stderr)
     role = str(cfg.role)
     out = output_path(cfg, cfg.output)
     overwrite = bool(cfg.overwrite)
@@ -110,7 +113,8 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     # every input is read before the run opens: bad input is said in one line, no failed run left behind
     patient = [trained.human_space.encode(load_recording(p)) for p in patient_paths]
     if cfg.demonstrations:
-        demo_paths = recording_paths(cfg, cfg.demonstrations, "demonstrations")
+        demo_paths = of_exercise(recording_paths(cfg, cfg.demonstrations, "demonstrations"), exercise,
+                                 f"demonstrations={cfg.demonstrations}", to_stderr)
         demos = [trained.human_space.encode(load_recording(p)) for p in demo_paths]
     else:
         demos = therapist_demonstrations(trained, exercise)

@@ -21,9 +21,15 @@ from omegaconf import DictConfig, OmegaConf
 from rehabgp.errors import RehabgpError
 from rehabgp.paths import discard_run_dir, input_file, launch_dir, output_dir, output_path, resolve_input  # re-exported
 
-__all__ = ["hydra_command", "output_dir", "output_path", "launch_dir", "resolve_input", "input_file", "required"]
+__all__ = ["hydra_command", "output_dir", "output_path", "launch_dir", "resolve_input", "input_file", "required",
+           "to_stderr"]
 
 CONFIG_PATH = "pkg://rehabgp_conf"
+
+
+def to_stderr(message: str) -> None:
+    """A note for the user on standard error (where a command's one-line notes go, beside its safety line)."""
+    print(message, file=sys.stderr)
 
 
 def required(cfg: DictConfig, key: str, example: str) -> Any:

@@ -11,7 +11,7 @@ from typing import Any
 
 from omegaconf import DictConfig
 
-from rehabgp.cli.app import hydra_command
+from rehabgp.cli.app import hydra_command, to_stderr
 from rehabgp.paths import input_file, launch_dir, output_dir, resolve_input
 from rehabgp.errors import ConfigError
 
@@ -108,21 +108,10 @@ def _demonstrations(spec: Any, exercise: str) -> list:
     A folder of a KERAAL download holds every exercise's recordings: they are left out, and said so;
     a name that says no exercise is kept. Refused when every recording named is of another exercise.
     """
-    import sys
-
-    from rehabgp.data.filenames import parse_keraal_name
+    from rehabgp.data.filenames import of_exercise
     from rehabgp.data.loaders import load_recordings, recording_paths
 
-    paths = recording_paths(spec)
-    said = {p: parse_keraal_name(p).get("exercise") for p in paths}
-    others = [p for p in paths if said[p] not in (None, exercise)]
-    if len(others) == len(paths):
-        raise ConfigError(f"demos={spec}: no recording of {exercise} (the file names say "
-                          f"{sorted({str(said[p]) for p in paths})})")
-    if others:
-        print(f"demos={spec}: {len(others)} recording{'s' * (len(others) != 1)} of other exercises left out "
-              f"({', '.join(sorted({str(said[p]) for p in others}))} by their names)", file=sys.stderr)
-    return [rec for p in paths if p not in others for rec in load_recordings(p)]
+    return [rec for p in of_exercise(recording_paths(spec), exercise, f"demos={spec}", to_stderr) for rec in load_recordings(p)]
 
 
 def _figures(trained: Any, ideal: Any, demos: list, out_dir: Any, logger: Any) -> None:

@@ -16,12 +16,15 @@ exercise code is recognised from the prefix.
 """
 from __future__ import annotations
 
+import logging
 import os
 import re
 from pathlib import PurePath
-from typing import Any
+from typing import Any, Callable, Sequence
 
-__all__ = ["MODALITIES", "EXERCISES", "parse_keraal_name"]
+__all__ = ["MODALITIES", "EXERCISES", "parse_keraal_name", "of_exercise"]
+
+log = logging.getLogger("rehabgp.data")
 
 #: modality codes of the file names, and the long names they may be written as
 MODALITIES = {
@@ -117,3 +120,24 @@ def parse_keraal_name(path: str | os.PathLike[str]) -> dict[str, Any]:
                 out["unparsed"] = []
                 break
     return out
+
+
+def of_exercise(paths: Sequence[Any], exercise: str, option: str, say: Callable[[str], None] | None = None
+                ) -> list[Any]:
+    """The ``paths`` whose KERAAL-style name says ``exercise`` or no exercise; those of other exercises are left
+    out, said in one line (a KERAAL folder holds every exercise), refused in one line where none is left.
+
+    :param option: the command-line option that named them (``demos=PATH``), for the messages.
+    :param say: where the note goes (default: a logging warning; the commands print it on stderr).
+    """
+    from rehabgp.errors import ConfigError
+
+    said = {p: parse_keraal_name(p).get("exercise") for p in paths}
+    others = [p for p in paths if said[p] not in (None, exercise)]
+    if others and len(others) == len(paths):
+        raise ConfigError(f"{option}: no recording of {exercise} (the file names say "
+                          f"{sorted({str(said[p]) for p in paths})})")
+    if others:
+        (say or log.warning)(f"{option}: {len(others)} recording{'s' * (len(others) != 1)} of other exercises left "
+                             f"out ({', '.join(sorted({str(said[p]) for p in others}))} by their names)")
+    return [p for p in paths if p not in others]

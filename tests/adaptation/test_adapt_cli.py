@@ -112,9 +112,13 @@ def test_rehabgp_adapt_errors(files):
     root, model_path, patient = files
     with pytest.raises(DataError, match="no such file"):
         run(_adapt_cfg(root, model_path, root / "missing.txt", root / "x.pt"))
+    # a patient recording whose name says another exercise than the one adapted for
+    with pytest.raises(ConfigError, match=r"no recording of CTK \(the file names say \['RTK'\]\)"):
+        run(_adapt_cfg(root, model_path, patient["arms_not_raised"], root / "y.pt", extra=["exercise=CTK"]))
+    unnamed = root / "patient_session.txt"
+    unnamed.write_bytes(patient["arms_not_raised"].read_bytes())
     with pytest.raises(ConfigError, match="not in the model's data source"):
-        cfg = _adapt_cfg(root, model_path, patient["arms_not_raised"], root / "y.pt", extra=["exercise=CTK"])
-        run(cfg)
+        run(_adapt_cfg(root, model_path, unnamed, root / "y.pt", extra=["exercise=CTK"]))
     with pytest.raises(ConfigError, match="therapist's back constraint"):
         run(_adapt_cfg(root, model_path, patient["arms_not_raised"], root / "z.pt", extra=["role=therapist"]))
     # the unadapted model has no patient role: predict says to adapt first
