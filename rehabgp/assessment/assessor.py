@@ -241,7 +241,7 @@ class Assessor:
             return [(p, a, b) for p, v in scores.items() for a, b in rule(v)]
 
         def segments(found: list[tuple[str, int, int]]) -> list[dict[str, Any]]:
-            out = [{"start_s": round(index[a] / self.fps, 4), "end_s": round((index[b] + 1) / self.fps, 4),
+            out = [{"start_s": round(float(index[a]) / self.fps, 4), "end_s": round(float(index[b] + 1) / self.fps, 4),
                     "body_part": p} for p, a, b in found]
             return sorted(out, key=lambda s: (s["start_s"], s["body_part"]))
 

@@ -101,6 +101,9 @@ def _check_output(out: Path, targets: list[Path], inputs: list[Path], several: b
     for target in targets:
         if target.resolve() in sources:
             raise ConfigError(f"output={target} is one of the recordings to assess; write the report elsewhere")
+        if not several and target.is_dir():
+            raise ConfigError(f"{target}: a folder is in the way of the report's file; remove it or choose another "
+                              "output")
         if target.exists() and not overwrite:
             raise OutputExistsError(f"{target} exists; pass overwrite=true to replace it")
     if not several:
@@ -109,6 +112,8 @@ def _check_output(out: Path, targets: list[Path], inputs: list[Path], several: b
     if inside:
         raise ConfigError(f"output={out} holds recordings to assess ({inside[0]}); the folder is replaced as a "
                           "whole, so write the reports to a folder outside the recordings")
+    if out.is_symlink():
+        raise ConfigError(f"output={out} is a symbolic link; name the folder itself")
     if out.exists() and not out.is_dir():
         raise ConfigError(f"output={out} is a file; several inputs write a folder")
     if out.is_dir() and any(out.iterdir()) and not (out / "summary.csv").is_file():

@@ -202,7 +202,7 @@ def load_anvil(path: str | os.PathLike) -> AnvilAnnotation:
 
 
 #: characters XML 1.0 cannot hold, even escaped (control characters but tab, line feed and carriage return)
-_NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]")
+_NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
 
 
 def _xml(value: Any) -> str | None:

@@ -98,9 +98,8 @@ class Recording:
 
     def slice(self, start: int, stop: int) -> "Recording":
         ori = None if self.orientations is None else self.orientations[start:stop]
-        metadata = dict(self.metadata)
-        if "source_frames" in metadata:
-            metadata["source_frames"] = self.source_frames()[start:stop].tolist()
+        metadata = dict(self.metadata, source_frames=self.source_frames()[start:stop].tolist(),
+                        source_n_frames=self.source_n_frames)  # a cut keeps the file's frame numbers
         return replace(self, frames=self.frames[start:stop], orientations=ori, metadata=metadata)
 
     def resample(self, n_frames: int | None = None, fps: float | None = None) -> "Recording":

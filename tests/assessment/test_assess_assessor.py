@@ -283,6 +283,7 @@ def test_times_are_on_the_files_clock_where_the_loader_dropped_frames(shrunk, fi
         assert s["start_s"] == pytest.approx(index[a] / fps, abs=1e-4)
         assert s["end_s"] == pytest.approx((index[b] + 1) / fps, abs=1e-4)
     assert timed.segments != plain.segments  # the rows after the gap are a second later on the file's clock
+    assert all(type(s["start_s"]) is float and type(s["end_s"]) is float for s in timed.segments)
     np.testing.assert_allclose(timed.times, index / fps)
     assert timed.to_dict()["frame_index"] == index.tolist() and "frame_index" not in plain.to_dict()
     assert len(timed.mask()) == index[-1] + 1

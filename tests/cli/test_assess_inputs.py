@@ -83,4 +83,12 @@ def test_an_output_whose_replacement_would_lose_files_is_refused(tmp_path):
         _check_output(other, [other], [rec], True, True)
     (other / "summary.csv").write_text("input\n")  # an earlier assessment's folder may be replaced
     _check_output(other, [other], [rec], True, True)
+    link = tmp_path / "link"
+    link.symlink_to(other)
+    with pytest.raises(ConfigError, match="is a symbolic link"):
+        _check_output(link, [link], [rec], True, True)
+    (tmp_path / "rep.png").mkdir()  # one input: a folder where a report file goes
+    single = [tmp_path / "rep.json", tmp_path / "rep.anvil", tmp_path / "rep.png"]
+    with pytest.raises(ConfigError, match="a folder is in the way"):
+        _check_output(tmp_path / "rep.json", single, [rec], False, True)
     _check_output(tmp_path / "new", [tmp_path / "new"], [rec], True, False)

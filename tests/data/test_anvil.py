@@ -116,8 +116,9 @@ def test_characters_xml_cannot_hold_are_replaced_not_written():
 
     ann = AnvilAnnotation("Incorrect", ["Error1"], ["LeftArm"], [],
                           [AnvilElement("Global error", 0, 0.5, 1.5, {"type": "Error1", "note": "a\x07b"})],
-                          {"Global error": "primary"}, video="rec\x1b.txt", info={"k\x01": "v"})
-    back = parse_anvil(anvil_text(ann))
-    assert back.video == "rec\ufffd.txt" and back.info == {"k\ufffd": "v"}
+                          {"Global error": "primary"}, video="rec\x1b\udcff.txt", info={"k\x01": "v"})
+    back = parse_anvil(anvil_text(ann))  # \udcff: what Python makes of a file name's undecodable byte
+    assert back.video == "rec\ufffd\ufffd.txt" and back.info == {"k\ufffd": "v"}
+    anvil_text(ann).encode("utf-8")  # the file's text encodes
     assert back.elements[0].attributes == {"type": "Error1", "note": "a\ufffdb"}
     assert (back.elements[0].start, back.elements[0].end) == (0.5, 1.5)

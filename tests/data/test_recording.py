@@ -41,3 +41,6 @@ def test_a_recording_without_dropped_frames_is_its_own_clock(tmp_path):
     loaded = load_kinect(path)
     np.testing.assert_array_equal(loaded.source_frames(), np.arange(50))
     assert loaded.source_n_frames == 50 and "source_frames" not in loaded.metadata
+    cut = loaded.slice(5, 10)  # a cut of any recording keeps the file's frame numbers
+    np.testing.assert_array_equal(cut.source_frames(), np.arange(5, 10))
+    assert cut.source_n_frames == 50
