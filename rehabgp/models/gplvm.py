@@ -128,7 +128,8 @@ class SharedGPLVM(GPLVMState, LatentInference, JointObjective, ModelFile, Parame
         super().__init__()
         #: the ``torch.device`` every tensor of the model lives on (``auto`` resolved)
         self.device = resolve_device(device)
-        check_choices(latent_dim=latent_dim, optimizer=optimizer, standardise=standardise, init=init)
+        check_choices(latent_dim=latent_dim, optimizer=optimizer, standardise=standardise, init=init,
+                      max_iter=max_iter)
         self.latent_dim = int(latent_dim)
         self.kernel_config = kernel_spec(kernel)
         make_kernel(input_dim=self.latent_dim, **self.kernel_config)  # fail early on a bad kernel
@@ -292,6 +293,8 @@ class SharedGPLVM(GPLVMState, LatentInference, JointObjective, ModelFile, Parame
         import copy
         import time
 
+        if max_iter is not None:
+            check_choices(self.latent_dim, self.optimizer, self.standardise, self.init, max_iter=max_iter)
         iters = self.max_iter if max_iter is None else int(max_iter)
         n_frames = len(next(iter(views.values()), ()))
         self.fit_inducing = self.inducing

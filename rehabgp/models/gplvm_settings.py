@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from typing import Any, Mapping
 
 from rehabgp.errors import ConfigError
@@ -10,10 +11,18 @@ from rehabgp.errors import ConfigError
 __all__ = ["check_choices", "check_counts", "check_warm_start", "check_restarts", "check_view_weights"]
 
 
-def check_choices(latent_dim: Any, optimizer: Any, standardise: Any, init: Any) -> None:
-    """The latent dimension (``>= 1``) and the named choices."""
-    if int(latent_dim) < 1:
-        raise ConfigError(f"latent_dim must be >= 1, got {latent_dim}")
+def _whole(value: Any) -> bool:
+    """An integer (a bool is not one; numpy integers are)."""
+    return isinstance(value, numbers.Integral) and not isinstance(value, bool)
+
+
+def check_choices(latent_dim: Any, optimizer: Any, standardise: Any, init: Any, max_iter: Any = 1) -> None:
+    """The latent dimension (an integer ``>= 1``), the iteration cap (an integer ``>= 1``) and the named
+    choices."""
+    if not _whole(latent_dim) or latent_dim < 1:
+        raise ConfigError(f"latent_dim must be an integer >= 1, got {latent_dim!r}")
+    if not _whole(max_iter) or max_iter < 1:
+        raise ConfigError(f"max_iter must be an integer >= 1, got {max_iter!r}")
     if optimizer not in ("lbfgs", "torch_lbfgs", "adam"):
         raise ConfigError(f"optimizer must be 'lbfgs', 'torch_lbfgs' or 'adam', got {optimizer!r}")
     if standardise not in ("view", "column"):

@@ -98,3 +98,12 @@ def test_non_finite_queries_are_refused_not_answered_with_nan(gplvm):
             model.latent({"human": rows})
     with pytest.raises(DataError, match="latent points: NaN or infinite"):
         model.predict("robot", np.array([[np.inf, 0.0]]))
+
+
+def test_an_iteration_cap_below_one_is_refused():
+    with pytest.raises(ConfigError, match="max_iter must be an integer >= 1, got 0"):
+        SharedGPLVM(max_iter=0)
+    with pytest.raises(ConfigError, match="max_iter must be an integer >= 1, got -3"):
+        SharedGPLVM(max_iter=5).fit(paired_views(15), back_view="human", max_iter=-3)
+    with pytest.raises(ConfigError, match="latent_dim must be an integer >= 1, got 2.5"):
+        SharedGPLVM(latent_dim=2.5)

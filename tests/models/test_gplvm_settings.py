@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
 import pytest
 
 from rehabgp.errors import ConfigError
@@ -11,7 +12,11 @@ from rehabgp.models.gplvm_settings import (check_choices, check_counts, check_re
 
 
 @pytest.mark.parametrize("call, words", [
-    (lambda: check_choices(0, "lbfgs", "view", "pca"), "latent_dim must be >= 1"),
+    (lambda: check_choices(0, "lbfgs", "view", "pca"), "latent_dim must be an integer >= 1"),
+    (lambda: check_choices(2.5, "lbfgs", "view", "pca"), "latent_dim must be an integer >= 1"),
+    (lambda: check_choices("2", "lbfgs", "view", "pca"), "latent_dim must be an integer >= 1"),
+    (lambda: check_choices(2, "lbfgs", "view", "pca", max_iter=0), "max_iter must be an integer >= 1"),
+    (lambda: check_choices(2, "lbfgs", "view", "pca", max_iter=-3), "max_iter must be an integer >= 1"),
     (lambda: check_choices(2, "sgd", "view", "pca"), "optimizer must be 'lbfgs', 'torch_lbfgs' or 'adam'"),
     (lambda: check_choices(2, "lbfgs", "row", "pca"), "standardise must be 'view' or 'column'"),
     (lambda: check_choices(2, "lbfgs", "view", "random"), "init must be 'pca' or 'pca_back'"),
@@ -35,6 +40,7 @@ def test_a_bad_argument_is_named(call, words):
 
 def test_good_arguments_pass():
     check_choices(2, "adam", "column", "pca_back")
+    check_choices(np.int64(3), "lbfgs", "view", "pca", max_iter=np.int64(10))
     check_counts("auto", 256, None)
     check_counts(64, None, 2000)
     check_warm_start(None, 1, 1.0)
