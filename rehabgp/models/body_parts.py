@@ -21,46 +21,12 @@ from rehabgp.errors import ConfigError, DataError
 from rehabgp.models.device import resolve_device
 from rehabgp.models.gplvm import SharedGPLVM
 from rehabgp.models.inference import finite as _finite
+from rehabgp.models.part_specs import BodyPart, part_spec, resolve_parts
 from rehabgp.models.persistence import ModelFile
 from rehabgp.models.progress import FitProgress
 from rehabgp.models.refine import refine_latent
 
 __all__ = ["BodyPart", "BodyPartModel", "resolve_parts"]
-
-
-class BodyPart(dict):
-    """``{"human": [columns], "robot": [columns], "latent_dim": int | None}``."""
-
-
-def resolve_parts(config: Mapping[str, Any], human_space: Any, robot_space: Any) -> dict[str, dict[str, Any]]:
-    """Column lists per part from a ``body_parts`` config.
-
-    Each part gives ``human`` and ``robot`` as a list of joint / motor names, as the name of
-    one of the space's own parts (``joint_parts``), or ``all``; optionally ``latent_dim``.
-    """
-    parts: dict[str, dict[str, Any]] = {}
-    for part, spec in config.items():
-        if not hasattr(spec, "get"):
-            raise ConfigError(f"body part {part!r}: expected a mapping with 'human' and 'robot', got {spec!r}")
-        entry: dict[str, Any] = {}
-        for role, space in (("human", human_space), ("robot", robot_space)):
-            items = spec.get(role, part)
-            if isinstance(items, str):
-                if items == "all":
-                    items = space.items
-                elif items in getattr(space, "joint_parts", {}):
-                    items = space.joint_parts[items]
-                else:
-                    raise ConfigError(f"body part {part!r}: space {space.name!r} has no part {items!r} "
-                                      f"(has {sorted(getattr(space, 'joint_parts', {}))})")
-            entry[role] = space.columns(list(items))
-            entry[f"{role}_items"] = list(items)
-        entry["latent_dim"] = spec.get("latent_dim")
-        parts[str(part)] = entry
-    robot_cols = [c for e in parts.values() for c in e["robot"]]
-    if len(robot_cols) != len(set(robot_cols)):
-        raise ConfigError("body parts share a robot motor: each motor must belong to one part")
-    return parts
 
 
 def _refine_options(refine: Any) -> dict[str, Any] | None:
@@ -92,8 +58,8 @@ class BodyPartModel(ModelFile, nn.Module):
         super().__init__()
         if not parts:
             raise ConfigError("a body-part model needs at least one part")
-        self.part_specs = {p: {"human": [int(c) for c in s["human"]], "robot": [int(c) for c in s["robot"]],
-                               "latent_dim": s.get("latent_dim")} for p, s in parts.items()}
+        self.part_specs = {p: part_spec(p, s, human_dim, None if robot_names is None else len(robot_names))
+                           for p, s in parts.items()}
         self.model_config = {k: v for k, v in dict(model or {}).items() if not str(k).startswith("_")}
         self.human_view = human_view
         self.robot_view = robot_view
@@ -225,6 +191,9 @@ class BodyPartModel(ModelFile, nn.Module):
     def predict_robot(self, latents: Mapping[str, np.ndarray], include_noise: bool = False
                       ) -> tuple[np.ndarray, np.ndarray]:
         """Full robot poses: mean and variance ``(T, D_r)`` reassembled from the parts."""
+        missing = [name for name in self.part_specs if name not in latents]
+        if missing:
+            raise ConfigError(f"latent points of every part are needed; missing {missing} (have {sorted(latents)})")
         parts = {name: self.parts[name].predict(self.robot_view, latents[name], include_noise=include_noise)
                  for name in self.part_specs}
         return (self.robot_columns({name: mv[0] for name, mv in parts.items()}),

@@ -129,7 +129,7 @@ class SharedGPLVM(GPLVMState, LatentInference, JointObjective, ModelFile, Parame
         #: the ``torch.device`` every tensor of the model lives on (``auto`` resolved)
         self.device = resolve_device(device)
         check_choices(latent_dim=latent_dim, optimizer=optimizer, standardise=standardise, init=init,
-                      max_iter=max_iter)
+                      max_iter=max_iter, noise=noise)
         self.latent_dim = int(latent_dim)
         self.kernel_config = kernel_spec(kernel)
         make_kernel(input_dim=self.latent_dim, **self.kernel_config)  # fail early on a bad kernel
@@ -200,9 +200,13 @@ class SharedGPLVM(GPLVMState, LatentInference, JointObjective, ModelFile, Parame
         out: dict[str, torch.Tensor] = {}
         n = None
         for name, Y in views.items():
-            arr = np.asarray(Y, dtype=np.float64)
-            if arr.ndim != 2:
-                raise DataError(f"view {name!r}: expected an (N, D) array, got shape {arr.shape}")
+            try:
+                arr = np.asarray(Y, dtype=np.float64)
+            except (TypeError, ValueError):
+                raise DataError(f"view {name!r}: expected an (N, D) array of numbers, got {type(Y).__name__} "
+                                "that is not one (text, or rows of different lengths)") from None
+            if arr.ndim != 2 or arr.shape[1] == 0:
+                raise DataError(f"view {name!r}: expected an (N, D) array with D >= 1, got shape {arr.shape}")
             if not np.all(np.isfinite(arr)):
                 raise DataError(f"view {name!r}: holds NaN or inf values")
             if n is None:
@@ -294,7 +298,8 @@ class SharedGPLVM(GPLVMState, LatentInference, JointObjective, ModelFile, Parame
         import time
 
         if max_iter is not None:
-            check_choices(self.latent_dim, self.optimizer, self.standardise, self.init, max_iter=max_iter)
+            check_choices(self.latent_dim, self.optimizer, self.standardise, self.init, max_iter=max_iter,
+                          noise=self.noise_init)
         iters = self.max_iter if max_iter is None else int(max_iter)
         n_frames = len(next(iter(views.values()), ()))
         self.fit_inducing = self.inducing

@@ -16,9 +16,16 @@ def _whole(value: Any) -> bool:
     return isinstance(value, numbers.Integral) and not isinstance(value, bool)
 
 
-def check_choices(latent_dim: Any, optimizer: Any, standardise: Any, init: Any, max_iter: Any = 1) -> None:
-    """The latent dimension (an integer ``>= 1``), the iteration cap (an integer ``>= 1``) and the named
-    choices."""
+def check_choices(latent_dim: Any, optimizer: Any, standardise: Any, init: Any, max_iter: Any = 1,
+                  noise: Any = 0.1) -> None:
+    """The latent dimension (an integer ``>= 1``), the iteration cap (an integer ``>= 1``), the initial noise
+    variance (a positive number) and the named choices."""
+    try:
+        good_noise = not isinstance(noise, bool) and math.isfinite(float(noise)) and float(noise) > 0
+    except (TypeError, ValueError):
+        good_noise = False
+    if not good_noise:
+        raise ConfigError(f"noise (the initial noise variance) must be a positive number, got {noise!r}")
     if not _whole(latent_dim) or latent_dim < 1:
         raise ConfigError(f"latent_dim must be an integer >= 1, got {latent_dim!r}")
     if not _whole(max_iter) or max_iter < 1:

@@ -1,6 +1,7 @@
 """The body-part model: its partition, its checks, and the mapping it learns on synthetic data."""
 from __future__ import annotations
 
+import re
 from importlib import resources
 
 import numpy as np
@@ -49,6 +50,9 @@ def test_learned_mapping_beats_the_mean_pose_on_the_patient(spaces):
     corrupt[1, 5] = np.nan
     with pytest.raises(DataError, match="NaN or infinite values \\(first at row 1\\)"):
         model.map_to_robot(corrupt)  # a refusal, not NaN robot angles
+    some = {k: v for k, v in model.latent(corrupt[[0, 2]]).items() if k != "spine"}
+    with pytest.raises(ConfigError, match=re.escape("missing ['spine']")):
+        model.predict_robot(some)
 
 
 # ---------------------------------------------------------------------- partition
@@ -94,6 +98,21 @@ def test_parts_must_cover_the_robot_space():
         BodyPartModel({"a": {"human": [0], "robot": [0, 1]}}, robot_names=["x", "y", "z"])
     with pytest.raises(ConfigError):
         BodyPartModel({})
+
+
+@pytest.mark.parametrize("spec, words", [
+    ({"a": {"human": [0]}}, "its 'robot' is None"),
+    ({"a": {"human": [], "robot": [0]}}, "human columns must be a non-empty list of integers"),
+    ({"a": {"human": [0.5], "robot": [0]}}, "human columns must be a non-empty list of integers"),
+    ({"a": {"human": [-1], "robot": [0]}}, "human columns [-1] are not distinct columns"),
+    ({"a": {"human": [0, 0], "robot": [0]}}, "human columns [0, 0] are not distinct columns"),
+    ({"a": 1}, "expected {human: [columns], robot: [columns]}"),
+])
+def test_a_part_spec_that_names_no_columns_is_refused(spec, words):
+    with pytest.raises(ConfigError, match=re.escape(words)):
+        BodyPartModel(spec)
+    with pytest.raises(ConfigError, match=re.escape("human columns [3] are not distinct columns of 0..2")):
+        BodyPartModel({"a": {"human": [3], "robot": [0]}}, human_dim=3)
 
 
 def test_parts_read_only_their_own_columns(body_parts):

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -107,3 +108,17 @@ def test_an_iteration_cap_below_one_is_refused():
         SharedGPLVM(max_iter=5).fit(paired_views(15), back_view="human", max_iter=-3)
     with pytest.raises(ConfigError, match="latent_dim must be an integer >= 1, got 2.5"):
         SharedGPLVM(latent_dim=2.5)
+
+
+def test_views_that_are_no_arrays_of_numbers_are_a_data_error():
+    with pytest.raises(DataError, match="view 'human': expected an \\(N, D\\) array of numbers"):
+        SharedGPLVM(max_iter=2).fit({"human": [["a", "b"]] * 15, "robot": np.zeros((15, 2))}, back_view="human")
+    with pytest.raises(DataError, match=re.escape("view 'human': expected an (N, D) array with D >= 1, got shape "
+                                                  "(15, 0)")):
+        SharedGPLVM(max_iter=2).fit({"human": np.zeros((15, 0)), "robot": np.zeros((15, 2))}, back_view="human")
+
+
+@pytest.mark.parametrize("noise", [0, -1.0, float("nan"), "loud", True])
+def test_the_initial_noise_must_be_a_positive_number(noise):
+    with pytest.raises(ConfigError, match="noise \\(the initial noise variance\\) must be a positive number"):
+        SharedGPLVM(noise=noise)
