@@ -33,6 +33,7 @@ import torch
 
 from rehabgp.errors import ConfigError, DataError
 from rehabgp.models.device import to_numpy
+from rehabgp.models.inference import finite
 
 __all__ = ["refine_latent", "latent_objective", "DEFAULT_STEPS", "DEFAULT_ANCHOR"]
 
@@ -122,6 +123,8 @@ def refine_latent(model: Any, Y: Any, X0: Any, view: str | None = None, steps: i
         raise DataError(f"view {view!r}: expected (M, {model.views[view].dim}) features, got shape {Yn.shape}")
     if start.shape != (Yn.shape[0], model.latent_dim):
         raise DataError(f"starting latent points must be ({Yn.shape[0]}, {model.latent_dim}), got {start.shape}")
+    finite(Yn, f"view {view!r}")
+    finite(start, "starting latent points")
     if int(steps) == 0 or Yn.shape[0] == 0:
         return start
     device = model.device

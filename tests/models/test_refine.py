@@ -91,6 +91,10 @@ def test_bad_arguments_are_refused(problem):
         refine_latent(model, held, X0[:3])
     with pytest.raises(DataError, match="features"):
         refine_latent(model, held[:, :2], X0)
+    corrupt = held.copy()
+    corrupt[2, 0] = np.nan  # a NaN frame is refused, not refined to a finite point as if nothing were wrong
+    with pytest.raises(DataError, match="view 'human': NaN or infinite values \\(first at row 2\\)"):
+        refine_latent(model, corrupt, X0)
 
 
 def test_body_part_model_refines_only_when_asked():
