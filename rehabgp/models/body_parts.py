@@ -106,6 +106,9 @@ class BodyPartModel(ModelFile, nn.Module):
             and the time left.
         :param workers: parts fitted at once (``1``: one after the other with all threads).
         """
+        if np.ndim(human) != 2 or np.ndim(robot) != 2:  # one frame is no training set: no (D,) shorthand here
+            raise DataError(f"fit needs (N, D) arrays of paired frames, got shapes {np.shape(human)} and "
+                            f"{np.shape(robot)}")
         human = self._check(human, self.human_dim, "human features")
         robot = self._check(robot, self.robot_dim, "robot angles")
         if human.shape[0] != robot.shape[0]:

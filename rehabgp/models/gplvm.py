@@ -250,6 +250,9 @@ class SharedGPLVM(GPLVMState, LatentInference, JointObjective, ModelFile, Parame
         else:
             X0 = initial_latent
         Yb = std_data[back_view]
+        if Yb.shape[0] > 1 and bool((Yb == Yb[:1]).all()):
+            raise DataError(f"view {back_view!r}: every frame is the same, so the back constraint has nothing to "
+                            "tell frames apart by (a sensor that tracked no movement?)")
         self.register_buffer("_Yback", Yb)
         bandwidth = self.bandwidth or self.bandwidth_scale * median_bandwidth(Yb)
         n_centres = self.back_centres

@@ -187,6 +187,8 @@ class LatentInference:
         Each column is drawn from the GP posterior with the full ``M x M`` covariance over the
         sequence, so a sample is a smooth trajectory, not independent frames.
         """
+        if isinstance(n_samples, bool) or not isinstance(n_samples, (int, np.integer)) or n_samples < 1:
+            raise ConfigError(f"n_samples must be an integer >= 1, got {n_samples!r}")
         mean, cov = self.predict(view, X, full_cov=True, include_noise=include_noise)
         cov_t = torch.as_tensor(cov, device=self.device)
         cov_t = 0.5 * (cov_t + cov_t.T)

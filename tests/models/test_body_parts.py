@@ -50,6 +50,9 @@ def test_learned_mapping_beats_the_mean_pose_on_the_patient(spaces):
     corrupt[1, 5] = np.nan
     with pytest.raises(DataError, match="NaN or infinite values \\(first at row 1\\)"):
         model.map_to_robot(corrupt)  # a refusal, not NaN robot angles
+    with pytest.raises(DataError, match="fit needs \\(N, D\\) arrays of paired frames"):
+        BodyPartModel(parts, {"latent_dim": 2, "max_iter": 2}, human_dim=human_space.dim,
+                      robot_names=robot_space.motors).fit(H[:, 0], R)  # a column is no training set
     some = {k: v for k, v in model.latent(corrupt[[0, 2]]).items() if k != "spine"}
     with pytest.raises(ConfigError, match=re.escape("missing ['spine']")):
         model.predict_robot(some)

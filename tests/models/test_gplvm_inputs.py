@@ -122,3 +122,13 @@ def test_views_that_are_no_arrays_of_numbers_are_a_data_error():
 def test_the_initial_noise_must_be_a_positive_number(noise):
     with pytest.raises(ConfigError, match="noise \\(the initial noise variance\\) must be a positive number"):
         SharedGPLVM(noise=noise)
+
+
+def test_a_back_view_that_never_moves_is_named(gplvm):
+    views = paired_views(15)
+    views["human"] = np.ones_like(views["human"])  # it diverged as 'parameters diverged'
+    with pytest.raises(DataError, match="view 'human': every frame is the same"):
+        SharedGPLVM(max_iter=2).fit(views, back_view="human")
+    model, _ = gplvm
+    with pytest.raises(ConfigError, match="n_samples must be an integer >= 1, got -1"):
+        model.sample("robot", model.X_train[:4], n_samples=-1)
