@@ -76,6 +76,32 @@ def resolve_robot(robot: Any, resolve_path: Callable[[str], Any] | None = None) 
     return load_robot(str(name), **kwargs)
 
 
+def _conversion_problems(spec: RobotSpec) -> list[str]:
+    """What is wrong with ``to_sim(angles (T, M) degrees, motor_names)`` -> ``{URDF joint: (T,) radians}`` and
+    ``from_sim(joints, motor_names)`` -> ``(T, M)`` degrees, called on the robot's zero pose."""
+    import numpy as np
+
+    motors = list(spec.motor_names)
+    try:
+        joints = spec.to_sim(np.zeros((2, len(motors))), motors)
+    except TypeError as exc:
+        return [f"to_sim must take (angles, motor_names): (T, M) degrees and the M motors' names ({exc})"]
+    except Exception as exc:  # noqa: BLE001 - a plugin's bug, said in the check rather than at replay
+        return [f"to_sim(zeros, motor_names) raised {type(exc).__name__}: {exc}"]
+    if not isinstance(joints, dict) or any(np.shape(v) != (2,) for v in joints.values()):
+        return ["to_sim must return {URDF joint: (T,) radians}"]
+    try:
+        back = np.asarray(spec.from_sim(joints, motors), dtype=np.float64)
+    except TypeError as exc:
+        return [f"from_sim must take (joints, motor_names): {{URDF joint: (T,) radians}} and the motors' names "
+                f"({exc})"]
+    except Exception as exc:  # noqa: BLE001
+        return [f"from_sim(to_sim(zeros), motor_names) raised {type(exc).__name__}: {exc}"]
+    if back.shape != (2, len(motors)):
+        return [f"from_sim must return (T, M) degrees, got shape {back.shape}"]
+    return []
+
+
 def check_robot(spec: RobotSpec) -> None:
     """Check that a spec is usable by rehabgp; raise :class:`PluginError` saying what is wrong."""
     problems = []
@@ -96,6 +122,8 @@ def check_robot(spec: RobotSpec) -> None:
         problems.append(f"URDF {spec.urdf_path} does not exist")
     if (spec.to_sim is None) != (spec.from_sim is None):
         problems.append("to_sim and from_sim must be given together")
+    elif spec.to_sim is not None:
+        problems += _conversion_problems(spec)
     for hook in ("retarget", "mirror", "pose_features"):
         if getattr(spec, hook) is not None and not callable(getattr(spec, hook)):
             problems.append(f"{hook} is not callable")

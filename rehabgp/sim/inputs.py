@@ -90,7 +90,14 @@ def to_robot_recording(recording: Recording, spec: RobotSpec) -> tuple[Recording
     if spec.retarget is None:
         raise DataError(f"robot {spec.name!r} has no retargeting: it cannot replay a skeleton recording",
                         recording.metadata.get("source"))
-    angles = np.asarray(spec.retarget(recording), dtype=np.float64)
+    from rehabgp.data.pairing import _takes_space
+    from rehabgp.spaces.registry import space_of_recording
+
+    space = space_of_recording(recording)  # the sensor that wrote it: a retargeting reads any sensor's roles
+    if space is not None and _takes_space(spec.retarget):
+        angles = np.asarray(spec.retarget(recording, space=space), dtype=np.float64)
+    else:
+        angles = np.asarray(spec.retarget(recording), dtype=np.float64)
     meta = dict(recording.metadata)
     meta["retargeted_from"] = meta.get("source")
     return Recording(angles, recording.fps, list(spec.motor_names), kind="robot", metadata=meta), recording

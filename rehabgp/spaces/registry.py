@@ -11,7 +11,7 @@ from typing import Any
 from rehabgp.spaces.sensor import SENSORS, SensorSpace, check_sensor, load_sensor
 
 __all__ = ["SENSOR_ENTRY_POINT_GROUP", "SENSORS", "register_sensor", "load_sensor", "registered_sensors",
-           "check_sensor", "load_space", "registered_spaces"]
+           "check_sensor", "load_space", "registered_spaces", "space_of_recording"]
 
 SENSOR_ENTRY_POINT_GROUP = SENSORS.group
 
@@ -34,3 +34,19 @@ def load_space(name: str, **kwargs: Any) -> SensorSpace:
 
 #: the names :func:`load_space` accepts
 registered_spaces = registered_sensors
+
+
+def space_of_recording(recording: Any) -> SensorSpace | None:
+    """The space of the registered sensor whose file format read ``recording`` (its ``modality``), or ``None``
+    where none declares that format (an array built in memory, a format no sensor claims)."""
+    modality = (getattr(recording, "metadata", None) or {}).get("modality")
+    if not modality:
+        return None
+    for name in registered_sensors():
+        try:
+            spec = load_sensor(name)
+        except Exception:  # a broken plugin must not stop the others: load_sensor says why when it is asked
+            continue
+        if any(f.name == modality for f in spec.formats):
+            return SensorSpace(spec)
+    return None

@@ -56,3 +56,23 @@ def test_versioned_names():
 def test_unknown_robot_lists_the_registered_ones():
     with pytest.raises(PluginError, match="poppy_humanoid"):
         load_robot("no_such_robot")
+
+
+def test_check_robot_calls_the_conversion_on_the_zero_pose():
+    """A to_sim or from_sim written with one argument (as a reader of an older table would) is said by
+    check_robot, not first by the contract tests or a replay."""
+    import dataclasses
+
+    import numpy as np
+
+    spec = load_robot("torso7")
+    registry.check_robot(spec)
+    one_argument = dataclasses.replace(spec, to_sim=lambda angles: {"j": np.radians(angles[:, 0])})
+    with pytest.raises(PluginError, match=r"to_sim must take \(angles, motor_names\)"):
+        registry.check_robot(one_argument)
+    backwards = dataclasses.replace(spec, from_sim=lambda joints: np.zeros((2, 1)))
+    with pytest.raises(PluginError, match=r"from_sim must take \(joints, motor_names\)"):
+        registry.check_robot(backwards)
+    wrong_shape = dataclasses.replace(spec, from_sim=lambda joints, motors: np.zeros((2, 1)))
+    with pytest.raises(PluginError, match="from_sim must return \\(T, M\\) degrees"):
+        registry.check_robot(wrong_shape)

@@ -109,3 +109,20 @@ def test_console_script(keraal, tmp_path):
     assert ok.returncode == 0, ok.stderr
     assert (tmp_path / "o" / "cacheTeteOuvreB.gif").is_file()
     assert "joint limits: " in ok.stderr and "rated" in ok.stderr  # the one-line summary
+
+
+@pytest.mark.parametrize("sample", ["group3/blazepose/G3-BP-CTK-P1T1-Unknown-C-0.json",
+                                    "group3/vicon/G3-Vicon-CTK-P1T1-Unknown-C-0.txt"])
+def test_a_skeleton_of_any_registered_sensor_is_retargeted_for_replay(keraal, sample):
+    """The retargeting reads the joints through the space of the sensor whose format read the file (it was
+    handed the file without its space, so only Kinect skeletons replayed)."""
+    from rehabgp.data.loaders import load_recording
+    from rehabgp.robots import load_robot
+    from rehabgp.sim.inputs import to_robot_recording
+    from rehabgp.spaces.registry import space_of_recording
+
+    rec = load_recording(keraal / sample)
+    assert space_of_recording(rec) is not None
+    robot, skeleton = to_robot_recording(rec, load_robot("poppy_humanoid"))
+    assert robot.kind == "robot" and robot.n_frames == rec.n_frames and skeleton is rec
+    assert np.isfinite(robot.frames).all()
