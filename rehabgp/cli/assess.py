@@ -64,7 +64,6 @@ def input_paths(cfg: DictConfig, value: str) -> tuple[list[Path], bool]:
         found = [p for p in found if not _previous_report(p)]
         if not found:
             raise DataError(f"input={value}: no recordings besides the reports of an earlier assessment")
-    if several:
         stems: dict[str, Path] = {}
         for p in found:  # each report is <stem>.json in one folder: two inputs must not share a stem
             if p.stem in stems:

@@ -38,7 +38,7 @@ def robot_from_config(cfg: DictConfig, launch_relative=None):
 
 def run(cfg: DictConfig) -> dict:
     from rehabgp.sim.inputs import load_input, to_robot_recording
-    from rehabgp.sim.replay import SKELETON_MODES, replay
+    from rehabgp.sim.replay import SKELETON_MODES
     from rehabgp.io import check_output
 
     src = input_file(cfg, "input", "file",
@@ -66,7 +66,7 @@ def run(cfg: DictConfig) -> dict:
     created = not out.exists()
     out.mkdir(parents=True, exist_ok=True)
     try:
-        return _replay(cfg, out, name, src, spec, robot_rec, skeleton, overwrite, replay)
+        return _replay(cfg, out, name, src, spec, robot_rec, skeleton, overwrite)
     except BaseException:
         if created and out.is_dir() and not any(out.iterdir()):  # a failed replay leaves no empty folder
             out.rmdir()
@@ -74,8 +74,9 @@ def run(cfg: DictConfig) -> dict:
 
 
 def _replay(cfg: DictConfig, out: Path, name: str, src: Path, spec: Any, robot_rec: Any, skeleton: Any,
-            overwrite: bool, replay: Any) -> dict:
+            overwrite: bool) -> dict:
     """The replay into ``out`` (made), tracked as an MLflow run; its summary metrics."""
+    from rehabgp.sim.replay import replay
     from rehabgp.sim.report import summary_line, summary_metrics
     from rehabgp.tracking.mlflow_run import tracked_run
 

@@ -67,19 +67,22 @@ class Recording:
     def times(self) -> np.ndarray:
         return np.arange(self.n_frames) / self.fps
 
+    def _source_index(self) -> Any:
+        """The loader's ``source_frames``, or ``None``: none, or a recording rebuilt since from other frames."""
+        index = self.metadata.get("source_frames")
+        return None if index is None or len(index) != self.n_frames else index
+
     def source_frames(self) -> np.ndarray:
         """Each frame's index in the file it was read from: where the loader dropped frames (an untracked gap too
         long to fill), the indices jump, so that ``source_frames() / fps`` is each frame's time on the file's own
         clock (its video's, its annotations'). ``arange(n_frames)`` where nothing was dropped."""
-        index = self.metadata.get("source_frames")
-        if index is None or len(index) != self.n_frames:  # none, or a recording rebuilt since from other frames
-            return np.arange(self.n_frames)
-        return np.asarray(index, dtype=np.int64)
+        index = self._source_index()
+        return np.arange(self.n_frames) if index is None else np.asarray(index, dtype=np.int64)
 
     @property
     def source_n_frames(self) -> int:
         """Frames of the file it was read from (more than :attr:`n_frames` where the loader dropped some)."""
-        if self.metadata.get("source_frames") is None or len(self.metadata["source_frames"]) != self.n_frames:
+        if self._source_index() is None:
             return self.n_frames
         return int(self.metadata.get("source_n_frames", self.n_frames))
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from typing import Any
 
+from rehabgp.errors import PluginError
 from rehabgp.spaces.sensor import SENSORS, SensorSpace, check_sensor, load_sensor
 
 __all__ = ["SENSOR_ENTRY_POINT_GROUP", "SENSORS", "register_sensor", "load_sensor", "registered_sensors",
@@ -45,7 +46,7 @@ def space_of_recording(recording: Any) -> SensorSpace | None:
     for name in registered_sensors():
         try:
             spec = load_sensor(name)
-        except Exception:  # a broken plugin must not stop the others: load_sensor says why when it is asked
+        except PluginError:  # a broken plugin must not stop the others (as recording_formats skips it)
             continue
         if any(f.name == modality for f in spec.formats):
             return SensorSpace(spec)
