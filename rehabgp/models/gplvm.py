@@ -13,7 +13,6 @@ import logging
 import math
 from typing import Any, Callable, Mapping
 
-import numpy as np
 import torch
 from pyro.contrib.gp.parameterized import Parameterized
 from torch import nn
@@ -21,8 +20,9 @@ from torch import nn
 from rehabgp.errors import ConfigError, DataError, NumericalError
 from rehabgp.models.backconstraint import RBFBackConstraint, median_bandwidth
 from rehabgp.models.device import resolve_device
+from rehabgp.models.gplvm_data import paired_views, view_scales
 from rehabgp.models.gplvm_settings import (check_choices, check_counts, check_restarts, check_view_weights,
-                                             check_warm_start)
+                                             check_warm_start, inducing_of_fit)
 from rehabgp.models.gplvm_state import GPLVMState
 from rehabgp.models.kernels import kernel_spec, make_kernel, prior_spec
 from rehabgp.models.inference import LatentInference
@@ -194,30 +194,6 @@ class SharedGPLVM(GPLVMState, LatentInference, JointObjective, ModelFile, Parame
     def _standardise(self, name: str, Y: torch.Tensor) -> torch.Tensor:
         return (Y - self._means[name]) / self._stds[name]
 
-    def _validate(self, views: Mapping[str, Any]) -> dict[str, torch.Tensor]:
-        if not views:
-            raise DataError("fit needs at least one view")
-        out: dict[str, torch.Tensor] = {}
-        n = None
-        for name, Y in views.items():
-            try:
-                arr = np.asarray(Y, dtype=np.float64)
-            except (TypeError, ValueError):
-                raise DataError(f"view {name!r}: expected an (N, D) array of numbers, got {type(Y).__name__} "
-                                "that is not one (text, or rows of different lengths)") from None
-            if arr.ndim != 2 or arr.shape[1] == 0:
-                raise DataError(f"view {name!r}: expected an (N, D) array with D >= 1, got shape {arr.shape}")
-            if not np.all(np.isfinite(arr)):
-                raise DataError(f"view {name!r}: holds NaN or inf values")
-            if n is None:
-                n = arr.shape[0]
-            elif arr.shape[0] != n:
-                raise DataError(f"view {name!r}: {arr.shape[0]} rows, other views have {n} (rows must be paired)")
-            out[name] = torch.as_tensor(arr, device=self.device)
-        if n is not None and n < max(3, self.latent_dim + 1):
-            raise DataError(f"need at least {max(3, self.latent_dim + 1)} paired frames to fit, got {n}")
-        return out
-
     # ------------------------------------------------------------------ fitting
     def build(self, views: Mapping[str, Any], back_view: str, restart: int = 0,
               initial_latent: torch.Tensor | None = None) -> "SharedGPLVM":
@@ -226,7 +202,7 @@ class SharedGPLVM(GPLVMState, LatentInference, JointObjective, ModelFile, Parame
         :param restart: ``0`` starts from PCA; ``r > 0`` from PCA plus the ``r``-th seeded mix of leading components.
         :param initial_latent: ``(N, Q)`` latent points to start from instead (e.g. a warm start's).
         """
-        data = self._validate(views)
+        data = paired_views(views, self.latent_dim, self.device)
         if back_view not in data:
             raise ConfigError(f"back_view {back_view!r} is not one of the views {sorted(data)}")
         unknown = sorted(set(self.view_weights) - set(data))
@@ -236,13 +212,8 @@ class SharedGPLVM(GPLVMState, LatentInference, JointObjective, ModelFile, Parame
         self.view_names = list(data)
         self.back_view = back_view
         self._means = {k: v.mean(0) for k, v in data.items()}
-        self._stds = {}
+        self._stds = {k: view_scales(v, self.standardise) for k, v in data.items()}
         self._small_std, self._small_bc = {}, {}  # numpy copies for small batches (see latent, predict)
-        for k, v in data.items():
-            std = v.std(0)
-            if self.standardise == "view":
-                std = torch.full_like(std, float(torch.sqrt((std ** 2).mean())))
-            self._stds[k] = torch.where(std > 1e-8 * (1.0 + v.abs().max()), std, torch.ones_like(std))
         std_data = {k: self._standardise(k, v) for k, v in data.items()}
         if initial_latent is None:
             X0 = pca_latent(std_data, self.latent_dim, self.seed, self.view_weights,
@@ -305,13 +276,7 @@ class SharedGPLVM(GPLVMState, LatentInference, JointObjective, ModelFile, Parame
                           noise=self.noise_init)
         iters = self.max_iter if max_iter is None else int(max_iter)
         n_frames = len(next(iter(views.values()), ()))
-        self.fit_inducing = self.inducing
-        if self.inducing is None and self.max_exact_frames is not None and n_frames > self.max_exact_frames:
-            # the exact model's evaluations cost N^3 and its N x N matrices N^2 (800 MB each at 10,000 frames)
-            log.warning("%d training frames is more than max_exact_frames=%d: fitting the sparse model "
-                        "(inducing=auto, %d inducing points) instead of the exact one; max_exact_frames=null keeps "
-                        "the exact model", n_frames, self.max_exact_frames, inducing_points(n_frames, "auto"))
-            self.fit_inducing = "auto"
+        self.fit_inducing = inducing_of_fit(self.inducing, self.max_exact_frames, n_frames)
         start = time.perf_counter()
         best: tuple | None = None
         for restart in range(self.restarts):

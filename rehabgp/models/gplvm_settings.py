@@ -2,13 +2,16 @@
 :class:`~rehabgp.errors.ConfigError` naming the argument and what it accepts."""
 from __future__ import annotations
 
+import logging
 import math
 import numbers
 from typing import Any, Mapping
 
 from rehabgp.errors import ConfigError
 
-__all__ = ["check_choices", "check_counts", "check_warm_start", "check_restarts", "check_view_weights"]
+log = logging.getLogger("rehabgp.models.gplvm")
+
+__all__ = ["check_choices", "check_counts", "check_warm_start", "check_restarts", "check_view_weights", "inducing_of_fit"]
 
 
 def _whole(value: Any) -> bool:
@@ -91,3 +94,17 @@ def check_view_weights(view_weights: Mapping[str, float] | None) -> dict[str, fl
             raise ConfigError(f"view_weights[{name!r}] must be a positive number, got {weight!r}")
         out[str(name)] = float(weight)
     return out
+
+
+def inducing_of_fit(inducing: int | str | None, max_exact_frames: int | None, n_frames: int) -> int | str | None:
+    """The inducing setting a fit on ``n_frames`` uses: ``inducing``, or ``"auto"`` (with a warning) where the exact
+    model was asked for on more than ``max_exact_frames`` frames: its evaluations cost ``N^3`` and its ``N x N``
+    matrices ``N^2`` (800 MB each at 10,000 frames)."""
+    if inducing is not None or max_exact_frames is None or n_frames <= max_exact_frames:
+        return inducing
+    from rehabgp.models.sparse import inducing_points
+
+    log.warning("%d training frames is more than max_exact_frames=%d: fitting the sparse model "
+                "(inducing=auto, %d inducing points) instead of the exact one; max_exact_frames=null keeps "
+                "the exact model", n_frames, max_exact_frames, inducing_points(n_frames, "auto"))
+    return "auto"
