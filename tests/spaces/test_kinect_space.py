@@ -8,7 +8,8 @@ import pytest
 from rehabgp.testing.space_contract import ObservationSpaceContract
 
 from rehabgp.data.recording import Recording
-from rehabgp.data.synthetic import REST, THERAPIST, Subject, exercise_angles, human_skeleton, _I
+from rehabgp.data.synthetic import REST, THERAPIST, Subject, exercise_angles, human_skeleton
+from rehabgp.data.synthetic_exercises import _I
 from rehabgp.errors import ConfigError, DataError
 from rehabgp.spaces import KINECT_V2_JOINTS, KinectV2Space
 
