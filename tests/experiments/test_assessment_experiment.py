@@ -116,7 +116,7 @@ def test_the_keraal_sample(tmp_path, keraal_root):
 
 def test_in_sample_recordings_are_matched_by_file_not_by_name(tmp_path, monkeypatch):
     """Two groups may hold recordings of one name: only the file training read is in-sample."""
-    from rehabgp_experiments.assessment import _same_file
+    from rehabgp_experiments.assessment_recorded import _same_file
 
     for group in ("group1A", "group2A"):
         (tmp_path / group).mkdir()
