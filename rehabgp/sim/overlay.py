@@ -9,7 +9,7 @@ from rehabgp.data.recording import Recording
 from rehabgp.errors import DataError
 from rehabgp.sim.camera import Camera
 
-__all__ = ["SkeletonTrack", "draw_skeleton", "blank_panel"]
+__all__ = ["SkeletonTrack", "draw_skeleton", "blank_panel", "role_bones"]
 
 #: world = WORLD_FROM_BODY @ body: body (lateral, up, forward) -> robot world (x left, y back, z up)
 WORLD_FROM_BODY = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
@@ -26,6 +26,18 @@ def _side(name: str) -> str:
     return "mid"
 
 
+def role_bones(space) -> list[tuple[str, str]]:
+    """Bones to draw from a space's joint roles, for a sensor that declares none: the trunk (``root`` to
+    ``spine_top`` to ``head``), the hips and each arm's chain (shoulder, elbow, wrist, hand)."""
+    roles = dict(getattr(space, "joint_roles", None) or {})
+    pairs = [(roles.get("root"), roles.get("spine_top")), (roles.get("spine_top"), roles.get("head")),
+             (roles.get("root"), getattr(space, "left_hip", None)), (roles.get("root"), getattr(space, "right_hip", None))]
+    for side in ("left", "right"):
+        chain = [roles.get(f"{joint}_{side}") for joint in ("shoulder", "elbow", "wrist", "hand")]
+        pairs += [(roles.get("spine_top"), chain[0])] + list(zip(chain, chain[1:]))
+    return [(a, b) for a, b in pairs if a and b and a != b]
+
+
 class SkeletonTrack:
     """A skeleton recording placed in the robot's world, sampled by time.
 
@@ -36,7 +48,8 @@ class SkeletonTrack:
     :param trunk_length: metres of robot trunk one body-frame unit becomes (Poppy: 0.24).
     :param origin: where the skeleton's root goes (world, metres).
     :param space: a :class:`~rehabgp.spaces.skeleton.SkeletonSpace` (default: Kinect v2).
-    :param bones: ``(parent, child)`` joint pairs to draw (default: the Kinect v2 bones present).
+    :param bones: ``(parent, child)`` joint pairs to draw (default: the space's sensor's bones, else the chains
+        of its joint roles: :func:`role_bones`).
     """
 
     def __init__(self, recording: Recording, trunk_length: float = 0.24, origin: Sequence[float] = (0.0, 0.0, 0.0),
@@ -44,15 +57,18 @@ class SkeletonTrack:
         if recording.kind != "skeleton":
             raise DataError("the skeleton shown beside the robot must be a skeleton recording",
                             recording.metadata.get("source"))
-        from rehabgp.spaces.kinect import KINECT_V2_BONES, KinectV2Space
+        from rehabgp.spaces.kinect import KinectV2Space
 
         space = space or KinectV2Space()
         body = space.body_positions(recording)
-        self.names = list(recording.names)
+        # the joints a space derives (midpoints) come after the recording's own
+        self.names = list(space.with_derived(recording).names) if hasattr(space, "with_derived") else \
+            list(recording.names)
         self.points = np.einsum("ij,tkj->tki", WORLD_FROM_BODY, body) * float(trunk_length) + np.asarray(origin)
         self.fps = float(recording.fps)
         self.duration = recording.duration
-        bones = KINECT_V2_BONES if bones is None else bones
+        if bones is None:
+            bones = tuple(getattr(getattr(space, "spec", None), "bones", ())) or role_bones(space)
         self.bones = [(self.names.index(a), self.names.index(b)) for a, b in bones
                       if a in self.names and b in self.names]
         self.colors = [_COLORS[_side(self.names[b])] for _, b in self.bones]

@@ -195,3 +195,38 @@ def test_self_collision_is_reported(poppy):
     rep = replay(A, motors, poppy, fps=1.0, progress=False).report
     assert {c["frame"] for c in rep["self_collisions"]} == {1}
     assert {"chest|l_upper_arm", "chest|r_upper_arm", "abdomen|l_forearm"} <= set(rep["self_collision_pairs"])
+
+
+def _as_blazepose(kinect: Recording) -> Recording:
+    """The synthetic Kinect skeleton under BlazePose's joint names (each BlazePose joint at the nearest Kinect one;
+    y flipped, as BlazePose's world landmarks point y down), read as a BlazePose file would be."""
+    from rehabgp.spaces.registry import load_sensor
+
+    spec = load_sensor("blazepose")
+    near = {"Nose": "Head", "eye": "Head", "ear": "Head", "Mouth": "Head", "shoulder": "Shoulder", "elbow": "Elbow",
+            "wrist": "Wrist", "pinky": "HandTip", "index": "HandTip", "thumb": "Thumb", "hip": "Hip", "knee": "Knee",
+            "ankle": "Ankle", "heel": "Ankle", "foot_index": "Foot"}
+    columns = []
+    for name in spec.joints:
+        side = "Left" if name.startswith("Left") else "Right" if name.startswith("Right") else ""
+        key = next(k for k in sorted(near, key=len, reverse=True) if k in name)
+        columns.append(kinect.names.index(near[key] + side if near[key] != "Head" else "Head"))
+    frames = kinect.frames[:, columns] * np.array([1.0, -1.0, 1.0])
+    return Recording(frames, kinect.fps, list(spec.joints), kind="skeleton",
+                     metadata={"modality": spec.formats[0].name, "source": "synthetic-blazepose"})
+
+
+def test_a_skeleton_of_another_sensor_is_drawn_through_its_own_space(poppy, share):
+    from rehabgp.sim.overlay import SkeletonTrack
+    from rehabgp.spaces.registry import space_of_recording
+    from rehabgp.testing.robot_contract import synthetic_skeleton
+
+    skel = _as_blazepose(synthetic_skeleton(20))
+    spec = load_robot("poppy_humanoid")
+    robot = Recording(np.zeros((20, len(spec.motor_names))), skel.fps, spec.motor_names, kind="robot")
+    side = replay(robot, None, spec, skeleton=skel, keep_frames=True, render_fps=10, progress=False,
+                  check_collisions=False)
+    assert share(side.frames[5][:, 320:]) > 0.01
+    track = SkeletonTrack(skel, space=space_of_recording(skel))
+    drawn = {frozenset((track.names[a], track.names[b])) for a, b in track.bones}
+    assert frozenset(("Left_shoulder", "Left_elbow")) in drawn and frozenset(("Mid_hip", "Mid_shoulder")) in drawn
