@@ -23,6 +23,7 @@ import numpy as np
 from rehabgp.errors import ConfigError, DataError
 from rehabgp.models.device import to_numpy
 from rehabgp.models.fused import kernel_vector as _kernel_vector
+from rehabgp.models.inference import finite
 
 __all__ = ["StreamingPredictor", "PartPredictor", "FrameEncoder"]
 
@@ -169,6 +170,7 @@ class StreamingPredictor:
         self.parts = [PartPredictor(model.parts[name], spec["human"], spec["robot"], self.role, model.robot_view)
                       for name, spec in model.part_specs.items()]
         self.robot_dim = model.robot_dim
+        self.human_dim = int(model.human_dim)
         self.motors = list(self.robot_space.motors)
         self.clip = bool(clip_to_limits)
         if self.clip:
@@ -229,7 +231,13 @@ class StreamingPredictor:
 
     # ------------------------------------------------------------------ prediction
     def predict_features(self, h: np.ndarray) -> np.ndarray:
-        """Robot angles ``(D_r,)`` of one human feature vector."""
+        """Robot angles ``(D_r,)`` of one human feature vector ``(D_h,)`` (refused, as :meth:`predict_batch`
+        refuses rows, where its length is not the model's or it holds NaN or infinite values)."""
+        h = np.asarray(h, dtype=np.float64)
+        if h.shape != (self.human_dim,):
+            raise DataError(f"human features: expected ({self.human_dim},) values, got shape {h.shape}")
+        if not np.isfinite(h).all():
+            finite(h[None], "human features")
         out = np.empty(self.robot_dim)
         for part in self.parts:
             out[part.robot_cols] = part.robot(part.latent(h))
@@ -242,8 +250,9 @@ class StreamingPredictor:
         return self.predict_features(self.features(positions))
 
     def predict_batch(self, H: Any) -> np.ndarray:
-        """Robot angles ``(T, D_r)`` of human feature rows ``(T, D_h)`` (vectorised)."""
-        H = np.atleast_2d(np.asarray(H, dtype=np.float64))
+        """Robot angles ``(T, D_r)`` of human feature rows ``(T, D_h)`` (vectorised; checked as
+        :meth:`BodyPartModel.map_to_robot <rehabgp.models.body_parts.BodyPartModel.map_to_robot>` checks them)."""
+        H = self.model._check(H, self.human_dim, "human features")
         out = np.empty((H.shape[0], self.robot_dim))
         for part in self.parts:
             out[:, part.robot_cols] = part.robot_batch(part.latent_batch(H))

@@ -246,6 +246,9 @@ class SkeletonSpace(ObservationSpace):
             frames = gaussian_filter1d(frames, self.smoothing * float(recording.fps), axis=0, mode="nearest")
         if scale is None:
             scale = recording.metadata.get("body_scale")
+        if scale is None and frames.shape[0] == 0:
+            raise DataError("the recording has no frames (nothing to measure the body scale on)",
+                            recording.metadata.get("source"))
         if scale is None:
             scale = trunk_length(frames, [idx[j] for j in self.trunk_chain], recording.metadata.get("source"))
         return frames, float(scale)
@@ -284,7 +287,7 @@ class SkeletonSpace(ObservationSpace):
             roots = [idx[r] for r in self.limb_frame["roots"].values()]
             local[:, limbs] = np.einsum("tij,tkj->tki", R, local[:, limbs] - local[:, roots])
         cols = [idx[j] for j in self.feature_joints]
-        return local[:, cols].reshape(local.shape[0], -1)
+        return local[:, cols].reshape(local.shape[0], 3 * len(cols))
 
     def encode(self, recording: Recording, scale: float | None = None) -> np.ndarray:
         recording = self.with_derived(recording)

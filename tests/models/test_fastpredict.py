@@ -113,6 +113,26 @@ def test_bad_frames_and_roles_are_refused(exact):
         StreamingPredictor(trained, role="patient")
 
 
+def test_feature_rows_are_checked_as_map_to_robot_checks_them(exact):
+    """Rows of the wrong width, or holding NaN, are refused (were: NaN angles, extra columns ignored, an
+    IndexError) by the batch and the one-row paths alike."""
+    trained, _ = exact
+    sp = StreamingPredictor(trained, scale=0.5)
+    d = trained.model.human_dim
+    H = np.zeros((3, d))
+    for bad, match in ((np.full((1, d), np.nan), "NaN"), (np.zeros((3, d + 5)), rf"\(T, {d}\)"),
+                       (np.zeros((3, d - 1)), rf"\(T, {d}\)")):
+        with pytest.raises(DataError, match=match):
+            sp.predict_batch(bad)
+        with pytest.raises(DataError, match=match):
+            trained.model.map_to_robot(bad)
+    with pytest.raises(DataError, match="NaN"):
+        sp.predict_features(np.full(d, np.inf))
+    with pytest.raises(DataError, match=rf"\({d},\)"):
+        sp.predict_features(np.zeros(d + 1))
+    np.testing.assert_allclose(sp.predict_batch(H)[0], sp.predict_features(H[0]), rtol=1e-12, atol=1e-12)
+
+
 def test_a_model_whose_sensor_smooths_in_time_is_not_streamed(exact):
     import copy
 

@@ -234,6 +234,19 @@ def test_recordings_it_cannot_encode(space, recording):
         space.encode(replace(recording, frames=frames))
 
 
+def test_a_recording_of_no_frames_says_so(space, recording):
+    """Zero frames: no body scale to measure, said as such (was: a warning and 'the trunk's joints are too far
+    apart'); with a given scale, no rows."""
+    import warnings
+
+    empty = recording.slice(0, 0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        with pytest.raises(DataError, match="no frames"):
+            space.encode(empty)
+    assert space.encode(empty, scale=0.5).shape == (0, space.dim)
+
+
 def test_joint_order_of_the_recording_does_not_matter(space, recording):
     shuffled = recording.select(list(reversed(KINECT_V2_JOINTS)))
     np.testing.assert_allclose(space.encode(shuffled), space.encode(recording), rtol=0, atol=1e-12)
