@@ -99,6 +99,29 @@ def _conversion_problems(spec: RobotSpec) -> list[str]:
         return [f"from_sim(to_sim(zeros), motor_names) raised {type(exc).__name__}: {exc}"]
     if back.shape != (2, len(motors)):
         return [f"from_sim must return (T, M) degrees, got shape {back.shape}"]
+    return _order_problems(spec, motors)
+
+
+def _order_problems(spec: RobotSpec, motors: list[str]) -> list[str]:
+    """``to_sim``/``from_sim`` must read the motors by the names given, not by position: the core passes a
+    selection of motors or another order (a replay of some motors only)."""
+    import numpy as np
+
+    low, high = spec.limit_arrays(motors)
+    angles = np.clip(np.linspace(-10.0, 10.0, len(motors)), low, high)[None].repeat(2, 0)  # a value per motor
+    try:
+        joints = spec.to_sim(angles, motors)
+        reordered = spec.to_sim(angles[:, ::-1], motors[::-1])
+        back = np.asarray(spec.from_sim(joints, motors[::-1]), dtype=np.float64)
+    except Exception as exc:  # noqa: BLE001
+        return [f"to_sim/from_sim with the motors in reverse order raised {type(exc).__name__}: {exc}"]
+    same = set(joints) == set(reordered) and all(np.allclose(joints[j], reordered[j], atol=1e-9) for j in joints)
+    if not same:
+        return ["to_sim gives other joint angles when the motors come in another order: it must read the angles "
+                "by the motor_names given, not by position"]
+    if back.shape != angles.shape or not np.allclose(back, angles[:, ::-1], atol=1e-6):
+        return ["from_sim(to_sim(angles), motor_names) does not give the angles back in the order of motor_names "
+                "(reverse order tried)"]
     return []
 
 

@@ -15,8 +15,9 @@ round-trip, retargeting a synthetic skeleton gives ``(T, M)`` angles within the 
 a short trajectory replays (a report, a GIF whose frames show the robot), and the optional
 hooks hold when the plugin gives them: the mirror map is an involution that swaps the sides,
 the pose features are finite, read only ``pose_motors`` and tell poses apart.
-Each optional hook the plugin leaves out (``retarget``, ``mirror``, ``pose_features``, a URDF)
-skips its test with a reason.
+``to_sim``, ``from_sim`` and ``mirror`` must read the angles by the motor names they are given (any
+order). Each optional hook the plugin leaves out (``retarget``, ``mirror``, ``pose_features``, a URDF
+with ``to_sim``/``from_sim``) skips its test with a reason.
 """
 from __future__ import annotations
 
@@ -82,10 +83,16 @@ class RobotPluginContract:
         for m in spec.motor_names:
             assert spec.rated_speed.get(m, 0) > 0, m
 
+    @staticmethod
+    def _needs_sim(spec: RobotSpec) -> None:
+        if spec.urdf_path is None or spec.to_sim is None:
+            pytest.skip(f"{spec.name} has no URDF and to_sim/from_sim (it cannot be replayed)")
+
     def test_urdf_has_every_motor_joint(self, spec):
         import pybullet as pb
 
-        assert spec.urdf_path is not None and spec.urdf_path.is_file()
+        self._needs_sim(spec)
+        assert spec.urdf_path.is_file()
         joints = spec.to_sim(np.zeros((1, len(spec.motor_names))), spec.motor_names)
         cid = pb.connect(pb.DIRECT)
         try:
@@ -97,6 +104,8 @@ class RobotPluginContract:
         assert set(joints) <= names
 
     def test_to_sim_from_sim_round_trip(self, spec):
+        if spec.to_sim is None:
+            pytest.skip(f"{spec.name} has no to_sim/from_sim (it cannot be replayed)")
         rng = np.random.default_rng(0)
         low, high = spec.limit_arrays()
         angles = rng.uniform(low, high, size=(25, len(low)))
@@ -104,6 +113,14 @@ class RobotPluginContract:
         assert all(np.asarray(v).shape == (25,) for v in joints.values())
         back = spec.from_sim(joints, spec.motor_names)
         np.testing.assert_allclose(back, angles, atol=1e-9)
+        # the angles are read by the motor names given, not by position (the core replays selections too)
+        order = np.random.default_rng(1).permutation(len(spec.motor_names))
+        names = [spec.motor_names[i] for i in order]
+        shuffled = spec.to_sim(angles[:, order], names)
+        assert set(shuffled) == set(joints)
+        for joint, values in joints.items():
+            np.testing.assert_allclose(shuffled[joint], values, atol=1e-9, err_msg=joint)
+        np.testing.assert_allclose(spec.from_sim(joints, names), angles[:, order], atol=1e-9)
 
     def test_retarget_shape_and_limits(self, spec):
         if spec.retarget is None:
@@ -121,6 +138,7 @@ class RobotPluginContract:
 
         from rehabgp.sim.replay import replay_to_gif
 
+        self._needs_sim(spec)
         low, high = spec.limit_arrays()
         mid = (low + high) / 2
         angles = np.linspace(np.clip(0.0, low, high), mid, 8)
@@ -151,6 +169,10 @@ class RobotPluginContract:
         assert once.shape == angles.shape and np.all(np.isfinite(once))
         np.testing.assert_allclose(spec.mirror(once, spec.motor_names), angles, atol=1e-9)
         assert not np.allclose(once, angles)  # something changes sides
+        # the columns are read by the motor names given, not by position
+        order = np.random.default_rng(1).permutation(len(spec.motor_names))
+        shuffled = spec.mirror(angles[:, order], [spec.motor_names[i] for i in order])
+        np.testing.assert_allclose(np.asarray(shuffled, dtype=np.float64), once[:, order], atol=1e-9)
 
     def test_pose_features(self, spec):
         if spec.pose_features is None:

@@ -76,3 +76,44 @@ def test_check_robot_calls_the_conversion_on_the_zero_pose():
     wrong_shape = dataclasses.replace(spec, from_sim=lambda joints, motors: np.zeros((2, 1)))
     with pytest.raises(PluginError, match="from_sim must return \\(T, M\\) degrees"):
         registry.check_robot(wrong_shape)
+
+
+def _positional(spec):
+    """``spec`` with to_sim, from_sim and mirror that take the columns in the robot's own order whatever the
+    motor names say (a plugin bug that replayed an elbow's trajectory on the waist)."""
+    import dataclasses
+
+    import numpy as np
+
+    full = list(spec.motor_names)
+    to_sim = lambda angles, motors: spec.to_sim(np.asarray(angles), full[:np.shape(angles)[1]])  # noqa: E731
+    from_sim = lambda joints, motors: spec.from_sim(joints, full)[:, :len(motors)]  # noqa: E731
+    mirror = lambda angles, motors: spec.mirror(np.asarray(angles), full[:np.shape(angles)[1]])  # noqa: E731
+    return dataclasses.replace(spec, to_sim=to_sim, from_sim=from_sim, mirror=mirror)
+
+
+def test_check_robot_refuses_a_conversion_that_ignores_the_motor_names():
+    spec = load_robot("poppy_humanoid")
+    with pytest.raises(PluginError, match="by the motor_names given"):
+        registry.check_robot(_positional(spec))
+
+
+def test_the_contract_fails_positional_conversions_and_skips_what_a_robot_does_not_have():
+    import dataclasses
+
+    spec = load_robot("poppy_humanoid")
+    contract = RobotPluginContract()
+    broken = _positional(spec)
+    with pytest.raises(AssertionError):
+        contract.test_to_sim_from_sim_round_trip(broken)
+    with pytest.raises(AssertionError):
+        contract.test_mirror_is_an_involution_that_swaps_sides(broken)
+    contract.test_to_sim_from_sim_round_trip(spec)
+    contract.test_mirror_is_an_involution_that_swaps_sides(spec)
+    bare = dataclasses.replace(spec, urdf_path=None, to_sim=None, from_sim=None)
+    registry.check_robot(bare)  # a robot without a simulation is a valid robot
+    for test in (contract.test_urdf_has_every_motor_joint, contract.test_to_sim_from_sim_round_trip):
+        with pytest.raises(pytest.skip.Exception, match="cannot be replayed"):
+            test(bare)
+    with pytest.raises(pytest.skip.Exception, match="cannot be replayed"):
+        contract.test_replay_short_trajectory(bare, None)
