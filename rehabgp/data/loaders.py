@@ -13,11 +13,11 @@ from __future__ import annotations
 
 import logging
 import os
+import re
 from pathlib import Path
 from typing import Any, Callable
 
 from rehabgp.data._common import read_json, read_text
-from rehabgp.data.filenames import parse_keraal_name
 from rehabgp.data.move import load_move, move_from_json
 from rehabgp.data.recording import Recording, RecordingFormat
 from rehabgp.entry_points import EntryPointRegistry
@@ -116,6 +116,14 @@ def detect_modality(path: str | os.PathLike) -> str:
     return _detect(path, recording_formats())[0]
 
 
+def _named_format(path: Path, formats: dict[str, RecordingFormat]) -> RecordingFormat | None:
+    """The format the file's name names: its first word (split at ``-``, ``_``, spaces) that is a format's name,
+    alias or KERAAL name token (``G3-Vicon-...``, ``..._BP_...``, a plugin's own token), case aside."""
+    words = [w.lower() for w in re.split(r"[-_\s]+", path.name.split(".")[0]) if w]
+    names = [(f, {n.lower() for n in (f.name, *f.aliases, *f.name_tokens)}) for f in formats.values()]
+    return next((f for w in words for f, known in names if w in known), None)
+
+
 def _detect(path: str | os.PathLike, formats: dict[str, RecordingFormat]) -> tuple[str, Any]:
     """``(modality, parsed JSON or None)``: from the content, the file's name breaking ties.
 
@@ -133,8 +141,7 @@ def _detect(path: str | os.PathLike, formats: dict[str, RecordingFormat]) -> tup
     head = text.lstrip()[:1]
     if not head:
         raise DataError(f"empty file: expected {expected_formats(formats)}", path)
-    token = parse_keraal_name(p).get("modality") or ""
-    named = next((f for f in formats.values() if token and token in f.name_tokens), None)
+    named = _named_format(p, formats)
     if head in "{[":
         doc = read_json(path)
         if named is not None and named.is_json:

@@ -70,7 +70,10 @@ class SensorPluginContract(ObservationSpaceContract):
         spec = self.spec()
         check_sensor(spec)
         assert spec.name == self.sensor_name
-        assert load_sensor(f"{spec.name}-v{spec.version}") == spec
+        # the same sensor under its versioned name (a factory may build a new, equal-in-content spec each call)
+        again = load_sensor(f"{spec.name}-v{spec.version}")
+        assert (again.name, again.version, again.joints, again.joint_roles) == \
+            (spec.name, spec.version, spec.joints, spec.joint_roles)
 
     def test_roles_and_parts(self):
         spec, space = self.spec(), self.make_space()
@@ -121,6 +124,38 @@ class SensorPluginContract(ObservationSpaceContract):
                                            "top": spec.joint_roles["spine_top"]})
         assert np.median(roles["top"][:, 1]) > 0.5        # the trunk points up
         assert np.median(roles["left"][:, 0]) > 0.05      # the subject's left is +lateral
+
+    def test_arm_roles_are_on_their_own_side(self):
+        """On a real recording each arm's roles name that arm: the elbows lie on their own side of the body, and
+        an arm's elbow is nearer its own shoulder, its wrist nearer its own elbow, than the other arm's."""
+        if not self.have_sample():
+            pytest.skip(f"no sample file of {self.sensor_name!r} ({self.sample}): roles need a real pose")
+        space, roles = self.make_space(), self.spec().joint_roles
+        rec = self.make_recording()
+        pos = space.role_positions(rec, {r: roles[r] for r in REQUIRED_ROLES})
+        for joint in ("shoulder", "elbow"):
+            assert np.median(pos[f"{joint}_left"][:, 0] - pos[f"{joint}_right"][:, 0]) > 0, joint
+        for side, other in (("left", "right"), ("right", "left")):
+            for parent, child in (("shoulder", "elbow"), ("elbow", "wrist")):
+                own = np.linalg.norm(pos[f"{child}_{side}"] - pos[f"{parent}_{side}"], axis=1)
+                cross = np.linalg.norm(pos[f"{child}_{other}"] - pos[f"{parent}_{side}"], axis=1)
+                assert np.mean(own < cross) > 0.5, (parent, child, side)
+
+    def test_parse_line_reads_a_line_as_the_loader_reads_it(self):
+        """The one-frame-a-line parser (what ``rehabgp-predict`` streams) gives the loader's positions."""
+        fmt = next((f for f in self.spec().formats if f.parse_line is not None), None)
+        if fmt is None or not self.have_sample() or not fmt.text_widths:
+            pytest.skip(f"{self.sensor_name!r}: no text sample of a format of one frame a line")
+        rec = self.make_recording().select(list(self.spec().joints))
+        lines = [line for line in Path(self.sample).read_text(encoding="utf-8").splitlines() if line.strip()]
+        compared = 0
+        for row, source in enumerate(rec.source_frames()[:50]):
+            parsed = np.asarray(fmt.parse_line(lines[source], str(self.sample), source + 1), dtype=np.float64)
+            assert parsed.shape == (len(self.spec().joints), 3)
+            if np.isfinite(parsed).all() and not (parsed == 0.0).all(axis=1).any():  # the loader repairs the rest
+                np.testing.assert_allclose(parsed, rec.frames[row], rtol=0, atol=1e-9, err_msg=f"line {source + 1}")
+                compared += 1
+        assert compared > 0
 
     def test_streaming_encodes_as_the_batch_path(self):
         """Frame by frame at a fixed scale, the streaming encoder gives the batch encoding."""

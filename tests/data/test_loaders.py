@@ -64,6 +64,23 @@ def test_a_move_file_named_after_a_sensor_is_a_move_file(tmp_path):
     assert load_recording(path).n_frames == 5
 
 
+def test_a_plugin_format_s_own_name_token_breaks_a_tie_of_widths(tmp_path):
+    """Two text formats of 75 values a line: the file name's token says which (a plugin's token too, not only
+    the KERAAL modalities), and the content still decides where the name is silent."""
+    import dataclasses
+
+    from rehabgp.data.loaders import _detect, recording_formats
+
+    formats = dict(recording_formats())
+    kinect = formats["kinect"]
+    formats["tok"] = dataclasses.replace(kinect, name="tok", name_tokens=("Tok",), aliases=())  # after Kinect
+    line = " ".join(["0.1"] * 75) + "\n"
+    assert _detect(write_file(tmp_path, "G3-Tok-CTK-P1T1-Unknown-C-0.txt", line * 3), formats)[0] == "tok"
+    assert _detect(write_file(tmp_path, "subject_kinect_2.txt", line * 3), formats)[0] == "kinect"
+    assert _detect(write_file(tmp_path, "recording.txt", line * 3), formats)[0] == "kinect"  # the first of the width
+    assert _detect(write_file(tmp_path, "G3-TOK-ELK.txt", line * 3), formats)[0] == "tok"
+
+
 def test_exo_and_move_by_schema(keraal, tmp_path):
     exo = need(KERAAL / "poppyMovements" / "exo" / "cacheTeteKine.json")
     assert detect_modality(exo) == "exo"

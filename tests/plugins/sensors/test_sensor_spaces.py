@@ -72,3 +72,40 @@ def test_a_sensor_without_a_line_format_is_refused_for_streaming():
 
     with pytest.raises(DataError, match="'blazepose' writes no format of one frame a line.*BlazePose JSON"):
         line_format(SensorSpace("blazepose"))
+
+
+def _broken_contract(spec) -> SensorPluginContract:
+    """The contract over ``spec`` (a registered sensor's, altered) with the Kinect sample."""
+    contract = SensorPluginContract()
+    contract.sensor_name, contract.sample = spec.name, SAMPLES["kinect_v2"]
+    contract.spec = lambda: spec
+    contract.make_space = lambda: SensorSpace(spec)
+    return contract
+
+
+def test_the_contract_fails_swapped_arm_roles_and_a_parse_line_that_disagrees_with_the_loader():
+    from dataclasses import replace
+
+    import numpy as np
+
+    if not SAMPLES["kinect_v2"].is_file():
+        pytest.skip(f"KERAAL sample {SAMPLES['kinect_v2']} absent (shared, read-only data)")
+    spec = load_sensor("kinect_v2")
+    good = _broken_contract(spec)
+    good.test_arm_roles_are_on_their_own_side()
+    good.test_parse_line_reads_a_line_as_the_loader_reads_it()
+    roles = dict(spec.joint_roles)
+    roles["elbow_left"], roles["elbow_right"] = roles["elbow_right"], roles["elbow_left"]
+    with pytest.raises(AssertionError):
+        _broken_contract(replace(spec, joint_roles=roles)).test_arm_roles_are_on_their_own_side()
+    fmt = next(f for f in spec.formats if f.parse_line is not None)
+    left, right = spec.joints.index("ElbowLeft"), spec.joints.index("ElbowRight")
+
+    def swapped(line, source, lineno):
+        P = np.array(fmt.parse_line(line, source, lineno))
+        P[[left, right]] = P[[right, left]]
+        return P
+
+    wrong = replace(spec, formats=tuple(replace(f, parse_line=swapped) if f is fmt else f for f in spec.formats))
+    with pytest.raises(AssertionError):
+        _broken_contract(wrong).test_parse_line_reads_a_line_as_the_loader_reads_it()
