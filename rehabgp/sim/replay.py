@@ -9,7 +9,6 @@ their MLflow runs::
 """
 from __future__ import annotations
 
-import json
 import logging
 import os
 import sys
@@ -22,7 +21,7 @@ import numpy as np
 
 from rehabgp.data.recording import Recording
 from rehabgp.errors import ConfigError, DataError, PluginError
-from rehabgp.io import atomic_write_text, check_output
+from rehabgp.io import atomic_write_text, check_output, json_text
 from rehabgp.robots.spec import RobotSpec
 from rehabgp.sim.camera import Camera
 from rehabgp.sim.report import motion_report
@@ -269,7 +268,7 @@ def replay(source: Recording | np.ndarray, motor_names: Sequence[str] | None = N
     if mp4_note:
         report["mp4_skipped"] = mp4_note
     if report_path is not None:
-        result.report_path = atomic_write_text(report_path, json.dumps(report, indent=1) + "\n", overwrite=overwrite)
+        result.report_path = atomic_write_text(report_path, json_text(report, indent=1) + "\n", overwrite=overwrite)
     if keep_frames:
         result.frames = frames
     return result
