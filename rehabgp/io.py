@@ -11,7 +11,7 @@ from typing import Any, Iterator
 
 from rehabgp.errors import ConfigError, OutputExistsError
 
-__all__ = ["check_output", "check_parent", "atomic_path", "atomic_write_text", "atomic_write_bytes", "json_safe",
+__all__ = ["check_output", "check_suffix", "check_parent", "atomic_path", "atomic_write_text", "atomic_write_bytes", "json_safe",
            "json_text"]
 
 
@@ -23,6 +23,19 @@ def check_output(path: str | os.PathLike, overwrite: bool = False) -> Path:
         raise ConfigError(f"{path}: output is a folder; expected a file path")
     if path.exists() and not overwrite:
         raise OutputExistsError(f"{path}: output exists; pass overwrite=true to replace it")
+    return path
+
+
+def check_suffix(path: str | os.PathLike, suffix: str, what: str, key: str = "output") -> Path:
+    """``path``, refused with :class:`ConfigError` unless its name ends in ``suffix`` (any case): a model file
+    named ``.json``, or a Move JSON named ``.txt``, would be taken for another kind of file by the commands
+    that read it back.
+
+    :param what: what the file holds, for the message (``"a model file"``).
+    """
+    path = Path(path)
+    if path.suffix.lower() != suffix and not path.is_dir():  # a folder: check_output says that, more plainly
+        raise ConfigError(f"{key}={path.name}: writes {what} (name it <something>{suffix})")
     return path
 
 

@@ -46,6 +46,8 @@ def configure_threads(cfg: DictConfig) -> int | None:
     not oversubscribe the machine.
     """
     threads = cfg.get("threads")
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
+        raise ConfigError(f"threads must be an integer >= 1, or null for the CPU affinity's cores, got {threads!r}")
     if not threads:
         threads = auto_threads()
         try:
@@ -188,7 +190,19 @@ def training_source(cfg: DictConfig) -> PairedSource:
     role = str(cfg.human_role)
     if not select(source.sequences(), role=role, split="train"):
         raise DataError(f"the data have no {role} training sequence (human_role={role})")
+    data_stride(cfg)
+    build_model(cfg, human_space, robot_space)  # its arguments are checked as it is built
     return source
+
+
+def data_stride(cfg: DictConfig) -> int:
+    """``cfg.data.stride``: every stride-th frame trains (an integer ``>= 1``; absent or null: 1)."""
+    stride = cfg.data.get("stride", 1)
+    if stride is None:
+        return 1
+    if isinstance(stride, bool) or not isinstance(stride, int) or stride < 1:
+        raise ConfigError(f"data.stride must be an integer >= 1 (every stride-th frame trains), got {stride!r}")
+    return stride
 
 
 def train(cfg: DictConfig, source: PairedSource | None = None, progress: bool | None = None
@@ -204,7 +218,7 @@ def train(cfg: DictConfig, source: PairedSource | None = None, progress: bool | 
     source = source or build_source(cfg.data, sensor=human_space, robot=robot_space.spec)
     role = str(cfg.human_role)
     train_seqs = select(source.sequences(), role=role, split="train")
-    stride = int(cfg.data.get("stride", 1) or 1)
+    stride = data_stride(cfg)
     H, R = training_arrays(train_seqs, human_space, robot_space, stride=stride)
     model = build_model(cfg, human_space, robot_space)
     show = bool(cfg.progress) if progress is None else progress

@@ -43,3 +43,13 @@ def test_json_text_is_strict_json():
     assert "NaN" not in text and "Infinity" not in text
     assert json.loads(text, parse_constant=lambda c: pytest.fail(f"bare {c}")) == \
         {"auc": None, "n": 3, "scores": [1.5, None], "pair": [1, 2.0], "ok": True, "7": "seven"}
+
+
+def test_an_output_is_named_for_what_it_holds(tmp_path):
+    from rehabgp.errors import ConfigError
+    from rehabgp.io import check_suffix
+
+    assert check_suffix(tmp_path / "model.PT", ".pt", "a model file").name == "model.PT"
+    with pytest.raises(ConfigError, match=r"output=model.json: writes a model file \(name it <something>.pt\)"):
+        check_suffix(tmp_path / "model.json", ".pt", "a model file")
+    assert check_suffix(tmp_path, ".pt", "a model file") == tmp_path  # a folder: check_output's to refuse

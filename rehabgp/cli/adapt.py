@@ -84,9 +84,10 @@ def _required(cfg: DictConfig, key: str) -> Any:
 
 def run(cfg: DictConfig) -> dict[str, Any]:
     """Adapt the model at ``cfg.model_path`` to ``cfg.patient`` for ``cfg.exercise``; write ``cfg.output``."""
-    from rehabgp.io import check_output
+    from rehabgp.io import check_output, check_suffix
 
     _required(cfg, "model_path")
+    out = check_suffix(output_path(cfg, cfg.output), ".pt", "a model file")
     model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
     exercise = str(_required(cfg, "exercise"))
     from rehabgp.data.filenames import of_exercise
@@ -94,7 +95,6 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     patient_paths = of_exercise(recording_paths(cfg, _required(cfg, "patient"), "patient"), exercise,
                                 f"patient={cfg.patient}", to_stderr)
     role = str(cfg.role)
-    out = output_path(cfg, cfg.output)
     overwrite = bool(cfg.overwrite)
     check_output(out, overwrite)
 

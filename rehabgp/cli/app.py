@@ -12,7 +12,9 @@ removed (:func:`rehabgp.paths.discard_run_dir`); ``--debug`` (or
 from __future__ import annotations
 
 import logging
+import os
 import sys
+import tempfile
 from pathlib import Path
 from typing import Any, Callable
 
@@ -126,12 +128,47 @@ def hydra_command(config_name: str, run: Callable[[DictConfig], Any], prog: str 
                 if debug:
                     raise
                 discard_run_dir()
-                print(f"{name}: error: {exc}", file=sys.stderr)
-                sys.exit(2)
+                job = _sweep_job()
+                if job is None:
+                    print(f"{name}: error: {exc}", file=sys.stderr)
+                    sys.exit(2)
+                # one job of a sweep: said, and counted for the end, while the other jobs go on (an exit here
+                # would stop the launcher's pool and the other jobs' runs with it)
+                print(f"{name}: error: job #{job}: {exc}", file=sys.stderr)
+                with open(os.environ[SWEEP_FAILURES], "a", encoding="utf-8") as failures:
+                    failures.write(f"#{job}: {exc}\n")
+                return None
             finally:
                 for handler in handlers:
                     handler.removeFilter(fold)
 
-        _task()
+        with tempfile.NamedTemporaryFile("w", prefix="rehabgp-sweep-", suffix=".txt", delete=False) as record:
+            os.environ[SWEEP_FAILURES] = record.name  # the jobs (other processes too) append their failures
+        try:
+            _task()
+            failed = Path(record.name).read_text(encoding="utf-8").splitlines()
+        finally:
+            os.environ.pop(SWEEP_FAILURES, None)
+            Path(record.name).unlink(missing_ok=True)
+        if failed:
+            print(f"{name}: error: {len(failed)} job(s) of the sweep failed ({', '.join(f.split(':')[0] for f in failed)}); "
+                  "the others finished", file=sys.stderr)
+            sys.exit(2)
 
     return main
+
+
+#: environment variable naming the file a sweep's failed jobs are written to
+SWEEP_FAILURES = "REHABGP_SWEEP_FAILURES"
+
+
+def _sweep_job() -> int | None:
+    """This job's number in a sweep (Hydra's multirun), ``None`` in a single run."""
+    try:
+        from hydra.core.hydra_config import HydraConfig
+        from hydra.types import RunMode
+
+        hc = HydraConfig.get()
+        return int(hc.job.num) if hc.mode == RunMode.MULTIRUN and SWEEP_FAILURES in os.environ else None
+    except Exception:  # not under Hydra
+        return None

@@ -28,7 +28,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
 
     from rehabgp.data.datasets import select
     from rehabgp.data.move import save_move
-    from rehabgp.io import check_output
+    from rehabgp.io import check_output, check_suffix
     from rehabgp.motion import ideal_robot_motion
     from rehabgp.robots.safety import check_mode, make_safe
     from rehabgp.tracking import tracked_run
@@ -37,9 +37,12 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     exercise = cfg.exercise
     if not exercise:
         raise ConfigError("exercise=... is required (e.g. rehabgp-imitate exercise=CTK output=ideal.json)")
-    out = resolve_input(cfg, cfg.output or f"ideal_{exercise}.json")
+    out = check_suffix(resolve_input(cfg, cfg.output or f"ideal_{exercise}.json"), ".json", "a pypot Move JSON")
     overwrite = bool(cfg.overwrite)
     check_output(out, overwrite)
+    rate = cfg.rate
+    if isinstance(rate, bool) or not isinstance(rate, (int, float)) or not 0 < rate < float("inf"):
+        raise ConfigError(f"rate (Hz of the written motion) must be a positive number, got {rate!r}")
     mode = check_mode(str(cfg.safety))
     recordings = _demonstrations(resolve_input(cfg, cfg.demos), exercise) if cfg.demos else None
     model_path = None

@@ -28,7 +28,7 @@ def _closest(word: str, options: Iterable[str]) -> str:
 def _type_name(value: Any) -> str | None:
     """The kind of value a default asks for, or ``None`` where any value goes."""
     if isinstance(value, bool):
-        return "a boolean (true or false)"
+        return "a boolean (true or false; auto where the key says so)"
     if isinstance(value, (int, float)):
         return "a number"
     if isinstance(value, dict):
@@ -41,8 +41,8 @@ def _fits(default: Any, value: Any) -> bool:
         return True
     if isinstance(value, str) and "${" in value:  # an interpolation: judged when resolved
         return True
-    if isinstance(default, bool):  # a word may be an option beside true/false (e.g. mirror=auto)
-        return isinstance(value, (bool, str))
+    if isinstance(default, bool):  # the one word a switch takes beside true/false: auto (e.g. data.mirror=auto)
+        return isinstance(value, bool) or value == "auto"
     if isinstance(default, (int, float)):
         return isinstance(value, (int, float)) and not isinstance(value, bool)
     if isinstance(default, dict):

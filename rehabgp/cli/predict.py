@@ -25,7 +25,7 @@ from omegaconf import DictConfig
 
 from rehabgp.cli.app import hydra_command, required
 from rehabgp.paths import input_file, launch_dir, output_dir, resolve_input
-from rehabgp.errors import ConfigError
+from rehabgp.errors import ConfigError, DataError, RehabgpError
 
 __all__ = ["run", "main"]
 
@@ -143,11 +143,21 @@ def run_stream(cfg: DictConfig) -> dict[str, Any]:
             sink.write(json.dumps({"t": round(frames / fps, 6), "angles": predictor.angles_dict(angles)}) + "\n")
             sink.flush()
             frames += 1
+        if frames == 0:
+            raise DataError(f"no frame to stream: expected {fmt.describe}, one frame a line", name)
     except BrokenPipeError:  # the reader stopped (`| head`): the stream ends there, as a Unix filter's does
         if sink is sys.stdout:
             os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit's flush
         else:
             raise
+    except RehabgpError as exc:
+        if sink is not sys.stdout:
+            sink.close()
+            if frames == 0:  # nothing was streamed: no empty file left to block a rerun
+                out.unlink(missing_ok=True)
+            else:  # the frames before it were sent on: the file is their record, kept and said
+                raise type(exc)(f"{exc} (the {frames} frame(s) streamed before it are in {out})") from None
+        raise
     finally:
         if handle is not sys.stdin:
             handle.close()
@@ -178,10 +188,10 @@ def run(cfg: DictConfig) -> dict[str, Any]:
         return run_stream(cfg)
     import sys
 
-    from rehabgp.io import check_output
+    from rehabgp.io import check_output, check_suffix
     from rehabgp.robots.safety import check_mode, make_safe
 
-    out = resolve_input(cfg, _required(cfg, "output"))
+    out = check_suffix(resolve_input(cfg, _required(cfg, "output")), ".json", "a pypot Move JSON")
     overwrite = bool(cfg.overwrite)
     check_output(out, overwrite)
     model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")

@@ -17,11 +17,11 @@ log = logging.getLogger("rehabgp.train")
 
 def run(cfg: DictConfig) -> dict[str, Any]:
     """Train on ``cfg.data`` and save the model; returns the training metrics and the model path."""
-    from rehabgp.io import check_output
+    from rehabgp.io import check_output, check_suffix
     from rehabgp.tracking import tracked_run
     from rehabgp.workflow import resolve_output, train, training_source
 
-    out = resolve_output(cfg, cfg.output)
+    out = check_suffix(resolve_output(cfg, cfg.output), ".pt", "a model file")
     overwrite = bool(cfg.overwrite)
     check_output(out, overwrite)
     source = training_source(cfg)  # bad data is said before the run opens

@@ -86,7 +86,7 @@ class SafetyReport:
 
     def metrics(self, prefix: str = "safety.") -> dict[str, float]:
         """Scalar metrics for the run's tracking."""
-        worst_in = max((self.max_speed[m] / v for m, v in self.speed_limit.items() if v), default=0.0)
+        worst_in = max((self.max_speed.get(m, 0.0) / v for m, v in self.speed_limit.items() if v), default=0.0)
         worst_out = max((self.max_speed_out.get(m, 0.0) / v for m, v in self.speed_limit.items() if v), default=0.0)
         return {f"{prefix}nonfinite_angles": float(sum(self.nonfinite.values())),
                 f"{prefix}clipped_angles": float(sum(self.limit_angles.values())),

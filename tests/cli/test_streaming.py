@@ -135,6 +135,38 @@ def test_a_bad_line_is_one_error_naming_file_and_line(setup):
     assert len(parse(proc.stdout)) == 1
 
 
+def test_an_empty_stream_is_one_error_and_leaves_no_file(setup):
+    """No frame at all (an empty file, standard input closed at once): one line, and the output file a rerun
+    would be refused on is not left behind (was: a KeyError traceback and an empty file)."""
+    empty = setup["root"] / "empty.txt"
+    empty.write_text("")
+    out = setup["root"] / "empty.jsonl"
+    proc = run_cli("rehabgp-predict", *common(setup, f"input={empty}", "stream=true", f"output={out}"),
+                   cwd=setup["root"])
+    assert_one_line_error(proc, "rehabgp-predict", "empty.txt", "no frame to stream", "one frame a line")
+    assert not out.exists()
+    proc = subprocess.run([shutil.which("rehabgp-predict"), *common(setup, "input=-")], input="", text=True,
+                          capture_output=True, cwd=setup["root"], timeout=120)
+    assert_one_line_error(proc, "rehabgp-predict", "<stdin>", "no frame to stream")
+
+
+def test_a_stream_that_fails_on_its_first_line_leaves_no_file_and_a_later_one_keeps_its_frames(setup):
+    out = setup["root"] / "first.jsonl"
+    bad = setup["root"] / "bad_first.txt"
+    bad.write_text("1 2 3\n")
+    proc = run_cli("rehabgp-predict", *common(setup, f"input={bad}", "stream=true", f"output={out}"),
+                   cwd=setup["root"])
+    assert_one_line_error(proc, "rehabgp-predict", "bad_first.txt:line 1")
+    assert not out.exists()  # a rerun with a good input is not refused on an empty file
+    late = setup["root"] / "bad_late.txt"
+    late.write_text("\n".join(setup["lines"][:3]) + "\n1 2 3\n")
+    proc = run_cli("rehabgp-predict", *common(setup, f"input={late}", "stream=true", f"output={out}"),
+                   cwd=setup["root"])
+    assert_one_line_error(proc, "rehabgp-predict", "bad_late.txt:line 4", f"the 3 frame(s) streamed before it are "
+                          f"in {out}")
+    assert len(parse(out.read_text())) == 3  # what was sent on stays on record
+
+
 def test_the_batch_move_path_still_needs_an_output(setup):
     proc = run_cli("rehabgp-predict", *common(setup, f"input={setup['kinect']}"), cwd=setup["root"])
     assert_one_line_error(proc, "rehabgp-predict", "output")

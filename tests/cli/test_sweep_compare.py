@@ -63,3 +63,18 @@ def test_compare_refuses_filters_no_run_can_match(tmp_path):
     assert done.returncode == 0 and "no runs" in done.stdout
     done = run_cli("rehabgp-compare", "sort=log_likelihood", cwd=tmp_path)
     assert done.returncode == 0 and "-12.5" in done.stdout
+
+
+def test_a_failing_job_of_a_sweep_leaves_the_others_finished(tmp_path):
+    """Job #1's bad value is its own failure, said before its run opens: job #0 still saves its model and ends
+    FINISHED (the whole pool was stopped, job #0's run left RUNNING), and the sweep exits 2 naming the job."""
+    sweep = ["-m", "model.latent_dim=2,0", f"hydra.sweep.dir={tmp_path}/multirun", "tracking.experiment=sweep",
+             "model.max_iter=5", "data.stride=16", "progress=false", "threads=1"]
+    done = run_cli("rehabgp-train", *sweep, cwd=tmp_path, timeout=300)
+    assert done.returncode == 2, done.stderr[-2000:]
+    assert "job #1: latent_dim must be an integer >= 1, got 0" in done.stderr
+    assert "1 job(s) of the sweep failed (#1)" in done.stderr and "Traceback" not in done.stderr
+    assert (tmp_path / "multirun" / "0" / "model.pt").is_file()
+    client = MlflowClient(f"sqlite:///{tmp_path / 'mlflow.db'}")
+    runs = client.search_runs([client.get_experiment_by_name("sweep").experiment_id])
+    assert [(r.data.params.get("model.latent_dim"), r.info.status) for r in runs] == [("2", "FINISHED")]
