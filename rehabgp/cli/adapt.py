@@ -90,7 +90,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     out = check_suffix(output_path(cfg, cfg.output), ".pt", "a model file")
     model_path = input_file(cfg, "model_path", "model file", "written by rehabgp-train")
     exercise = str(_required(cfg, "exercise"))
-    from rehabgp.data.filenames import of_exercise
+    from rehabgp.data.filenames import correct_only, of_exercise
 
     patient_paths = of_exercise(recording_paths(cfg, _required(cfg, "patient"), "patient"), exercise,
                                 f"patient={cfg.patient}", to_stderr)
@@ -113,8 +113,9 @@ def run(cfg: DictConfig) -> dict[str, Any]:
     # every input is read before the run opens: bad input is said in one line, no failed run left behind
     patient = [trained.human_space.encode(load_recording(p)) for p in patient_paths]
     if cfg.demonstrations:
-        demo_paths = of_exercise(recording_paths(cfg, cfg.demonstrations, "demonstrations"), exercise,
-                                 f"demonstrations={cfg.demonstrations}", to_stderr)
+        option = f"demonstrations={cfg.demonstrations}"
+        demo_paths = correct_only(of_exercise(recording_paths(cfg, cfg.demonstrations, "demonstrations"), exercise,
+                                              option, to_stderr), option, to_stderr)
         demos = [trained.human_space.encode(load_recording(p)) for p in demo_paths]
     else:
         demos = therapist_demonstrations(trained, exercise)

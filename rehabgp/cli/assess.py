@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 from omegaconf import DictConfig
 
-from rehabgp.cli.app import hydra_command, launch_dir, output_dir, required, resolve_input
+from rehabgp.cli.app import hydra_command, launch_dir, output_dir, required, resolve_input, to_stderr
 from rehabgp.errors import ConfigError, DataError, OutputExistsError
 from rehabgp.io import check_parent, json_text
 
@@ -150,7 +150,11 @@ def run(cfg: DictConfig) -> dict[str, Any]:
                           "adapt the model with rehabgp-adapt first")
     recordings = [load_recording(p) for p in inputs]  # every input is read before anything is written
     if cfg.demonstrations:
-        demo_recordings = [load_recording(p) for p in recording_paths(cfg, cfg.demonstrations, "demonstrations")]
+        from rehabgp.data.filenames import correct_only
+
+        demo_recordings = [load_recording(p) for p in correct_only(
+            recording_paths(cfg, cfg.demonstrations, "demonstrations"), f"demonstrations={cfg.demonstrations}",
+            to_stderr)]
         demos = [trained.human_space.encode(r) for r in demo_recordings]
         errors, fps = {}, float(demo_recordings[0].fps)  # calibration smooths at the demonstrations' rate
     else:

@@ -106,15 +106,18 @@ def run(cfg: DictConfig) -> dict[str, Any]:
 
 
 def _demonstrations(spec: Any, exercise: str) -> list:
-    """The recordings ``demos=`` names, less those whose KERAAL-style file name says another exercise.
+    """The recordings ``demos=`` names, less those whose KERAAL-style file name says another exercise or an
+    error (:func:`rehabgp.data.filenames.correct_only`).
 
     A folder of a KERAAL download holds every exercise's recordings: they are left out, and said so;
     a name that says no exercise is kept. Refused when every recording named is of another exercise.
     """
-    from rehabgp.data.filenames import of_exercise
+    from rehabgp.data.filenames import correct_only, of_exercise
     from rehabgp.data.loaders import load_recordings, recording_paths
 
-    return [rec for p in of_exercise(recording_paths(spec), exercise, f"demos={spec}", to_stderr) for rec in load_recordings(p)]
+    option = f"demos={spec}"
+    paths = correct_only(of_exercise(recording_paths(spec), exercise, option, to_stderr), option, to_stderr)
+    return [rec for p in paths for rec in load_recordings(p)]
 
 
 def _figures(trained: Any, ideal: Any, demos: list, out_dir: Any, logger: Any) -> None:

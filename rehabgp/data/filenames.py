@@ -22,7 +22,7 @@ import re
 from pathlib import PurePath
 from typing import Any, Callable, Sequence
 
-__all__ = ["MODALITIES", "EXERCISES", "parse_keraal_name", "of_exercise"]
+__all__ = ["MODALITIES", "EXERCISES", "parse_keraal_name", "of_exercise", "said_incorrect", "correct_only"]
 
 log = logging.getLogger("rehabgp.data")
 
@@ -141,3 +141,38 @@ def of_exercise(paths: Sequence[Any], exercise: str, option: str, say: Callable[
         (say or log.warning)(f"{option}: {len(others)} recording{'s' * (len(others) != 1)} of other exercises left "
                              f"out ({', '.join(sorted({str(said[p]) for p in others}))} by their names)")
     return [p for p in paths if p not in others]
+
+
+def said_incorrect(path: Any) -> str | None:
+    """What a file's name says is wrong with its movement, or ``None``: a KERAAL error code (``...-E1B1-0.txt``), the
+    word ``incorrect``, or an error kind of the embedded default as ``rehabgp-samples`` names its files
+    (``patient_CTK_arms_not_raised_0.txt``)."""
+    from rehabgp.data.synthetic_exercises import ERRORS
+
+    fields = parse_keraal_name(path)
+    if fields.get("error"):
+        return str(fields["error"])
+    stem = "_" + re.sub(r"[-\s]+", "_", _stem_and_extension(str(fields["raw"]))[0].lower()) + "_"
+    if "_incorrect_" in stem:
+        return "incorrect"
+    return next((kind for kinds in ERRORS.values() for kind in kinds if f"_{kind}_" in stem), None)
+
+
+def correct_only(paths: Sequence[Any], option: str, say: Callable[[str], None] | None = None) -> list[Any]:
+    """The ``paths`` whose name does not say the movement is incorrect (:func:`said_incorrect`); the others are left
+    out, said in one line; refused in one line where none is left (demonstrations of an ideal must be correct).
+
+    :param option: the command-line option that named them (``demos=PATH``), for the messages.
+    """
+    from rehabgp.errors import ConfigError
+
+    said = {p: said_incorrect(p) for p in paths}
+    wrong = [p for p in paths if said[p]]
+    if wrong and len(wrong) == len(paths):
+        raise ConfigError(f"{option}: every recording's name says it is incorrect "
+                          f"({', '.join(sorted({str(said[p]) for p in wrong}))}): demonstrations of the ideal "
+                          "movement must be correct ones")
+    if wrong:
+        (say or log.warning)(f"{option}: {len(wrong)} recording{'s' * (len(wrong) != 1)} whose name says an error "
+                             f"left out ({', '.join(sorted({str(said[p]) for p in wrong}))})")
+    return [p for p in paths if not said[p]]

@@ -153,6 +153,28 @@ def test_a_keraal_folder_gives_only_the_exercises_recordings(launch_dir, model):
     assert "was not trained on ELK (it knows CTK)" in unseen.stderr
 
 
+def test_recordings_named_incorrect_are_no_demonstrations(launch_dir, model):
+    """A folder of a KERAAL download or of rehabgp-samples holds error recordings beside the correct ones: those
+    the names say are incorrect are left out, said so (they were averaged into the ideal)."""
+    folder = launch_dir / "with_errors"
+    folder.mkdir()
+    source = SyntheticSource(seed=9, n_train_reps=1, n_error_reps=1, exercises=["CTK"])
+    correct = select(source.sequences(), role="therapist", label="correct", exercise="CTK")[0]
+    wrong = select(source.sequences(), label="arms_not_raised", exercise="CTK")[0]
+    save_kinect(correct.human, folder / "G9-Kinect-CTK-P1T1-Unknown-C-0.txt")
+    save_kinect(wrong.human, folder / "G9-Kinect-CTK-P1T1-Unknown-E1B1-0.txt")
+    save_kinect(wrong.human, folder / "patient_CTK_arms_not_raised_0.txt")
+    proc = run_cli("rehabgp-imitate", *imitate_args(launch_dir, model, "with_errors", "ideal_with_errors.json",
+                                                    "imitate_with_errors", "tracking.enabled=false"), cwd=launch_dir)
+    assert proc.returncode == 0, proc.stderr
+    assert "2 recordings whose name says an error left out (E1B1, arms_not_raised)" in proc.stderr
+    assert "ideal CTK motion from 1 demonstration:" in proc.stdout
+    only_wrong = run_cli("rehabgp-imitate", *imitate_args(launch_dir, model, "with_errors/*E1B1*", "never4.json",
+                                                          "imitate_only_wrong"), cwd=launch_dir)
+    assert_one_line_error(only_wrong, "rehabgp-imitate", "every recording's name says it is incorrect (E1B1)")
+    assert not (launch_dir / "never4.json").exists()
+
+
 @pytest.mark.slow
 def test_imitate_from_a_real_kinect_recording(launch_dir):
     """A model trained on the KERAAL sample imitates the sample's Kinect CTK recording given as demos=."""

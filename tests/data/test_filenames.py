@@ -86,3 +86,14 @@ def test_token_soup_parses_without_raising(tokens, sep):
     assert set(fields) == KEYS
     if "CTK" in tokens and not {"ELK", "RTK"} & set(tokens[: tokens.index("CTK")]):
         assert fields["exercise"] == "CTK"
+
+
+@pytest.mark.parametrize("name, said", [
+    ("G3-Vicon-CTK-P1T1-Unknown-E1B1-0.txt", "E1B1"), ("G3-Kinect-CTK-P1T1-Unknown-C-0.txt", None),
+    ("patient_CTK_arms_not_raised_0.txt", "arms_not_raised"), ("therapist_RTK_correct_1.txt", None),
+    ("session-incorrect-2.json", "incorrect"), ("correct_arms.txt", None), ("my_recording.txt", None),
+])
+def test_what_a_name_says_is_wrong(name, said):
+    from rehabgp.data.filenames import said_incorrect
+
+    assert said_incorrect(name) == said
