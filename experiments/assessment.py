@@ -219,7 +219,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
 def main() -> None:
     from rehabgp.cli.app import hydra_command
 
-    hydra_command("demo", run, prog="assessment")()
+    hydra_command("demo", run)()
 
 
 if __name__ == "__main__":

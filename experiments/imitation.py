@@ -259,7 +259,7 @@ def run(cfg: DictConfig) -> dict[str, Any]:
 def main() -> None:
     from rehabgp.cli.app import hydra_command
 
-    hydra_command("imitation", run, prog="imitation")()
+    hydra_command("imitation", run)()
 
 
 if __name__ == "__main__":

@@ -207,7 +207,7 @@ def _jsonable(value: Any) -> Any:
 def main() -> None:
     from rehabgp.cli.app import hydra_command
 
-    hydra_command("keraal", run, prog="keraal")()
+    hydra_command("keraal", run)()  # named as called: rehabgp-keraal, or keraal.py
 
 
 if __name__ == "__main__":

@@ -106,12 +106,33 @@ def build_source(data_cfg: Any, sensor: ObservationSpace | None = None, robot: A
     :param robot: likewise the robot spec, for a source that takes a ``robot``.
     """
     node = {k: v for k, v in dict(container(data_cfg)).items() if k not in ("stride", "name")}
+    if sensor is not None and node.get("modality"):
+        _check_modality(str(node["modality"]), sensor)
     built = {}
     for key, obj in (("sensor", sensor), ("robot", robot)):
         if obj is not None and key in node:
             node.pop(key)
             built[key] = obj
     return _instantiate(node, **built)
+
+
+def _check_modality(modality: str, sensor: ObservationSpace) -> None:
+    """The recordings a source reads (``data.modality``) must be the configured sensor's: Vicon files read
+    through the Kinect space lack its joints, and the error would name joints, not the fix."""
+    from rehabgp.errors import PluginError
+    from rehabgp.spaces.registry import load_sensor, registered_sensors
+
+    spec = getattr(sensor, "spec", None)
+    if spec is None or any(f.name == modality or modality in f.aliases for f in spec.formats):
+        return
+    for name in registered_sensors():
+        try:
+            other = load_sensor(name)
+        except PluginError:
+            continue
+        if any(f.name == modality or modality in f.aliases for f in other.formats):
+            raise ConfigError(f"data.modality={modality} reads {other.name} recordings, but the sensor is "
+                              f"{spec.name}: pass sensor={other.name}")
 
 
 def _instantiate(node: Any, **objects: Any) -> Any:

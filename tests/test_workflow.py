@@ -1,6 +1,7 @@
 """rehabgp.workflow helpers that do not need a trained model."""
 from __future__ import annotations
 
+import pytest
 import torch
 from omegaconf import OmegaConf
 
@@ -34,3 +35,18 @@ def test_a_model_file_records_its_data_paths_absolute(tmp_path, monkeypatch):
     assert recorded["data"]["manifest"] is None and recorded["data"]["stride"] == 3 and "paths" not in recorded
     absolute = OmegaConf.create({"data": {"manifest": str(tmp_path / "m.csv")}})
     assert _recorded_config(absolute)["data"]["manifest"] == str(tmp_path / "m.csv")
+
+
+def test_recordings_of_another_sensor_name_the_sensor_to_pass(tmp_path):
+    """data.modality=vicon through the Kinect space: one line naming sensor=vicon (was: the Kinect joints the Vicon
+    files lack), before any recording is read."""
+    from rehabgp.errors import ConfigError
+    from rehabgp.spaces.sensor import SensorSpace
+    from rehabgp.workflow import build_source
+
+    node = {"_target_": "rehabgp.data.keraal.KeraalSource", "root": str(tmp_path), "modality": "vicon",
+            "sensor": None}
+    with pytest.raises(ConfigError, match="data.modality=vicon reads vicon recordings, but the sensor is kinect_v2: "
+                                          "pass sensor=vicon"):
+        build_source(node, sensor=SensorSpace("kinect_v2"))
+    assert build_source(node, sensor=SensorSpace("vicon")).modality == "vicon"  # the right sensor: built

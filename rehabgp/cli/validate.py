@@ -84,8 +84,19 @@ def _composition_message(exc: Exception) -> str:
     if cause is not None and str(cause).strip():
         lines.append(str(cause).strip().splitlines()[0])
     message = lines[0] if lines else type(exc).__name__
+    missing = re.search(r"Could not load 'hydra/(launcher|sweeper)/(\w+)'", text)
+    if missing:  # a Hydra plugin that is not installed: say which package brings it
+        package = next((p for prefix, p in _HYDRA_PLUGINS.items() if missing.group(2).startswith(prefix)), None)
+        message += (f" (Hydra's {missing.group(2)} {missing.group(1)} is not installed"
+                    + (f": pip install {package}" if package else "") + "; docs/cluster.md)")
     # Hydra suggests '+key=value' for an unknown key, which only moves the error into the class
     return re.sub(r"\s*To append to your config use \+\S+", "", message)
+
+
+#: the packages of Hydra's launcher and sweeper plugins, by the prefix of their config names
+_HYDRA_PLUGINS = {"submitit": "hydra-submitit-launcher", "ray": "hydra-ray-launcher", "joblib": "hydra-joblib-launcher",
+                  "rq": "hydra-rq-launcher", "optuna": "hydra-optuna-sweeper", "ax": "hydra-ax-sweeper",
+                  "nevergrad": "hydra-nevergrad-sweeper"}
 
 
 def prepare(config_name: str, argv: Sequence[str]) -> list[str]:

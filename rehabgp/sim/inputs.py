@@ -69,6 +69,8 @@ def load_csv(path: str | os.PathLike, fps: float = 30.0) -> Recording:
 def load_input(path: str | os.PathLike, exo_fps: float = 30.0, fps: float = 30.0) -> Recording:
     """The recording in ``path`` (robot or skeleton), whatever its supported format."""
     p = Path(path)
+    if p.is_dir():
+        raise DataError("a folder, not a file: expected one recording or trajectory", path)
     if not p.is_file():
         raise DataError("no such file", path)
     ext = p.suffix.lower()

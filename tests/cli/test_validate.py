@@ -117,3 +117,15 @@ def test_arguments_are_read_from_the_source_without_importing_it():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "('latent_dim', 'kernel') ('sensor', 'feature_joints') ('**',) None False"
+
+
+def test_a_launcher_plugin_that_is_not_installed_names_its_package():
+    from hydra.errors import MissingConfigException
+
+    from rehabgp.cli.validate import _composition_message
+
+    exc = MissingConfigException("In 'hydra/launcher/slurm': Could not load 'hydra/launcher/submitit_slurm'.")
+    message = _composition_message(exc)
+    assert "Could not load 'hydra/launcher/submitit_slurm'" in message
+    assert "pip install hydra-submitit-launcher" in message and "docs/cluster.md" in message
+    assert _composition_message(ValueError("some other problem")) == "some other problem"
