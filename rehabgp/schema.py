@@ -11,7 +11,7 @@ config is composed, before any work; :func:`rehabgp.cli.validate.prepare` turns 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Dict, List, Optional
+from typing import Any, ClassVar, Dict, List, Optional
 
 from omegaconf import MISSING
 
@@ -62,11 +62,14 @@ class Training(Job):
 
 @dataclass
 class Train(Training):
+    #: a relative ``output`` goes into the run directory (each job of a sweep its own)
+    OUTPUT_IN_RUN_DIR: ClassVar[bool] = True
     output: str = "model.pt"  # relative paths go into the run directory
 
 
 @dataclass
 class Imitation(Training):
+    OUTPUT_IN_RUN_DIR: ClassVar[bool] = True
     imitation: Any = MISSING
     output: str = "model.pt"
     experiments: List[str] = _default(["imitation"])
@@ -135,6 +138,7 @@ class Ideal:
 
 @dataclass
 class Adapt(Job):
+    OUTPUT_IN_RUN_DIR: ClassVar[bool] = True
     adaptation: Any = MISSING
     model_path: str = MISSING  # a model written by rehabgp-train (or an earlier rehabgp-adapt)
     patient: Any = MISSING  # the patient's recording(s): a file, a directory, or a list [a.txt,b.txt]

@@ -139,7 +139,31 @@ def prepare(config_name: str, argv: Sequence[str]) -> list[str]:
         if isinstance(exc, ConfigError):
             raise
         raise ConfigError(_composition_message(exc)) from None
+    if multirun:
+        _check_sweep_outputs(config_name, parsed)
     return _layout(config_name, full, {o.key_or_group for o in parsed}, multirun)
+
+
+def _check_sweep_outputs(config_name: str, parsed: list[Any]) -> None:
+    """An ``output=`` (or ``output_dir=``) every job of a sweep would write: refused before the jobs run (one job
+    would write it, the others fail on it once their work was done)."""
+    import os
+
+    from rehabgp.schema import SCHEMAS
+
+    swept = [o.key_or_group for o in parsed if o.is_sweep_override() and not o.key_or_group.startswith("hydra")]
+    if not swept:
+        return
+    in_run_dir = bool(getattr(SCHEMAS.get(config_name), "OUTPUT_IN_RUN_DIR", False))
+    for o in parsed:
+        if o.key_or_group not in ("output", "output_dir") or o.is_sweep_override():
+            continue
+        value = str(o.value())
+        if "${" in value or (in_run_dir and not os.path.isabs(os.path.expanduser(value))):
+            continue  # an interpolation, or a path inside each job's own run directory
+        raise ConfigError(f"{o.key_or_group}={value} is the same for every job of the sweep over "
+                          f"{', '.join(swept)}: sweep it too, or name each job's (e.g. "
+                          f"{o.key_or_group}=job${{hydra:job.num}}_{os.path.basename(value) or 'out'})")
 
 
 def _compose(compose: Any, config_name: str, overrides: list[str], hydra: bool = False) -> Any:

@@ -129,3 +129,16 @@ def test_a_launcher_plugin_that_is_not_installed_names_its_package():
     assert "Could not load 'hydra/launcher/submitit_slurm'" in message
     assert "pip install hydra-submitit-launcher" in message and "docs/cluster.md" in message
     assert _composition_message(ValueError("some other problem")) == "some other problem"
+
+
+def test_a_sweep_whose_jobs_would_write_one_file_is_refused_before_they_run(tmp_path):
+    """Every job of the sweep writing the same output: refused before any job (one wrote it, the others failed on
+    it once their work was done). A model file's relative output lies in each job's own run directory: allowed."""
+    fixed = run_cli("rehabgp-train", "-m", "seed=0,1", f"output={tmp_path / 'm.pt'}", cwd=tmp_path, timeout=120)
+    assert_one_line_error(fixed, "rehabgp-train", f"output={tmp_path / 'm.pt'} is the same for every job of the sweep "
+                          "over seed", "${hydra:job.num}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
+    from rehabgp.cli.validate import prepare
+
+    prepare("train", ["-m", "seed=0,1", "output=model.pt"])  # each job's run directory: no error
+    prepare("train", ["-m", "seed=0,1", f"output={tmp_path}/m${{hydra:job.num}}.pt"])  # named per job
