@@ -123,14 +123,19 @@ def _check_modality(modality: str, sensor: ObservationSpace) -> None:
     from rehabgp.spaces.registry import load_sensor, registered_sensors
 
     spec = getattr(sensor, "spec", None)
-    if spec is None or any(f.name == modality or modality in f.aliases for f in spec.formats):
+    modality = modality.lower()  # as the sources read it (data.modality=Vicon is vicon)
+
+    def reads(formats: Any) -> bool:
+        return any(modality in {f.name.lower(), *(a.lower() for a in f.aliases)} for f in formats)
+
+    if spec is None or reads(spec.formats):
         return
     for name in registered_sensors():
         try:
             other = load_sensor(name)
         except PluginError:
             continue
-        if any(f.name == modality or modality in f.aliases for f in other.formats):
+        if reads(other.formats):
             raise ConfigError(f"data.modality={modality} reads {other.name} recordings, but the sensor is "
                               f"{spec.name}: pass sensor={other.name}")
 

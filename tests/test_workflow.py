@@ -50,3 +50,5 @@ def test_recordings_of_another_sensor_name_the_sensor_to_pass(tmp_path):
                                           "pass sensor=vicon"):
         build_source(node, sensor=SensorSpace("kinect_v2"))
     assert build_source(node, sensor=SensorSpace("vicon")).modality == "vicon"  # the right sensor: built
+    with pytest.raises(ConfigError, match="data.modality=vicon reads vicon recordings"):  # any case, as read
+        build_source({**node, "modality": "Vicon"}, sensor=SensorSpace("kinect_v2"))

@@ -14,10 +14,10 @@ from __future__ import annotations
 import logging
 import os
 import sys
-import tempfile
 from pathlib import Path
 from typing import Any, Callable
 
+from hydra.errors import CompactHydraException
 from omegaconf import DictConfig, OmegaConf
 
 from rehabgp.errors import RehabgpError
@@ -132,34 +132,31 @@ def hydra_command(config_name: str, run: Callable[[DictConfig], Any], prog: str 
                 if job is None:
                     print(f"{name}: error: {exc}", file=sys.stderr)
                     sys.exit(2)
-                # one job of a sweep: said, and counted for the end, while the other jobs go on (an exit here
-                # would stop the launcher's pool and the other jobs' runs with it)
+                # one job of a sweep: said here (its log), then raised for Hydra to keep in the job's result, so the
+                # other jobs go on (an exit here stopped the launcher's pool, and the other jobs' runs with it)
                 print(f"{name}: error: job #{job}: {exc}", file=sys.stderr)
-                with open(os.environ[SWEEP_FAILURES], "a", encoding="utf-8") as failures:
-                    failures.write(f"#{job}: {exc}\n")
-                return None
+                raise SweepJobFailed(f"{name}: error: the sweep stopped: job #{job} failed ({exc}); the other jobs "
+                                     "of its batch ran to their end") from None
             finally:
                 for handler in handlers:
                     handler.removeFilter(fold)
 
-        with tempfile.NamedTemporaryFile("w", prefix="rehabgp-sweep-", suffix=".txt", delete=False) as record:
-            os.environ[SWEEP_FAILURES] = record.name  # the jobs (other processes too) append their failures
+        if any(a in ("-m", "--multirun") for a in sys.argv[1:]):
+            # a failed job's error comes back here (SweepJobFailed) to be said in one line, not after Hydra's
+            # hint about HYDRA_FULL_ERROR; any other failure of a sweep is a bug, shown with its traceback
+            os.environ["HYDRA_FULL_ERROR"] = "1"
         try:
             _task()
-            failed = Path(record.name).read_text(encoding="utf-8").splitlines()
-        finally:
-            os.environ.pop(SWEEP_FAILURES, None)
-            Path(record.name).unlink(missing_ok=True)
-        if failed:
-            print(f"{name}: error: {len(failed)} job(s) of the sweep failed ({', '.join(f.split(':')[0] for f in failed)}); "
-                  "the others finished", file=sys.stderr)
+        except SweepJobFailed as exc:
+            print(str(exc), file=sys.stderr)
             sys.exit(2)
 
     return main
 
 
-#: environment variable naming the file a sweep's failed jobs are written to
-SWEEP_FAILURES = "REHABGP_SWEEP_FAILURES"
+class SweepJobFailed(CompactHydraException):
+    """A job of a sweep refused by a :class:`~rehabgp.errors.RehabgpError`: kept by Hydra in the job's result and
+    raised in the launching process once the job's batch has run; the command says it in one line and exits 2."""
 
 
 def _sweep_job() -> int | None:
@@ -169,6 +166,6 @@ def _sweep_job() -> int | None:
         from hydra.types import RunMode
 
         hc = HydraConfig.get()
-        return int(hc.job.num) if hc.mode == RunMode.MULTIRUN and SWEEP_FAILURES in os.environ else None
+        return int(hc.job.num) if hc.mode == RunMode.MULTIRUN else None
     except Exception:  # not under Hydra
         return None

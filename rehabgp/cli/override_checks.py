@@ -28,7 +28,7 @@ def _closest(word: str, options: Iterable[str]) -> str:
 def _type_name(value: Any) -> str | None:
     """The kind of value a default asks for, or ``None`` where any value goes."""
     if isinstance(value, bool):
-        return "a boolean (true or false; auto where the key says so)"
+        return "a boolean (true or false)"
     if isinstance(value, (int, float)):
         return "a number"
     if isinstance(value, dict):
@@ -36,13 +36,17 @@ def _type_name(value: Any) -> str | None:
     return None
 
 
-def _fits(default: Any, value: Any) -> bool:
+#: the switches that take ``auto`` beside true and false (the class they build decides)
+AUTO_SWITCHES = frozenset({"data.mirror"})
+
+
+def _fits(default: Any, value: Any, key: str = "") -> bool:
     if value is None or default is None:
         return True
     if isinstance(value, str) and "${" in value:  # an interpolation: judged when resolved
         return True
-    if isinstance(default, bool):  # the one word a switch takes beside true/false: auto (e.g. data.mirror=auto)
-        return isinstance(value, bool) or value == "auto"
+    if isinstance(default, bool):
+        return isinstance(value, bool) or (value == "auto" and key in AUTO_SWITCHES)
     if isinstance(default, (int, float)):
         return isinstance(value, (int, float)) and not isinstance(value, bool)
     if isinstance(default, dict):
@@ -210,5 +214,6 @@ def check_overrides(loader: Any, cfg: Any, parsed: list[Any], extra: dict[str, s
         for value in override_values(o):
             if declared is not None and not _converts(cfg, key, value):
                 _fail(f"{key}={value}: expected {declared} (default {default!r})")
-            if not _fits(default, value):
-                _fail(f"{key}={value}: expected {_type_name(default)} (default {default!r})")
+            if not _fits(default, value, key):
+                kind = "true, false or auto" if key in AUTO_SWITCHES else _type_name(default)
+                _fail(f"{key}={value}: expected {kind} (default {default!r})")

@@ -16,8 +16,8 @@ a short trajectory replays (a report, a GIF whose frames show the robot), and th
 hooks hold when the plugin gives them: the mirror map is an involution that swaps the sides,
 the pose features are finite, read only ``pose_motors`` and tell poses apart.
 ``to_sim``, ``from_sim`` and ``mirror`` must read the angles by the motor names they are given (any
-order). Each optional hook the plugin leaves out (``retarget``, ``mirror``, ``pose_features``, a URDF
-with ``to_sim``/``from_sim``) skips its test with a reason.
+order). Each optional hook the plugin leaves out (``retarget``, ``mirror``, ``pose_features``,
+``to_sim``/``from_sim``, a URDF) skips its test with a reason.
 """
 from __future__ import annotations
 
@@ -85,15 +85,18 @@ class RobotPluginContract:
 
     @staticmethod
     def _needs_sim(spec: RobotSpec) -> None:
-        if spec.urdf_path is None or spec.to_sim is None:
-            pytest.skip(f"{spec.name} has no URDF and to_sim/from_sim (it cannot be replayed)")
+        if spec.urdf_path is None:
+            pytest.skip(f"{spec.name} has no URDF (it cannot be replayed)")
 
     def test_urdf_has_every_motor_joint(self, spec):
         import pybullet as pb
 
+        from rehabgp.sim.trajectory import sim_converter
+
         self._needs_sim(spec)
         assert spec.urdf_path.is_file()
-        joints = spec.to_sim(np.zeros((1, len(spec.motor_names))), spec.motor_names)
+        # the joints a replay sets: to_sim's, or the motors' own names where the spec has no conversion
+        joints = sim_converter(spec)(np.zeros((1, len(spec.motor_names))), spec.motor_names)
         cid = pb.connect(pb.DIRECT)
         try:
             body = pb.loadURDF(str(spec.urdf_path), useFixedBase=True, physicsClientId=cid)
@@ -105,7 +108,7 @@ class RobotPluginContract:
 
     def test_to_sim_from_sim_round_trip(self, spec):
         if spec.to_sim is None:
-            pytest.skip(f"{spec.name} has no to_sim/from_sim (it cannot be replayed)")
+            pytest.skip(f"{spec.name} has no to_sim/from_sim (a replay sets its URDF joints of the motors' names)")
         rng = np.random.default_rng(0)
         low, high = spec.limit_arrays()
         angles = rng.uniform(low, high, size=(25, len(low)))

@@ -11,6 +11,8 @@ from cli_helpers import assert_one_line_error, run_cli
     ("rehabgp-train", ["data.stride=0"], ["data.stride must be an integer >= 1"]),
     ("rehabgp-train", ["kernel.ard=maybe"], ["kernel.ard=maybe: expected a boolean"]),
     ("rehabgp-train", ["tracking.enabled=maybe"], ["tracking.enabled=maybe: expected a boolean"]),
+    ("rehabgp-train", ["kernel.ard=auto"], ["kernel.ard=auto: expected a boolean (true or false)"]),
+    ("rehabgp-train", ["data=manifest", "data.mirror=maybe"], ["data.mirror=maybe: expected true, false or auto"]),
     ("rehabgp-train", ["output=model.json"], ["output=model.json: writes a model file (name it <something>.pt)"]),
     ("rehabgp-imitate", ["exercise=CTK", "rate=-5"], ["rate (Hz of the written motion) must be a positive number"]),
     ("rehabgp-imitate", ["exercise=CTK", "output=ideal.txt"], ["output=ideal.txt: writes a pypot Move JSON"]),

@@ -72,8 +72,9 @@ def test_a_failing_job_of_a_sweep_leaves_the_others_finished(tmp_path):
              "model.max_iter=5", "data.stride=16", "progress=false", "threads=1"]
     done = run_cli("rehabgp-train", *sweep, cwd=tmp_path, timeout=300)
     assert done.returncode == 2, done.stderr[-2000:]
-    assert "job #1: latent_dim must be an integer >= 1, got 0" in done.stderr
-    assert "1 job(s) of the sweep failed (#1)" in done.stderr and "Traceback" not in done.stderr
+    assert "rehabgp-train: error: job #1: latent_dim must be an integer >= 1, got 0" in done.stderr
+    assert "rehabgp-train: error: the sweep stopped: job #1 failed" in done.stderr
+    assert "Traceback" not in done.stderr and "HYDRA_FULL_ERROR" not in done.stderr
     assert (tmp_path / "multirun" / "0" / "model.pt").is_file()
     client = MlflowClient(f"sqlite:///{tmp_path / 'mlflow.db'}")
     runs = client.search_runs([client.get_experiment_by_name("sweep").experiment_id])

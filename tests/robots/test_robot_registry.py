@@ -112,8 +112,18 @@ def test_the_contract_fails_positional_conversions_and_skips_what_a_robot_does_n
     contract.test_mirror_is_an_involution_that_swaps_sides(spec)
     bare = dataclasses.replace(spec, urdf_path=None, to_sim=None, from_sim=None)
     registry.check_robot(bare)  # a robot without a simulation is a valid robot
-    for test in (contract.test_urdf_has_every_motor_joint, contract.test_to_sim_from_sim_round_trip):
-        with pytest.raises(pytest.skip.Exception, match="cannot be replayed"):
+    with pytest.raises(pytest.skip.Exception, match="no to_sim/from_sim"):
+        contract.test_to_sim_from_sim_round_trip(bare)
+    for test in (contract.test_urdf_has_every_motor_joint, lambda s: contract.test_replay_short_trajectory(s, None)):
+        with pytest.raises(pytest.skip.Exception, match="no URDF"):
             test(bare)
-    with pytest.raises(pytest.skip.Exception, match="cannot be replayed"):
-        contract.test_replay_short_trajectory(bare, None)
+
+
+def test_the_contract_replays_a_robot_whose_urdf_joints_are_its_motors(tmp_path):
+    """A URDF without to_sim/from_sim replays (degrees to radians per motor): its URDF and replay tests run."""
+    import dataclasses
+
+    spec = dataclasses.replace(load_robot("torso7"), to_sim=None, from_sim=None)
+    contract = RobotPluginContract()
+    contract.test_urdf_has_every_motor_joint(spec)
+    contract.test_replay_short_trajectory(spec, tmp_path)
