@@ -11,8 +11,8 @@ from typing import Any, Iterator
 
 from rehabgp.errors import ConfigError, OutputExistsError
 
-__all__ = ["check_output", "check_suffix", "check_parent", "atomic_path", "atomic_write_text", "atomic_write_bytes", "json_safe",
-           "json_text"]
+__all__ = ["check_output", "check_suffix", "check_parent", "atomic_path", "atomic_write_text", "atomic_write_bytes",
+           "json_safe", "json_text"]
 
 
 def check_output(path: str | os.PathLike, overwrite: bool = False) -> Path:

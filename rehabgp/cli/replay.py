@@ -57,7 +57,8 @@ def run(cfg: DictConfig) -> dict:
     recording = load_input(src, exo_fps=float(cfg.exo_fps))
     robot_rec, skeleton = to_robot_recording(recording, spec)
     if cfg.skeleton:
-        skel_path = input_file(cfg, "skeleton", "skeleton recording", "Kinect or Vicon .txt, BlazePose or OpenPose .json")
+        skel_path = input_file(cfg, "skeleton", "skeleton recording",
+                               "Kinect or Vicon .txt, BlazePose or OpenPose .json")
         skeleton = load_input(skel_path)
         if skeleton.kind != "skeleton":
             raise DataError("skeleton= must be a skeleton recording", skel_path)

@@ -11,7 +11,8 @@ from rehabgp.errors import ConfigError
 
 log = logging.getLogger("rehabgp.models.gplvm")
 
-__all__ = ["check_choices", "check_counts", "check_warm_start", "check_restarts", "check_view_weights", "inducing_of_fit"]
+__all__ = ["check_choices", "check_counts", "check_warm_start", "check_restarts", "check_view_weights",
+           "inducing_of_fit"]
 
 
 def _whole(value: Any) -> bool:

@@ -30,8 +30,9 @@ def role_bones(space) -> list[tuple[str, str]]:
     """Bones to draw from a space's joint roles, for a sensor that declares none: the trunk (``root`` to
     ``spine_top`` to ``head``), the hips and each arm's chain (shoulder, elbow, wrist, hand)."""
     roles = dict(getattr(space, "joint_roles", None) or {})
-    pairs = [(roles.get("root"), roles.get("spine_top")), (roles.get("spine_top"), roles.get("head")),
-             (roles.get("root"), getattr(space, "left_hip", None)), (roles.get("root"), getattr(space, "right_hip", None))]
+    root = roles.get("root")
+    pairs = [(root, roles.get("spine_top")), (roles.get("spine_top"), roles.get("head")),
+             (root, getattr(space, "left_hip", None)), (root, getattr(space, "right_hip", None))]
     for side in ("left", "right"):
         chain = [roles.get(f"{joint}_{side}") for joint in ("shoulder", "elbow", "wrist", "hand")]
         pairs += [(roles.get("spine_top"), chain[0])] + list(zip(chain, chain[1:]))
