@@ -84,6 +84,8 @@ class Demo(Imitation):
 
 @dataclass
 class Imitate(Training):
+    #: the keys a default output's name is made of (``output`` unset): a sweep must vary one of them
+    DEFAULT_OUTPUT_FROM: ClassVar[tuple] = ("exercise",)
     imitation: Any = MISSING
     experiments: List[str] = _default(["imitation"])
     exercise: Optional[str] = None

@@ -154,7 +154,13 @@ def _check_sweep_outputs(config_name: str, parsed: list[Any]) -> None:
     swept = [o.key_or_group for o in parsed if o.is_sweep_override() and not o.key_or_group.startswith("hydra")]
     if not swept:
         return
-    in_run_dir = bool(getattr(SCHEMAS.get(config_name), "OUTPUT_IN_RUN_DIR", False))
+    schema = SCHEMAS.get(config_name)
+    in_run_dir = bool(getattr(schema, "OUTPUT_IN_RUN_DIR", False))
+    named_by = tuple(getattr(schema, "DEFAULT_OUTPUT_FROM", ()))
+    given = {o.key_or_group for o in parsed}
+    if named_by and "output" not in given and not set(named_by) & set(swept):
+        raise ConfigError(f"every job of the sweep over {', '.join(swept)} would write the default output (named "
+                          f"after {', '.join(named_by)} alone): give output=... with ${{hydra:job.num}} in it")
     for o in parsed:
         if o.key_or_group not in ("output", "output_dir") or o.is_sweep_override():
             continue

@@ -142,3 +142,15 @@ def test_a_sweep_whose_jobs_would_write_one_file_is_refused_before_they_run(tmp_
 
     prepare("train", ["-m", "seed=0,1", "output=model.pt"])  # each job's run directory: no error
     prepare("train", ["-m", "seed=0,1", f"output={tmp_path}/m${{hydra:job.num}}.pt"])  # named per job
+
+
+def test_a_sweep_of_imitate_without_an_output_must_vary_the_exercise():
+    """rehabgp-imitate's default output is named after the exercise alone (ideal_CTK.json): a sweep over anything
+    else would write it from every job."""
+    from rehabgp.cli.validate import prepare
+    from rehabgp.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="every job of the sweep over rate would write the default output"):
+        prepare("imitate", ["-m", "exercise=CTK", "rate=10,30"])
+    prepare("imitate", ["-m", "exercise=CTK,ELK"])
+    prepare("imitate", ["-m", "rate=10,30", "output=ideal${hydra:job.num}.json"])
