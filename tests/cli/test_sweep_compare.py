@@ -65,6 +65,7 @@ def test_compare_refuses_filters_no_run_can_match(tmp_path):
     assert done.returncode == 0 and "-12.5" in done.stdout
 
 
+@pytest.mark.slow
 def test_a_failing_job_of_a_sweep_leaves_the_others_finished(tmp_path):
     """Job #1's bad value is its own failure, said before its run opens: job #0 still saves its model and ends
     FINISHED (the whole pool was stopped, job #0's run left RUNNING), and the sweep exits 2 naming the job."""
