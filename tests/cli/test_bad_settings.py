@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import pytest
-from cli_helpers import assert_one_line_error, run_cli
+from cli_helpers import assert_one_line_error
 
 
 @pytest.mark.parametrize("command, args, words", [
@@ -20,8 +20,12 @@ from cli_helpers import assert_one_line_error, run_cli
     ("rehabgp-adapt", ["model_path=m.pt", "patient=r.txt", "exercise=CTK", "output=adapted.json"],
      ["output=adapted.json: writes a model file"]),
 ])
-def test_a_bad_setting_is_one_line_and_leaves_nothing(command, args, words, tmp_path):
-    proc = run_cli(command, *args, "model.max_iter=2", "progress=false", cwd=tmp_path, timeout=180) \
-        if command == "rehabgp-train" else run_cli(command, *args, cwd=tmp_path, timeout=180)
-    assert_one_line_error(proc, command, *words)
+def test_a_bad_setting_is_one_line_and_leaves_nothing(command, args, words, tmp_path, monkeypatch, run_main):
+    """In this process (``main()`` as the console script calls it), from an empty launch folder."""
+    import importlib
+
+    monkeypatch.chdir(tmp_path)
+    main = importlib.import_module(f"rehabgp.cli.{command.removeprefix('rehabgp-')}").main
+    extra = ["model.max_iter=2", "progress=false"] if command == "rehabgp-train" else []
+    assert_one_line_error(run_main(main, command, *args, *extra), command, *words)
     assert sorted(p.name for p in tmp_path.iterdir()) == [], "nothing may be written"
