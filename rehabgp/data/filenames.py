@@ -22,7 +22,7 @@ import re
 from pathlib import PurePath
 from typing import Any, Callable, Sequence
 
-__all__ = ["MODALITIES", "EXERCISES", "parse_keraal_name", "of_exercise", "said_incorrect", "correct_only"]
+__all__ = ["MODALITIES", "EXERCISES", "name_words", "parse_keraal_name", "of_exercise", "said_incorrect", "correct_only"]
 
 log = logging.getLogger("rehabgp.data")
 
@@ -56,6 +56,11 @@ def _stem_and_extension(name: str) -> tuple[str, str | None]:
     return name, None
 
 
+def name_words(name: str) -> list[str]:
+    """The words of a file name's stem (its extension off), split at ``-``, ``_`` and spaces, as written."""
+    return [t for t in re.split(r"[-_\s]+", _stem_and_extension(name)[0]) if t]
+
+
 def parse_keraal_name(path: str | os.PathLike[str]) -> dict[str, Any]:
     """The fields of a KERAAL file name; unknown or absent fields are ``None``.
 
@@ -77,7 +82,7 @@ def parse_keraal_name(path: str | os.PathLike[str]) -> dict[str, Any]:
     out["unparsed"] = []
     stem, ext = _stem_and_extension(name)
     out["extension"] = ext
-    tokens = [t for t in re.split(r"[-_\s]+", stem) if t]
+    tokens = name_words(name)
     label_seen = False
     for i, token in enumerate(tokens):
         low = token.lower()

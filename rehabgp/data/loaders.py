@@ -13,11 +13,11 @@ from __future__ import annotations
 
 import logging
 import os
-import re
 from pathlib import Path
 from typing import Any, Callable
 
 from rehabgp.data._common import read_json, read_text
+from rehabgp.data.filenames import name_words
 from rehabgp.data.move import load_move, move_from_json
 from rehabgp.data.recording import Recording, RecordingFormat
 from rehabgp.entry_points import EntryPointRegistry
@@ -119,7 +119,7 @@ def detect_modality(path: str | os.PathLike) -> str:
 def _named_format(path: Path, formats: dict[str, RecordingFormat]) -> RecordingFormat | None:
     """The format the file's name names: its first word (split at ``-``, ``_``, spaces) that is a format's name,
     alias or KERAAL name token (``G3-Vicon-...``, ``..._BP_...``, a plugin's own token), case aside."""
-    words = [w.lower() for w in re.split(r"[-_\s]+", path.name.split(".")[0]) if w]
+    words = [w.lower() for w in name_words(path.name)]
     names = [(f, {n.lower() for n in (f.name, *f.aliases, *f.name_tokens)}) for f in formats.values()]
     return next((f for w in words for f, known in names if w in known), None)
 
