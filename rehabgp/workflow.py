@@ -119,25 +119,16 @@ def build_source(data_cfg: Any, sensor: ObservationSpace | None = None, robot: A
 def _check_modality(modality: str, sensor: ObservationSpace) -> None:
     """The recordings a source reads (``data.modality``) must be the configured sensor's: Vicon files read
     through the Kinect space lack its joints, and the error would name joints, not the fix."""
-    from rehabgp.errors import PluginError
-    from rehabgp.spaces.registry import load_sensor, registered_sensors
+    from rehabgp.spaces.registry import reads_format, sensor_of_format
 
     spec = getattr(sensor, "spec", None)
-    modality = modality.lower()  # as the sources read it (data.modality=Vicon is vicon)
-
-    def reads(formats: Any) -> bool:
-        return any(modality in {f.name.lower(), *(a.lower() for a in f.aliases)} for f in formats)
-
-    if spec is None or reads(spec.formats):
+    if spec is None or reads_format(spec, modality):
         return
-    for name in registered_sensors():
-        try:
-            other = load_sensor(name)
-        except PluginError:
-            continue
-        if reads(other.formats):
-            raise ConfigError(f"data.modality={modality} reads {other.name} recordings, but the sensor is "
-                              f"{spec.name}: pass sensor={other.name}")
+    other = sensor_of_format(modality)
+    if other is not None:
+        modality = modality.lower()  # as the sources read it (data.modality=Vicon is vicon)
+        raise ConfigError(f"data.modality={modality} reads {other.name} recordings, but the sensor is "
+                          f"{spec.name}: pass sensor={other.name}")
 
 
 def _instantiate(node: Any, **objects: Any) -> Any:

@@ -189,9 +189,8 @@ def replay(source: Recording | np.ndarray, motor_names: Sequence[str] | None = N
             from rehabgp.sim.overlay import SkeletonTrack
             from rehabgp.spaces.registry import space_of_recording
 
-            space = space_of_recording(skeleton)  # the sensor whose format read it: its joints and bones
-            bones = (space.spec.bones or None) if space is not None else None
-            track = SkeletonTrack(skeleton, trunk_length=trunk, origin=origin, space=space, bones=bones)
+            # the sensor whose format read it: its joints, and its bones (SkeletonTrack's default)
+            track = SkeletonTrack(skeleton, trunk_length=trunk, origin=origin, space=space_of_recording(skeleton))
         want_frames = gif_path is not None or mp4_path is not None or keep_frames or frame_dir is not None
         frames: list[np.ndarray] = []
         if want_frames or gui:

@@ -12,7 +12,8 @@ from rehabgp.errors import PluginError
 from rehabgp.spaces.sensor import SENSORS, SensorSpace, check_sensor, load_sensor
 
 __all__ = ["SENSOR_ENTRY_POINT_GROUP", "SENSORS", "register_sensor", "load_sensor", "registered_sensors",
-           "check_sensor", "load_space", "registered_spaces", "space_of_recording"]
+           "check_sensor", "load_space", "registered_spaces", "reads_format", "sensor_of_format",
+           "space_of_recording"]
 
 SENSOR_ENTRY_POINT_GROUP = SENSORS.group
 
@@ -37,17 +38,27 @@ def load_space(name: str, **kwargs: Any) -> SensorSpace:
 registered_spaces = registered_sensors
 
 
-def space_of_recording(recording: Any) -> SensorSpace | None:
-    """The space of the registered sensor whose file format read ``recording`` (its ``modality``), or ``None``
-    where none declares that format (an array built in memory, a format no sensor claims)."""
-    modality = (getattr(recording, "metadata", None) or {}).get("modality")
-    if not modality:
-        return None
+def reads_format(spec: Any, modality: str) -> bool:
+    """Whether the sensor ``spec`` writes the file format ``modality`` (its name or an alias, any case)."""
+    modality = modality.lower()
+    return any(modality in {f.name.lower(), *(a.lower() for a in f.aliases)} for f in spec.formats)
+
+
+def sensor_of_format(modality: str) -> Any | None:
+    """The spec of the registered sensor that writes the file format ``modality``, or ``None`` where none does."""
     for name in registered_sensors():
         try:
             spec = load_sensor(name)
         except PluginError:  # a broken plugin must not stop the others (as recording_formats skips it)
             continue
-        if any(f.name == modality for f in spec.formats):
-            return SensorSpace(spec)
+        if reads_format(spec, modality):
+            return spec
     return None
+
+
+def space_of_recording(recording: Any) -> SensorSpace | None:
+    """The space of the registered sensor whose file format read ``recording`` (its ``modality``), or ``None``
+    where none declares that format (an array built in memory, a format no sensor claims)."""
+    modality = (getattr(recording, "metadata", None) or {}).get("modality")
+    spec = sensor_of_format(str(modality)) if modality else None
+    return None if spec is None else SensorSpace(spec)
