@@ -128,6 +128,20 @@ def test_a_robot_motion_is_no_demonstration(launch_dir, model):
 
 
 @pytest.mark.slow
+def _left_out_then_refused(launch_dir: Path, model: Path, folder: str, note: str, only: str, *refusal: str) -> None:
+    """CTK imitated from ``folder`` with ``note`` said of the recordings left out, one demonstration kept; from the
+    glob ``only`` (nothing left), refused in one line naming ``refusal``, no output written."""
+    proc = run_cli("rehabgp-imitate", *imitate_args(launch_dir, model, folder, f"ideal_{folder}.json",
+                                                    f"imitate_{folder}", "tracking.enabled=false"), cwd=launch_dir)
+    assert proc.returncode == 0, proc.stderr
+    assert note in proc.stderr
+    assert "ideal CTK motion from 1 demonstration:" in proc.stdout
+    refused = run_cli("rehabgp-imitate", *imitate_args(launch_dir, model, only, f"never_{folder}.json",
+                                                       f"imitate_only_{folder}"), cwd=launch_dir)
+    assert_one_line_error(refused, "rehabgp-imitate", *refusal)
+    assert not (launch_dir / f"never_{folder}.json").exists()
+
+
 def test_a_keraal_folder_gives_only_the_exercises_recordings(launch_dir, model):
     """A folder laid out as KERAAL's (every exercise side by side): the other exercises' files are left out, said so."""
     folder = launch_dir / "keraal_like"
@@ -136,15 +150,8 @@ def test_a_keraal_folder_gives_only_the_exercises_recordings(launch_dir, model):
     for ex in ("CTK", "ELK"):
         seq = select(source.sequences(), role="therapist", label="correct", exercise=ex)[0]
         save_kinect(seq.human, folder / f"G9-Kinect-{ex}-P1T1-Unknown-C-0.txt")
-    proc = run_cli("rehabgp-imitate", *imitate_args(launch_dir, model, "keraal_like", "ideal_keraal_like.json",
-                                                    "imitate_keraal_like", "tracking.enabled=false"), cwd=launch_dir)
-    assert proc.returncode == 0, proc.stderr
-    assert "1 recording of other exercises left out (ELK by their names)" in proc.stderr
-    assert "ideal CTK motion from 1 demonstration:" in proc.stdout
-    only_other = run_cli("rehabgp-imitate", *imitate_args(launch_dir, model, "keraal_like/*ELK*", "never3.json",
-                                                          "imitate_only_elk"), cwd=launch_dir)
-    assert_one_line_error(only_other, "rehabgp-imitate", "no recording of CTK", "ELK")
-    assert not (launch_dir / "never3.json").exists()
+    _left_out_then_refused(launch_dir, model, "keraal_like", "1 recording of other exercises left out (ELK by their "
+                           "names)", "keraal_like/*ELK*", "no recording of CTK", "ELK")
     # ELK itself: the model (trained on CTK alone) says it was not trained on it, and imitates
     args = imitate_args(launch_dir, model, "keraal_like/*ELK*", "ideal_elk.json", "imitate_unseen",
                         "tracking.enabled=false")
@@ -164,15 +171,9 @@ def test_recordings_named_incorrect_are_no_demonstrations(launch_dir, model):
     save_kinect(correct.human, folder / "G9-Kinect-CTK-P1T1-Unknown-C-0.txt")
     save_kinect(wrong.human, folder / "G9-Kinect-CTK-P1T1-Unknown-E1B1-0.txt")
     save_kinect(wrong.human, folder / "patient_CTK_arms_not_raised_0.txt")
-    proc = run_cli("rehabgp-imitate", *imitate_args(launch_dir, model, "with_errors", "ideal_with_errors.json",
-                                                    "imitate_with_errors", "tracking.enabled=false"), cwd=launch_dir)
-    assert proc.returncode == 0, proc.stderr
-    assert "2 recordings whose name says an error left out (E1B1, arms_not_raised)" in proc.stderr
-    assert "ideal CTK motion from 1 demonstration:" in proc.stdout
-    only_wrong = run_cli("rehabgp-imitate", *imitate_args(launch_dir, model, "with_errors/*E1B1*", "never4.json",
-                                                          "imitate_only_wrong"), cwd=launch_dir)
-    assert_one_line_error(only_wrong, "rehabgp-imitate", "every recording's name says it is incorrect (E1B1)")
-    assert not (launch_dir / "never4.json").exists()
+    _left_out_then_refused(launch_dir, model, "with_errors", "2 recordings whose name says an error left out (E1B1, "
+                           "arms_not_raised)", "with_errors/*E1B1*", "every recording's name says it is incorrect "
+                           "(E1B1)")
 
 
 @pytest.mark.slow
