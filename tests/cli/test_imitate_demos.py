@@ -127,7 +127,6 @@ def test_a_robot_motion_is_no_demonstration(launch_dir, model):
     assert not (launch_dir / "never2.json").exists()
 
 
-@pytest.mark.slow
 def _left_out_then_refused(launch_dir: Path, model: Path, folder: str, note: str, only: str, *refusal: str) -> None:
     """CTK imitated from ``folder`` with ``note`` said of the recordings left out, one demonstration kept; from the
     glob ``only`` (nothing left), refused in one line naming ``refusal``, no output written."""
@@ -142,6 +141,7 @@ def _left_out_then_refused(launch_dir: Path, model: Path, folder: str, note: str
     assert not (launch_dir / f"never_{folder}.json").exists()
 
 
+@pytest.mark.slow
 def test_a_keraal_folder_gives_only_the_exercises_recordings(launch_dir, model):
     """A folder laid out as KERAAL's (every exercise side by side): the other exercises' files are left out, said so."""
     folder = launch_dir / "keraal_like"
